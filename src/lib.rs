@@ -1,0 +1,3 @@
+//! flyby: placeholder
+pub mod math;
+pub mod path;
