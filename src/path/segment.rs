@@ -24,6 +24,8 @@ pub struct Segment {
     pub phi: [f64; 3],
     /// The quadratic `A(t)`.
     pub a: Bernstein<Quat>,
+    /// The quadratic `Q(t) = q₀(t) − i q₁(t)`.
+    pub q: Bernstein<Quat>,
     /// The quartic `B(t) = A(t)Q(t)` whose ERF is the RMDF.
     pub b: Bernstein<Quat>,
     /// The quartic P-curve `p(t) = A i Ā`.
@@ -77,6 +79,7 @@ impl Segment {
             dist: norm_sq_poly(&a),
             p,
             b: bq,
+            q,
             a,
         }
     }

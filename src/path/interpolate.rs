@@ -1,0 +1,282 @@
+//! Two-keyframe interpolation with prescribed end orientations (MATH §6).
+//!
+//! A segment's path depends only on `δ = φ₂ − φ₀` and the *shape angle*
+//! `σ = φ₁ − φ₀`; adding ψ to all three angles rolls every frame by 2ψ and
+//! keeps the path. The start frame is the ERF of `solve(P₀)` rolled by `2φ₀`,
+//! so a start orientation fixes `φ₀`. The end frame does not depend on `σ`,
+//! so an end orientation is an equation in `δ` alone with (in practice) two
+//! roots: two *branches*, two different paths. The shape angle stays free.
+//!
+//! Where the user leaves a choice open, flyby takes the path whose distance to
+//! the object follows the keyframes' distances most closely: it minimises
+//! `E = ∫₀¹ ln²(|p(t)| / r̂(t)) dt` with `r̂(t) = |P₀|^(1−t) |P₁|^t`. That is
+//! the path nearest to an orbit (or a spiral, when the distances differ), and
+//! `E` grows without bound as the path nears the object, so the choice also
+//! stays clear of it. Branches are ranked by the same `E`.
+
+use super::segment::golden_section_min;
+use super::{PathError, Segment};
+use crate::math::{Frame, Quat, solve_a_i_abar};
+use glam::DVec3;
+use std::f64::consts::{PI, TAU};
+
+/// How a keyframe's camera is turned about its view axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Orientation {
+    /// Image up as close as possible to world +Y, then rolled by this many
+    /// radians (right-hand rule about the axis from the object to the camera).
+    Roll(f64),
+    /// Whatever the path needs: the solver chooses.
+    Free,
+}
+
+impl Orientation {
+    /// Image up as close as possible to world +Y.
+    pub const LEVEL: Orientation = Orientation::Roll(0.0);
+}
+
+/// Which of the paths that meet both end orientations to take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Branch {
+    /// The one with the smaller distance deviation `E`.
+    #[default]
+    Preferred,
+    /// The other one.
+    Alternate,
+}
+
+/// A two-keyframe problem in the form users give it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KeyframePair {
+    pub start: DVec3,
+    pub end: DVec3,
+    pub start_orientation: Orientation,
+    pub end_orientation: Orientation,
+    /// The shape angle `σ = φ₁ − φ₀` in radians; `None` lets the solver choose.
+    pub shape: Option<f64>,
+    pub branch: Branch,
+}
+
+/// A solved pair: the segment and how many branches met the end orientations
+/// (0 when the end was free).
+#[derive(Clone, Debug)]
+pub struct Solution {
+    pub segment: Segment,
+    pub branches: usize,
+}
+
+/// How finely the free angles are scanned before refinement: 5° steps, well
+/// below the width of any basin of `E` (the path changes smoothly with them).
+const ANGLE_SCAN_STEPS: usize = 72;
+/// How finely `δ` is scanned for roots of the end-orientation equation.
+const ROOT_SCAN_STEPS: usize = 720;
+/// Below this `sin` of the angle between the view axis and world Y, "level"
+/// is undefined: the camera looks straight up or down.
+const LEVEL_POLE_SIN: f64 = 1e-9;
+/// Refinement tolerance for the free angles (radians).
+const ANGLE_TOL: f64 = 1e-11;
+
+/// The angle that rolls the ERF of `s` onto the level frame at `s i s̄`, or
+/// `None` straight above or below the object.
+pub fn level_roll(s: Quat) -> Option<f64> {
+    let erf = Frame::euler_rodrigues(s);
+    let level = level_frame(erf.e1)?;
+    Some(erf.roll_to(&level))
+}
+
+/// The level frame with view axis `e1`: `e₃` (image up) is world +Y made
+/// perpendicular to `e₁`, `e₂ = e₃ × e₁` (image right).
+pub fn level_frame(e1: DVec3) -> Option<Frame> {
+    let up = DVec3::Y.reject_from_normalized(e1);
+    if up.length() < LEVEL_POLE_SIN {
+        return None;
+    }
+    let e3 = up.normalize();
+    Some(Frame {
+        e1,
+        e2: e3.cross(e1),
+        e3,
+    })
+}
+
+/// Solve a two-keyframe problem (MATH §5–6); keyframes are numbered
+/// `first` and `first + 1` in errors.
+pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathError> {
+    let s0 = solve_a_i_abar(pair.start).ok_or(PathError::AtObject { keyframe: first })?;
+    let s1 = solve_a_i_abar(pair.end).ok_or(PathError::AtObject {
+        keyframe: first + 1,
+    })?;
+    let target = |o: Orientation, s: Quat, k: usize| -> Result<Option<f64>, PathError> {
+        match o {
+            Orientation::Free => Ok(None),
+            Orientation::Roll(r) => Ok(Some(
+                level_roll(s).ok_or(PathError::LevelUndefined { keyframe: k })? + r,
+            )),
+        }
+    };
+    let start = target(pair.start_orientation, s0, first)?;
+    let end = target(pair.end_orientation, s1, first + 1)?;
+    let problem = Problem {
+        s0,
+        s1,
+        r0: pair.start.length(),
+        r1: pair.end.length(),
+    };
+
+    let (phi, branches) = match (start, end) {
+        (Some(a0), Some(a1)) => {
+            let phi0 = a0 / 2.0;
+            let mut candidates: Vec<([f64; 3], f64)> = problem
+                .end_roots(phi0, a1)
+                .into_iter()
+                .map(|delta| problem.with_shape(phi0, phi0 + delta, pair.shape))
+                .collect();
+            // Stable: equal deviations keep the scan's order of δ.
+            candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let n = candidates.len();
+            let pick = match pair.branch {
+                Branch::Preferred => 0,
+                Branch::Alternate => 1,
+            };
+            let phi = candidates.get(pick).ok_or(PathError::NoBranch {
+                keyframe: first,
+                branch: pair.branch,
+                found: n,
+            })?;
+            (phi.0, n)
+        }
+        (_, None) => {
+            // Both ends free: the start is level (straight above or below
+            // the object, the ERF of solve(P₀)), a deterministic choice.
+            let phi0 = start.or_else(|| level_roll(s0)).unwrap_or(0.0) / 2.0;
+            (problem.best_delta(phi0, pair.shape), 0)
+        }
+        (None, Some(a1)) => {
+            let phi = problem.best_delta(0.0, pair.shape);
+            let seg = Segment::from_solutions(s0, s1, phi);
+            let psi = seg
+                .rmdf(1.0)
+                .roll_to(&rolled(Frame::euler_rodrigues(s1), a1))
+                / 2.0;
+            (phi.map(|x| x + psi), 0)
+        }
+    };
+    if pair.branch == Branch::Alternate && branches == 0 {
+        return Err(PathError::NoBranch {
+            keyframe: first,
+            branch: Branch::Alternate,
+            found: 0,
+        });
+    }
+    Ok(Solution {
+        segment: Segment::from_solutions(s0, s1, phi),
+        branches,
+    })
+}
+
+/// `f` rolled by `angle` about `e₁`.
+fn rolled(f: Frame, angle: f64) -> Frame {
+    let (s, c) = angle.sin_cos();
+    Frame {
+        e1: f.e1,
+        e2: f.e2 * c + f.e3 * s,
+        e3: f.e3 * c - f.e2 * s,
+    }
+}
+
+/// Wrap an angle into `(−π, π]`.
+fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(TAU);
+    if w > PI { w - TAU } else { w }
+}
+
+struct Problem {
+    s0: Quat,
+    s1: Quat,
+    r0: f64,
+    r1: f64,
+}
+
+impl Problem {
+    /// The distance deviation `E` of the segment with these angles.
+    fn deviation(&self, phi: [f64; 3]) -> f64 {
+        const SAMPLES: usize = 64;
+        let seg = Segment::from_solutions(self.s0, self.s1, phi);
+        let (l0, l1) = (self.r0.ln(), self.r1.ln());
+        let sum: f64 = (0..SAMPLES)
+            .map(|i| {
+                let t = (i as f64 + 0.5) / SAMPLES as f64;
+                let d = seg.distance(t).ln() - ((1.0 - t) * l0 + t * l1);
+                d * d
+            })
+            .sum();
+        let e = sum / SAMPLES as f64;
+        if e.is_nan() { f64::INFINITY } else { e }
+    }
+
+    /// The angles for `φ₀, φ₂` with the given shape, or the best one; and `E`.
+    fn with_shape(&self, phi0: f64, phi2: f64, shape: Option<f64>) -> ([f64; 3], f64) {
+        let at = |sigma: f64| [phi0, phi0 + sigma, phi2];
+        let sigma = match shape {
+            Some(s) => s,
+            None => minimize_periodic(|sigma| self.deviation(at(sigma))).0,
+        };
+        (at(sigma), self.deviation(at(sigma)))
+    }
+
+    /// The angles minimising `E` over `δ` (and `σ` unless given), for a fixed `φ₀`.
+    fn best_delta(&self, phi0: f64, shape: Option<f64>) -> [f64; 3] {
+        let (delta, _) = minimize_periodic(|delta| self.with_shape(phi0, phi0 + delta, shape).1);
+        self.with_shape(phi0, phi0 + delta, shape).0
+    }
+
+    /// The roll from the ERF of `solve(P₁)` to the RMDF at t = 1.
+    fn end_roll(&self, phi0: f64, phi2: f64) -> f64 {
+        let seg = Segment::from_solutions(self.s0, self.s1, [phi0, 0.0, phi2]);
+        Frame::euler_rodrigues(self.s1).roll_to(&seg.rmdf(1.0))
+    }
+
+    /// Every `δ ∈ [0, 2π)` for which the end frame is rolled by `target` from
+    /// the ERF of `solve(P₁)`: a scan for sign changes of the wrapped residual
+    /// (skipping its 2π jumps), each refined by bisection.
+    fn end_roots(&self, phi0: f64, target: f64) -> Vec<f64> {
+        let residual = |delta: f64| wrap(self.end_roll(phi0, phi0 + delta) - target);
+        let step = TAU / ROOT_SCAN_STEPS as f64;
+        let mut roots = Vec::new();
+        let mut prev = (0.0, residual(0.0));
+        for k in 1..=ROOT_SCAN_STEPS {
+            let x = k as f64 * step;
+            let cur = (x, residual(x));
+            if prev.1 == 0.0 {
+                roots.push(prev.0);
+            } else if prev.1.signum() != cur.1.signum() && (prev.1 - cur.1).abs() < PI {
+                let (mut lo, mut hi) = (prev, cur);
+                for _ in 0..80 {
+                    let mid_x = 0.5 * (lo.0 + hi.0);
+                    let mid = (mid_x, residual(mid_x));
+                    if mid.1.signum() == lo.1.signum() {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
+                }
+                roots.push(0.5 * (lo.0 + hi.0));
+            }
+            prev = cur;
+        }
+        roots
+    }
+}
+
+/// Minimum of a 2π-periodic function: a scan, then golden-section refinement
+/// in the best sample's neighbourhood. Returns `(argument in [0, 2π), value)`.
+fn minimize_periodic(f: impl Fn(f64) -> f64) -> (f64, f64) {
+    let step = TAU / ANGLE_SCAN_STEPS as f64;
+    let best = (0..ANGLE_SCAN_STEPS)
+        .map(|k| k as f64 * step)
+        .map(|x| (x, f(x)))
+        .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+    let refined = golden_section_min(&f, best.0 - step, best.0 + step, ANGLE_TOL);
+    let out = if refined.1 < best.1 { refined } else { best };
+    (out.0.rem_euclid(TAU), out.1)
+}
