@@ -17,6 +17,10 @@
 use crate::math::{Bernstein, Frame, Quat, erf_spin, norm_sq_poly, pcurve, solve_a_i_abar};
 use glam::DVec3;
 
+/// `|b|` relative to `|A₀||A₂|` below which `b` is rounding noise of zero:
+/// a few hundred ulps of the product that forms it.
+const RADIAL_B_TOL: f64 = 1e-14;
+
 /// A quartic P-curve segment and its RMDF.
 #[derive(Clone, Debug)]
 pub struct Segment {
@@ -61,8 +65,14 @@ impl Segment {
         let a0 = s0 * Quat::u(phi[0]);
         let a2 = s1 * Quat::u(phi[2]);
         let b = (a0 * Quat::I * a2.conj()).vect();
-        // b = 0 only for a radial path (P₁ = cP₀, c > 0, φ₂ − φ₀ = ±π/2).
-        let a1 = solve_a_i_abar(b).map_or(Quat::ZERO, |s| s * Quat::u(phi[1]));
+        // b = 0 only for a radial path (P₁ = cP₀, c > 0, φ₂ − φ₀ = ±π/2);
+        // there rounding leaves |b| ≈ 1e-16·|A₀||A₂|, whose square root
+        // would put a spurious 1e-8 into A₁.
+        let radial = b.length() <= RADIAL_B_TOL * (a0.norm() * a2.norm());
+        let a1 = match solve_a_i_abar(b) {
+            Some(s) if !radial => s * Quat::u(phi[1]),
+            _ => Quat::ZERO,
+        };
         let a = Bernstein::new(vec![a0, a1, a2]);
 
         let a0c_a1 = a0.conj() * a1;
