@@ -1,42 +1,52 @@
 use flyby::path::*;
 use glam::DVec3;
 fn main() {
-    for (p0, p1) in [
-        (DVec3::new(0.0, 1.0, 3.0), DVec3::new(3.0, 1.0, 0.0)),
-        (DVec3::new(0.0, 1.0, 3.0), DVec3::new(0.0, 1.0, -3.0)),
-        (DVec3::new(1.0, 2.0, 10.0), DVec3::new(10.0, 5.0, 0.0)),
+    let at = |a: f64, el: f64| {
+        DVec3::new(
+            a.to_radians().sin() * el.to_radians().cos(),
+            el.to_radians().sin(),
+            a.to_radians().cos() * el.to_radians().cos(),
+        ) * 4.0
+    };
+    for (a0, e0, a1, e1, r0, r1) in [
+        (-50.0, 8.0, 50.0, 8.0, 0.0, 0.0),
+        (-50.0, 15.0, 50.0, 15.0, 0.0, 0.0),
+        (-50.0, 15.0, 50.0, 15.0, -10.0, 10.0),
+        (-50.0, 15.0, 50.0, 15.0, 10.0, -10.0),
+        (-50.0, 15.0, 50.0, 15.0, 0.0, -15.0),
+        (-50.0, 15.0, 50.0, 15.0, 0.0, 15.0),
     ] {
-        for branch in [Branch::Preferred, Branch::Alternate] {
-            let spec = PathSpec::Keyframes(KeyframePair {
-                start: p0,
-                end: p1,
-                start_orientation: Orientation::LEVEL,
-                end_orientation: Orientation::LEVEL,
-                shape: None,
-                branch,
-            });
-            let t0 = std::time::Instant::now();
-            match CameraPath::new(&spec, Distance::Curve) {
-                Ok(path) => {
-                    let s = &path.segment;
-                    let lev1 = level_frame(s.rmdf(1.0).e1).unwrap();
-                    let lev0 = level_frame(s.rmdf(0.0).e1).unwrap();
-                    let ds: Vec<String> = (0..=8)
-                        .map(|i| format!("{:.2}", s.distance(i as f64 / 8.0)))
-                        .collect();
-                    println!(
-                        "{branch:?} branches {} phi {:?} roll0 {:.2e} roll1 {:.2e} closest {:?} dist {:?} {:?}",
-                        path.branches,
-                        s.phi,
-                        s.rmdf(0.0).roll_to(&lev0),
-                        s.rmdf(1.0).roll_to(&lev1),
-                        s.closest_approach(),
-                        ds,
-                        t0.elapsed()
-                    );
-                }
-                Err(e) => println!("{branch:?}: {e}"),
-            }
+        let base = KeyframePair {
+            start: at(a0, e0),
+            end: at(a1, e1),
+            start_orientation: Orientation::Roll(f64::to_radians(r0)),
+            end_orientation: Orientation::Roll(f64::to_radians(r1)),
+            shape: None,
+            branch: Branch::Preferred,
+        };
+        let Ok(path) = CameraPath::new(&PathSpec::Keyframes(base), Distance::Constant) else {
+            println!("err");
+            continue;
+        };
+        let s = &path.segment;
+        let n = 200;
+        let mut miny = 9.0f64;
+        let mut maxy = -9.0f64;
+        let mut tilt = 0.0f64;
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            let o = s.position(t).normalize();
+            miny = miny.min(o.y);
+            maxy = maxy.max(o.y);
+            let f = s.rmdf(t);
+            let l = level_frame(f.e1).unwrap();
+            tilt = tilt.max(l.roll_to(&f).abs());
         }
+        println!(
+            "{a0},{e0} -> {a1},{e1} roll {r0} {r1}: elev {:.1}..{:.1}, max tilt {:.2}°",
+            miny.asin().to_degrees(),
+            maxy.asin().to_degrees(),
+            tilt.to_degrees()
+        );
     }
 }

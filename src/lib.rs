@@ -1,3 +1,34 @@
-//! flyby: placeholder
+//! flyby renders camera fly-by frames of a 3D object.
+//!
+//! A scene file names an OBJ mesh placed at the origin and two camera
+//! keyframes. [`path`] turns them into a quartic P-curve `p(t) = A(t) i Ā(t)`
+//! with its rational rotation-minimizing directed frame (RMDF): the camera
+//! always looks exactly at the object and never spins about its view axis
+//! more than it must. [`render`] ray-traces each frame (obvhs BVH, rayon) and
+//! [`output`] writes PNG or EXR files.
+//!
+//! # Conventions
+//!
+//! - **World**: right-handed, `+Y` up, the object at the origin. Quaternion
+//!   units `i, j, k` are the world axes `x, y, z`.
+//! - **Path frame** `(e₁, e₂, e₃)`: `e₁ = p/|p|` points from the object to
+//!   the camera; the camera looks along `−e₁`.
+//! - **Camera axes** (as glTF and OpenGL): `+X` image right `= e₂`, `+Y` image
+//!   up `= e₃`, `+Z = e₁` behind the camera; it looks along `−Z`.
+//!   [`path::CameraPose::orientation`] is the world-from-camera rotation.
+//! - **Level** orientation: image up as close as possible to world `+Y`.
+//!   A **roll** of ρ turns the camera by ρ about `+Z` (right-hand rule):
+//!   positive roll turns the image's content clockwise.
+//! - **Angles**: degrees in files (`*_deg` keys), radians in code.
+//! - **Parameters**: `t ∈ [0, 1]` is the curve parameter, not arc length.
+//! - **Precision**: camera math in f64; ray tracing in f32, converted once
+//!   per frame in [`render::camera`].
+//! - **Images**: pixel (0, 0) is the top-left; PNG is 8-bit sRGB, EXR is
+//!   linear.
+
 pub mod math;
+pub mod output;
 pub mod path;
+pub mod poses;
+pub mod render;
+pub mod scene;

@@ -1,3 +1,42 @@
-fn main() {
-    println!("Hello, world!");
+//! The `flyby` command line.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Render camera fly-by frames of a 3D object along exact rotation-minimizing camera paths.
+///
+/// Exit codes: 0 success, 2 bad input or any other error.
+#[derive(Parser)]
+#[command(name = "flyby", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render the frames of a scene into image files (PNG or EXR) with a manifest.
+    Render(cmd::render::RenderArgs),
+    /// Write the per-frame camera poses of a scene as CSV and JSON.
+    Path(cmd::path::PathArgs),
+    /// Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense).
+    Bench(cmd::bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => cmd::render::run(a),
+        Command::Path(a) => cmd::path::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
 }

@@ -33,7 +33,7 @@ fn pair() -> impl Strategy<Value = KeyframePair> {
         position(),
         orientation(),
         orientation(),
-        prop::option::of(0.0..6.28f64),
+        prop::option::of(0.0..std::f64::consts::TAU),
     )
         .prop_map(
             |(start, end, start_orientation, end_orientation, shape)| KeyframePair {

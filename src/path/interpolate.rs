@@ -36,7 +36,8 @@ impl Orientation {
 }
 
 /// Which of the paths that meet both end orientations to take.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Branch {
     /// The one with the smaller distance deviation `E`.
     #[default]

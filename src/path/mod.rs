@@ -41,7 +41,8 @@ pub enum PathSpec {
 /// How the camera's distance to the object varies along the path. Every
 /// profile keeps the direction `o(t) = p(t)/|p(t)|` and hence the same RMDF
 /// (MATH §6).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Distance {
     /// `|p(t)|`: the P-curve itself.
     #[default]

@@ -8,7 +8,8 @@
 use std::f64::consts::PI;
 
 /// How frames are spread along the path.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Spacing {
     /// Equal steps in the curve parameter `t` (not equal steps in distance).
     Uniform,
@@ -18,7 +19,8 @@ pub enum Spacing {
 }
 
 /// Easing of the frames' progress `u ∈ [0, 1]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Ease {
     #[default]
     None,

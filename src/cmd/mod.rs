@@ -1,0 +1,42 @@
+//! Subcommands.
+
+pub mod bench;
+pub mod path;
+pub mod render;
+
+use anyhow::Context;
+use flyby::path::CameraPath;
+use flyby::render::mesh::Mesh;
+use flyby::scene::Scene;
+use std::path::Path;
+
+/// Load and validate a scene (errors carry file, line and column).
+pub fn load_scene(file: &Path) -> anyhow::Result<(Scene, CameraPath)> {
+    Ok(Scene::load(file)?)
+}
+
+/// Load the scene's mesh, placed and coloured as the scene says; warnings go to stderr.
+pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
+    let m = &scene.mesh;
+    let (mut mesh, warnings) = Mesh::load(&m.path)
+        .with_context(|| format!("scene {}: mesh.path", scene.file.display()))?;
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+    mesh.place(&m.path, m.recenter, m.radius)?;
+    if let Some(c) = m.color {
+        mesh.set_color(c);
+    }
+    Ok(mesh)
+}
+
+/// Create `dir` if needed and check that files can be created in it.
+pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{what} {}: cannot create the directory", dir.display()))?;
+    let probe = dir.join(".flyby-write-test");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("{what} {}: the directory is not writable", dir.display()))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}

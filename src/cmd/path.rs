@@ -1,0 +1,58 @@
+//! `flyby path SCENE`: export the per-frame camera poses.
+
+use super::{ensure_writable_dir, load_scene};
+use anyhow::Context;
+use flyby::output::write_bytes_atomically;
+use flyby::poses::{PoseDocument, write_csv};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct PathArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Write the CSV here ("-" for standard output). Default: poses.csv in the output directory.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Write the JSON here ("-" for standard output). Default: poses.json in the output directory.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// The output directory for the default file names (default: the scene's output.directory).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+}
+
+pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
+    let (scene, path) = load_scene(&args.scene)?;
+    let doc = PoseDocument::new(&scene, &path);
+    let mut csv = Vec::new();
+    write_csv(&mut csv, &doc.poses)?;
+    let json = serde_json::to_vec_pretty(&doc)?;
+
+    let dir = args
+        .output
+        .clone()
+        .unwrap_or_else(|| scene.output.directory.clone());
+    let targets = match (&args.csv, &args.json) {
+        (None, None) => vec![(dir.join("poses.csv"), csv), (dir.join("poses.json"), json)],
+        (c, j) => c
+            .iter()
+            .map(|p| (p.clone(), csv.clone()))
+            .chain(j.iter().map(|p| (p.clone(), json.clone())))
+            .collect(),
+    };
+    for (target, bytes) in targets {
+        if target.as_os_str() == "-" {
+            std::io::stdout().write_all(&bytes)?;
+            continue;
+        }
+        if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
+            ensure_writable_dir(parent, "pose file folder")?;
+        }
+        write_bytes_atomically(&target, &bytes)
+            .with_context(|| format!("writing {}", target.display()))?;
+        eprintln!("wrote {}", target.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,338 @@
+//! `flyby render SCENE`: render every frame (or a range) to image files.
+
+use super::{ensure_writable_dir, load_mesh, load_scene};
+use anyhow::{Context, bail};
+use flyby::output::{write_bytes_atomically, write_frame};
+use flyby::poses::{FramePose, PathSummary, frame_poses, summary};
+use flyby::render::{FrameImage, RayCounts, Renderer};
+use flyby::scene::ImageFormat;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::ops::Range;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Frames to render: N, A..B (B excluded) or A..=B; frames count from 0. Default: all.
+    #[arg(long, value_name = "RANGE")]
+    frames: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+    /// Print nothing but warnings and errors.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Output directory (default: the scene's output.directory).
+    #[arg(long, short, value_name = "DIR")]
+    output: Option<PathBuf>,
+    /// Image format (default: the scene's output.format).
+    #[arg(long, value_enum)]
+    format: Option<ImageFormat>,
+}
+
+/// Parse `N`, `A..B` or `A..=B` against a scene of `frames` frames.
+pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Range<usize>> {
+    let num = |s: &str| -> anyhow::Result<usize> {
+        s.trim()
+            .parse()
+            .with_context(|| format!("--frames {text}: {s:?} is not a frame number"))
+    };
+    let range = if let Some((a, b)) = text.split_once("..=") {
+        num(a)?..num(b)? + 1
+    } else if let Some((a, b)) = text.split_once("..") {
+        num(a)?..num(b)?
+    } else {
+        let n = num(text)?;
+        n..n + 1
+    };
+    if range.is_empty() {
+        bail!("--frames {text}: the range is empty");
+    }
+    if range.end > frames {
+        bail!("--frames {text}: the scene has {frames} frames, numbered 0..{frames}");
+    }
+    Ok(range)
+}
+
+/// The render manifest written beside the frames.
+#[derive(Serialize)]
+struct Manifest<'a> {
+    flyby_version: &'static str,
+    scene_file: String,
+    scene_text: &'a str,
+    conventions: &'static str,
+    mesh: MeshFacts,
+    camera: &'a flyby::scene::CameraSettings,
+    render: &'a flyby::scene::RenderSettings,
+    format: ImageFormat,
+    path: PathSummary,
+    frames: Vec<ManifestFrame>,
+}
+
+#[derive(Serialize)]
+struct MeshFacts {
+    file: String,
+    triangles: usize,
+    bounding_radius: f32,
+    normals: &'static str,
+}
+
+#[derive(Serialize)]
+struct ManifestFrame {
+    file: String,
+    #[serde(flatten)]
+    pose: FramePose,
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    let (scene, path) = load_scene(&args.scene)?;
+    let cam = &scene.camera;
+    let range = match &args.frames {
+        Some(f) => parse_frames(f, cam.frames)?,
+        None => 0..cam.frames,
+    };
+    let mut output = scene.output.clone();
+    if let Some(dir) = &args.output {
+        output.directory = dir.clone();
+    }
+    if let Some(f) = args.format {
+        output.format = f;
+    }
+    let mesh = load_mesh(&scene)?;
+    ensure_writable_dir(&output.directory, "output directory")?;
+
+    let poses = frame_poses(&scene, &path);
+    let radius = mesh.bounding_radius();
+    warn_inside_bounding_sphere(&poses[range.clone()], radius);
+
+    let threads = args.threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |n| n as usize,
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let facts = MeshFacts {
+        file: scene.mesh.path.display().to_string(),
+        triangles: mesh.indices.len(),
+        bounding_radius: radius,
+        normals: if mesh.file_normals {
+            "from the file"
+        } else {
+            "computed (area-weighted)"
+        },
+    };
+    let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
+
+    let progress = Progress::new(range.len() as u64, args.quiet);
+    let start = Instant::now();
+    let mut rays = RayCounts::default();
+    let background = scene.render.background;
+    // Frames are encoded and written on their own thread, so the renderer
+    // goes on with the next frame meanwhile.
+    let (send, receive) = mpsc::sync_channel::<(PathBuf, FrameImage)>(1);
+    let format = output.format;
+    let writer = std::thread::spawn(move || -> anyhow::Result<()> {
+        for (file, image) in receive {
+            write_frame(&file, format, &image, background)
+                .with_context(|| format!("writing {}", file.display()))?;
+        }
+        Ok(())
+    });
+    let mut rendered = Vec::new();
+    for frame in range.clone() {
+        let pose = &poses[frame];
+        let (image, counts) = pool.install(|| renderer.render(frame, path.pose(pose.t)));
+        rays += counts;
+        let file = output.directory.join(output.file_name(frame));
+        if send.send((file.clone(), image)).is_err() {
+            break; // the writer failed; its error is reported below
+        }
+        rendered.push(ManifestFrame {
+            file: output.file_name(frame),
+            pose: pose.clone(),
+        });
+        progress.frame_done(start.elapsed(), &rays);
+    }
+    drop(send);
+    writer.join().expect("the writer thread does not panic")?;
+    let wall = start.elapsed();
+    progress.finish();
+
+    let manifest = Manifest {
+        flyby_version: env!("CARGO_PKG_VERSION"),
+        scene_file: scene.file.display().to_string(),
+        scene_text: &scene.text,
+        conventions: flyby::poses::CONVENTIONS,
+        mesh: facts,
+        camera: cam,
+        render: &scene.render,
+        format: output.format,
+        path: summary(&path),
+        frames: rendered,
+    };
+    write_bytes_atomically(
+        &output.directory.join("manifest.json"),
+        &serde_json::to_vec_pretty(&manifest)?,
+    )?;
+
+    if !args.quiet {
+        let r = &scene.render;
+        let samples =
+            range.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
+        let secs = wall.as_secs_f64();
+        eprintln!(
+            "rendered {} frames ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
+            range.len(),
+            r.width,
+            r.height,
+            r.samples,
+            range.len() as f64 / secs,
+            samples / secs / 1e6,
+            total_rays(&rays) / secs / 1e6,
+            renderer.build_time.as_secs_f64() * 1e3,
+            output.directory.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn total_rays(r: &RayCounts) -> f64 {
+    (r.primary + r.shadow + r.sky) as f64
+}
+
+/// Warn, naming the frames, where the camera is inside the mesh's bounding sphere.
+fn warn_inside_bounding_sphere(poses: &[FramePose], radius: f32) {
+    let inside: Vec<usize> = poses
+        .iter()
+        .filter(|p| p.distance < f64::from(radius))
+        .map(|p| p.frame)
+        .collect();
+    if inside.is_empty() {
+        return;
+    }
+    eprintln!(
+        "warning: the camera is inside the mesh's bounding sphere (radius {radius}) in frames {}; parts of the mesh may be behind it or clipped",
+        compress_ranges(&inside)
+    );
+}
+
+/// `[1,2,3,7]` as `"1..=3, 7"`.
+fn compress_ranges(v: &[usize]) -> String {
+    let mut parts = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let mut j = i;
+        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
+            j += 1;
+        }
+        parts.push(if i == j {
+            v[i].to_string()
+        } else {
+            format!("{}..={}", v[i], v[j])
+        });
+        i = j + 1;
+    }
+    parts.join(", ")
+}
+
+/// A progress bar on a terminal; plain lines at most once a second otherwise.
+struct Progress {
+    bar: Option<ProgressBar>,
+    total: u64,
+    done: std::cell::Cell<u64>,
+    last_line: std::cell::Cell<Option<Instant>>,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(total: u64, quiet: bool) -> Progress {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} frames  {elapsed} elapsed, ETA {eta}  {msg}",
+                )
+                .expect("valid template"),
+            );
+            b
+        });
+        Progress {
+            bar,
+            total,
+            done: 0.into(),
+            last_line: None.into(),
+            quiet,
+        }
+    }
+
+    fn frame_done(&self, elapsed: Duration, rays: &RayCounts) {
+        let done = self.done.get() + 1;
+        self.done.set(done);
+        let rate = total_rays(rays) / elapsed.as_secs_f64().max(1e-9) / 1e6;
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!("{rate:.1} Mrays/s"));
+            bar.set_position(done);
+            return;
+        }
+        if self.quiet {
+            return;
+        }
+        let now = Instant::now();
+        let due = self
+            .last_line
+            .get()
+            .is_none_or(|t| now - t >= Duration::from_secs(1));
+        if due || done == self.total {
+            self.last_line.set(Some(now));
+            let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;
+            eprintln!(
+                "frame {done}/{} done, {:.1} s elapsed, ETA {eta:.1} s, {rate:.1} Mrays/s",
+                self.total,
+                elapsed.as_secs_f64()
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_ranges() {
+        assert_eq!(parse_frames("3", 10).unwrap(), 3..4);
+        assert_eq!(parse_frames("2..5", 10).unwrap(), 2..5);
+        assert_eq!(parse_frames("2..=5", 10).unwrap(), 2..6);
+        assert_eq!(parse_frames("0..10", 10).unwrap(), 0..10);
+        assert_eq!(
+            parse_frames("5..11", 10).unwrap_err().to_string(),
+            "--frames 5..11: the scene has 10 frames, numbered 0..10"
+        );
+        assert_eq!(
+            parse_frames("5..5", 10).unwrap_err().to_string(),
+            "--frames 5..5: the range is empty"
+        );
+        assert_eq!(
+            parse_frames("a..5", 10).unwrap_err().to_string(),
+            "--frames a..5: \"a\" is not a frame number"
+        );
+    }
+
+    #[test]
+    fn ranges_compress() {
+        assert_eq!(compress_ranges(&[1, 2, 3, 7, 9, 10]), "1..=3, 7, 9..=10");
+    }
+}

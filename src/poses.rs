@@ -1,0 +1,136 @@
+//! Per-frame camera poses: what `flyby path` exports and the render manifest
+//! records.
+
+use crate::path::CameraPath;
+use crate::scene::Scene;
+use serde::Serialize;
+use std::io::Write;
+
+/// One frame's camera. Camera axes: `+X` image right, `+Y` image up, looking
+/// along `−Z`; `world_from_camera` is row-major with those axes as columns.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FramePose {
+    pub frame: usize,
+    /// Curve parameter in [0, 1].
+    pub t: f64,
+    /// Seconds from the first frame: `frame / fps`.
+    pub time_s: f64,
+    pub position: [f64; 3],
+    /// World-from-camera rotation as a unit quaternion `[w, x, y, z]`.
+    pub orientation: [f64; 4],
+    /// Row-major 3×3 world-from-camera rotation.
+    pub world_from_camera: [[f64; 3]; 3],
+    /// Distance from the camera to the object (the origin).
+    pub distance: f64,
+    /// Analytic spin `ω₁` of the camera's frame (the RMDF) about the view
+    /// axis, radians per unit t: zero up to rounding.
+    pub omega1: f64,
+    /// The same for the Euler–Rodrigues frame, for comparison.
+    pub omega1_erf: f64,
+}
+
+/// Facts about the whole path.
+#[derive(Clone, Debug, Serialize)]
+pub struct PathSummary {
+    /// The free angles `[φ₀, φ₁, φ₂]` in degrees.
+    pub phi_deg: [f64; 3],
+    /// The shape angle `φ₁ − φ₀` in degrees (the scene's `camera.shape_deg`).
+    pub shape_deg: f64,
+    /// Paths that met both end orientations (0 when not solved for them).
+    pub branches: usize,
+    /// Closest approach of the camera to the object.
+    pub closest_approach: Approach,
+    /// Length of the camera's path.
+    pub length: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Approach {
+    pub t: f64,
+    pub distance: f64,
+}
+
+/// The poses of every frame of the scene.
+pub fn frame_poses(scene: &Scene, path: &CameraPath) -> Vec<FramePose> {
+    let cam = &scene.camera;
+    let ts = path.frame_params(cam.frames, cam.spacing, cam.ease);
+    ts.iter()
+        .enumerate()
+        .map(|(frame, &t)| {
+            let pose = path.pose(t);
+            let m = pose.world_from_camera();
+            let q = pose.orientation;
+            FramePose {
+                frame,
+                t,
+                time_s: frame as f64 / cam.fps,
+                position: pose.position.to_array(),
+                orientation: [q.w, q.x, q.y, q.z],
+                world_from_camera: [0, 1, 2].map(|r| m.row(r).to_array()),
+                distance: pose.position.length(),
+                omega1: path.segment.rmdf_spin(t),
+                omega1_erf: path.segment.erf_spin(t),
+            }
+        })
+        .collect()
+}
+
+pub fn summary(path: &CameraPath) -> PathSummary {
+    let phi = path.segment.phi;
+    let (t, distance) = path.closest_approach();
+    let arc = crate::path::ArcLength::new(|t| path.velocity(t).length());
+    PathSummary {
+        phi_deg: phi.map(f64::to_degrees),
+        shape_deg: (phi[1] - phi[0]).to_degrees(),
+        branches: path.branches,
+        closest_approach: Approach { t, distance },
+        length: arc.total(),
+    }
+}
+
+/// The CSV header; one row per frame follows, in this column order.
+pub const CSV_HEADER: &str = "frame,t,time_s,x,y,z,qw,qx,qy,qz,r00,r01,r02,r10,r11,r12,r20,r21,r22,distance,omega1,omega1_erf";
+
+/// Write poses as CSV (numbers in Rust's shortest round-trip form).
+pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<()> {
+    writeln!(out, "{CSV_HEADER}")?;
+    for p in poses {
+        let mut row = vec![p.frame.to_string(), p.t.to_string(), p.time_s.to_string()];
+        row.extend(p.position.iter().map(f64::to_string));
+        row.extend(p.orientation.iter().map(f64::to_string));
+        row.extend(p.world_from_camera.iter().flatten().map(f64::to_string));
+        row.extend(
+            [p.distance, p.omega1, p.omega1_erf]
+                .iter()
+                .map(f64::to_string),
+        );
+        writeln!(out, "{}", row.join(","))?;
+    }
+    Ok(())
+}
+
+/// The JSON pose document.
+#[derive(Serialize)]
+pub struct PoseDocument<'a> {
+    pub flyby_version: &'static str,
+    pub scene: String,
+    pub conventions: &'static str,
+    pub camera: &'a crate::scene::CameraSettings,
+    pub path: PathSummary,
+    pub poses: Vec<FramePose>,
+}
+
+pub const CONVENTIONS: &str = "world: right-handed, +Y up, object at the origin; camera: +X image right, +Y image up, looks along -Z; orientation = world_from_camera quaternion [w, x, y, z]; angles in radians unless named _deg; omega1 in radians per unit t";
+
+impl<'a> PoseDocument<'a> {
+    pub fn new(scene: &'a Scene, path: &CameraPath) -> Self {
+        PoseDocument {
+            flyby_version: env!("CARGO_PKG_VERSION"),
+            scene: scene.file.display().to_string(),
+            conventions: CONVENTIONS,
+            camera: &scene.camera,
+            path: summary(path),
+            poses: frame_poses(scene, path),
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! The CPU ray tracer: a static mesh in an obvhs BVH built once per run,
+//! rendered frame by frame with rayon over tiles.
+
+pub mod accel;
+pub mod camera;
+pub mod mesh;
+pub mod sampler;
+pub mod shade;
+
+use crate::path::CameraPose;
+use crate::scene::RenderSettings;
+use camera::PinholeCamera;
+use glam::Vec3A;
+use mesh::Mesh;
+use rayon::prelude::*;
+use shade::SampleDims;
+pub use shade::{RayCounts, World};
+use std::time::Duration;
+
+/// Tile side in pixels: small enough to balance two cores on small frames,
+/// large enough that scheduling costs nothing.
+const TILE: u32 = 16;
+
+/// A rendered frame in linear light: RGB premultiplied by alpha (no
+/// background), coverage alpha, and view-axis depth (∞ where nothing is).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameImage {
+    pub width: u32,
+    pub height: u32,
+    /// Row-major, top row first: `[r, g, b, a]`.
+    pub rgba: Vec<[f32; 4]>,
+    pub depth: Vec<f32>,
+}
+
+impl FrameImage {
+    /// RGB composited over `background` (all linear).
+    pub fn over(&self, background: [f32; 3]) -> impl Iterator<Item = [f32; 3]> + '_ {
+        self.rgba
+            .iter()
+            .map(move |p| [0, 1, 2].map(|c| p[c] + (1.0 - p[3]) * background[c]))
+    }
+}
+
+pub struct Renderer {
+    pub world: World,
+    settings: RenderSettings,
+    fov_y: f64,
+    /// How long the BVH build took.
+    pub build_time: Duration,
+}
+
+impl Renderer {
+    /// Build the BVH of `mesh` (once) for rendering with `settings`.
+    pub fn new(mesh: Mesh, settings: &RenderSettings, fov_y: f64) -> Renderer {
+        let (accel, build_time) = accel::Accel::build(&mesh.triangles());
+        Renderer {
+            world: World::new(mesh, accel, settings),
+            settings: settings.clone(),
+            fov_y,
+            build_time,
+        }
+    }
+
+    pub fn camera(&self, pose: CameraPose) -> PinholeCamera {
+        PinholeCamera::new(pose, self.fov_y, self.settings.width, self.settings.height)
+    }
+
+    /// Render frame number `frame` (which seeds its samples) from `pose`, in
+    /// parallel on the current rayon pool.
+    pub fn render(&self, frame: usize, pose: CameraPose) -> (FrameImage, RayCounts) {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let cam = self.camera(pose);
+        let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+            .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
+            .collect();
+        let done: Vec<_> = tiles
+            .par_iter()
+            .map(|&(x0, y0)| self.tile(frame as u64, &cam, x0, y0))
+            .collect();
+
+        let mut image = FrameImage {
+            width: w,
+            height: h,
+            rgba: vec![[0.0; 4]; (w * h) as usize],
+            depth: vec![f32::INFINITY; (w * h) as usize],
+        };
+        let mut rays = RayCounts::default();
+        for ((x0, y0), (pixels, counts)) in tiles.iter().zip(done) {
+            rays += counts;
+            let tw = TILE.min(w - x0);
+            for (i, (rgba, depth)) in pixels.into_iter().enumerate() {
+                let (x, y) = (x0 + i as u32 % tw, y0 + i as u32 / tw);
+                let k = (y * w + x) as usize;
+                image.rgba[k] = rgba;
+                image.depth[k] = depth;
+            }
+        }
+        (image, rays)
+    }
+
+    /// One tile's pixels, row-major within the tile.
+    fn tile(
+        &self,
+        frame: u64,
+        cam: &PinholeCamera,
+        x0: u32,
+        y0: u32,
+    ) -> (Vec<([f32; 4], f32)>, RayCounts) {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let mut rays = RayCounts::default();
+        let mut out = Vec::with_capacity((TILE * TILE) as usize);
+        for y in y0..(y0 + TILE).min(h) {
+            for x in x0..(x0 + TILE).min(w) {
+                out.push(self.pixel(frame, cam, x, y, &mut rays));
+            }
+        }
+        (out, rays)
+    }
+
+    fn pixel(
+        &self,
+        frame: u64,
+        cam: &PinholeCamera,
+        x: u32,
+        y: u32,
+        rays: &mut RayCounts,
+    ) -> ([f32; 4], f32) {
+        let n = self.settings.samples;
+        let pixel = u64::from(y) * u64::from(self.settings.width) + u64::from(x);
+        let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
+        let (pos_seed, sky_seed) = (seed(0), seed(1));
+        let light_seeds: Vec<u32> = (0..self.settings.lights.len() as u64)
+            .map(|i| seed(2 + i))
+            .collect();
+        let mut light_u = vec![[0.0; 2]; light_seeds.len()];
+        let (mut color, mut alpha, mut depth) = (Vec3A::ZERO, 0.0, f32::INFINITY);
+        for s in 0..n {
+            let [ux, uy] = sampler::cmj(s, n, pos_seed);
+            let dir = cam.direction(
+                x as f32 + 0.5 + sampler::tent(ux),
+                y as f32 + 0.5 + sampler::tent(uy),
+            );
+            for (u, &ls) in light_u.iter_mut().zip(&light_seeds) {
+                *u = sampler::cmj(s, n, ls);
+            }
+            let dims = SampleDims {
+                sky: sampler::cmj(s, n, sky_seed),
+                lights: &light_u,
+            };
+            let sample = self
+                .world
+                .sample(cam.origin, dir, cam.forward(), &dims, rays);
+            color += sample.color;
+            alpha += sample.alpha;
+            depth = depth.min(sample.depth);
+        }
+        let inv = 1.0 / n as f32;
+        let c = color * inv;
+        ([c.x, c.y, c.z, alpha * inv], depth)
+    }
+}

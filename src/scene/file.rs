@@ -1,0 +1,211 @@
+//! The scene file as written: TOML, every table closed to unknown keys.
+//! [`super::Scene::load`] validates it into settings.
+
+use crate::path::{Branch, Distance, Ease, Spacing};
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub mesh: MeshTable,
+    pub camera: CameraTable,
+    #[serde(default)]
+    pub render: RenderTable,
+    #[serde(default)]
+    pub output: OutputTable,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshTable {
+    pub path: Spanned<String>,
+    #[serde(default = "yes")]
+    pub recenter: bool,
+    pub radius: Option<Spanned<f64>>,
+    pub color: Option<Spanned<[f64; 3]>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraTable {
+    #[serde(default = "default_fov")]
+    pub fov_y_deg: Spanned<f64>,
+    pub frames: Spanned<i64>,
+    #[serde(default = "default_fps")]
+    pub fps: Spanned<f64>,
+    #[serde(default)]
+    pub spacing: Spacing,
+    #[serde(default)]
+    pub ease: Ease,
+    #[serde(default)]
+    pub distance: Distance,
+    pub shape_deg: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub branch: Branch,
+    pub phi_deg: Option<Spanned<[f64; 3]>>,
+    pub keyframe: Spanned<Vec<KeyframeTable>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyframeTable {
+    pub position: Spanned<[f64; 3]>,
+    pub orientation: Option<Spanned<OrientationKind>>,
+    pub roll_deg: Option<Spanned<f64>>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OrientationKind {
+    Level,
+    Free,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderTable {
+    #[serde(default = "default_width")]
+    pub width: Spanned<i64>,
+    #[serde(default = "default_height")]
+    pub height: Spanned<i64>,
+    #[serde(default = "default_samples")]
+    pub samples: Spanned<i64>,
+    #[serde(default = "default_background")]
+    pub background: Spanned<[f64; 3]>,
+    #[serde(default = "default_sky")]
+    pub sky: Spanned<[f64; 3]>,
+    #[serde(default = "yes")]
+    pub ambient_occlusion: bool,
+    #[serde(default = "yes")]
+    pub ground: bool,
+    #[serde(default = "default_ground_color")]
+    pub ground_color: Spanned<[f64; 3]>,
+    #[serde(default = "default_lights")]
+    pub light: Vec<LightTable>,
+}
+
+impl Default for RenderTable {
+    fn default() -> Self {
+        RenderTable {
+            width: default_width(),
+            height: default_height(),
+            samples: default_samples(),
+            background: default_background(),
+            sky: default_sky(),
+            ambient_occlusion: true,
+            ground: true,
+            ground_color: default_ground_color(),
+            light: default_lights(),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightTable {
+    pub direction: Spanned<[f64; 3]>,
+    #[serde(default = "default_intensity")]
+    pub intensity: Spanned<f64>,
+    #[serde(default = "white")]
+    pub color: Spanned<[f64; 3]>,
+    #[serde(default = "default_light_angle")]
+    pub angle_deg: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputTable {
+    #[serde(default = "default_directory")]
+    pub directory: Spanned<String>,
+    #[serde(default)]
+    pub format: ImageFormat,
+    #[serde(default = "default_pattern")]
+    pub pattern: Spanned<String>,
+}
+
+impl Default for OutputTable {
+    fn default() -> Self {
+        OutputTable {
+            directory: default_directory(),
+            format: ImageFormat::default(),
+            pattern: default_pattern(),
+        }
+    }
+}
+
+/// The frame file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImageFormat {
+    /// 8-bit sRGB RGB, composited over the background.
+    #[default]
+    Png,
+    /// Linear f32 RGBA (premultiplied, coverage alpha) plus a depth channel Z.
+    Exr,
+}
+
+impl ImageFormat {
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Exr => "exr",
+        }
+    }
+}
+
+// Defaults not spanned in the file get an empty span at 0; they are valid by
+// construction, so no error ever points at them.
+fn unspanned<T>(v: T) -> Spanned<T> {
+    Spanned::new(0..0, v)
+}
+fn yes() -> bool {
+    true
+}
+fn default_fov() -> Spanned<f64> {
+    unspanned(40.0)
+}
+fn default_fps() -> Spanned<f64> {
+    unspanned(30.0)
+}
+fn default_width() -> Spanned<i64> {
+    unspanned(640)
+}
+fn default_height() -> Spanned<i64> {
+    unspanned(360)
+}
+fn default_samples() -> Spanned<i64> {
+    unspanned(16)
+}
+fn default_background() -> Spanned<[f64; 3]> {
+    unspanned([0.85, 0.87, 0.9])
+}
+fn default_sky() -> Spanned<[f64; 3]> {
+    unspanned([0.45, 0.5, 0.55])
+}
+fn default_ground_color() -> Spanned<[f64; 3]> {
+    unspanned([0.8, 0.8, 0.8])
+}
+fn white() -> Spanned<[f64; 3]> {
+    unspanned([1.0, 1.0, 1.0])
+}
+fn default_intensity() -> Spanned<f64> {
+    unspanned(2.5)
+}
+fn default_light_angle() -> Spanned<f64> {
+    unspanned(4.0)
+}
+fn default_lights() -> Vec<LightTable> {
+    vec![LightTable {
+        direction: unspanned([-0.5, 1.0, 0.6]),
+        intensity: default_intensity(),
+        color: white(),
+        angle_deg: default_light_angle(),
+    }]
+}
+fn default_directory() -> Spanned<String> {
+    unspanned("out".into())
+}
+fn default_pattern() -> Spanned<String> {
+    unspanned("frame_####".into())
+}

@@ -1,0 +1,441 @@
+//! Scene files: TOML in, validated settings and a solved camera path out.
+//!
+//! Paths inside a scene file are relative to the scene file. Every table
+//! rejects unknown keys, and every error names the file, line and column.
+
+mod error;
+mod file;
+
+pub use error::{Place, SceneError};
+pub use file::{ImageFormat, OrientationKind};
+
+use crate::path::{
+    CameraPath, Distance, Ease, KeyframePair, Orientation, PathError, PathSpec, RawPair, Spacing,
+};
+use file::{KeyframeTable, LightTable, SceneFile};
+use glam::DVec3;
+use serde::Serialize;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The scene file.
+    pub file: PathBuf,
+    /// Its text, as read (for the manifest and fingerprints).
+    pub text: String,
+    pub mesh: MeshSettings,
+    pub camera: CameraSettings,
+    pub render: RenderSettings,
+    pub output: OutputSettings,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MeshSettings {
+    /// The OBJ file, resolved against the scene file's folder.
+    pub path: PathBuf,
+    /// Move the bounding-box centre to the origin.
+    pub recenter: bool,
+    /// Scale so that the largest distance of a vertex from the origin is this.
+    pub radius: Option<f64>,
+    /// Linear RGB albedo for every face, overriding MTL colours.
+    pub color: Option<[f32; 3]>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct CameraSettings {
+    #[serde(skip)]
+    pub spec: PathSpec,
+    pub distance: Distance,
+    pub spacing: Spacing,
+    pub ease: Ease,
+    pub frames: usize,
+    pub fps: f64,
+    /// Vertical field of view in radians (degrees in files).
+    #[serde(rename = "fov_y_deg", serialize_with = "degrees")]
+    pub fov_y: f64,
+}
+
+fn degrees<S: serde::Serializer>(radians: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_f64(radians.to_degrees())
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Light {
+    /// Unit vector from the scene towards the light.
+    pub direction: [f32; 3],
+    /// Linear RGB irradiance (colour × intensity).
+    pub irradiance: [f32; 3],
+    /// Angular radius of the light's disc in radians (0: hard shadows).
+    #[serde(skip)]
+    pub angular_radius: f32,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderSettings {
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub background: [f32; 3],
+    pub sky: [f32; 3],
+    pub ambient_occlusion: bool,
+    pub ground: bool,
+    pub ground_color: [f32; 3],
+    pub lights: Vec<Light>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct OutputSettings {
+    pub directory: PathBuf,
+    pub format: ImageFormat,
+    /// File stem with one run of `#` for the zero-padded frame number.
+    pub pattern: String,
+}
+
+impl OutputSettings {
+    /// The file name of frame `index`: the pattern's `#` run replaced by the
+    /// number, zero-padded to the run's width (or wider when it must be).
+    pub fn file_name(&self, index: usize) -> String {
+        let start = self.pattern.find('#').expect("validated pattern has #");
+        let width = self.pattern[start..]
+            .chars()
+            .take_while(|&c| c == '#')
+            .count();
+        format!(
+            "{}{index:0width$}{}.{}",
+            &self.pattern[..start],
+            &self.pattern[start + width..],
+            self.format.extension()
+        )
+    }
+}
+
+/// The largest image side accepted; beyond it a typo is more likely than intent.
+pub const MAX_IMAGE_SIDE: i64 = 32768;
+/// The most samples per pixel accepted.
+pub const MAX_SAMPLES: i64 = 65536;
+/// The most frames accepted in one scene.
+pub const MAX_FRAMES: i64 = 1_000_000;
+/// Bytes of frame buffers per pixel while rendering: the accumulated RGBA and
+/// depth (20 B) for the frame being rendered and for the one being written,
+/// and the encoded copy.
+pub const BYTES_PER_PIXEL_IN_FLIGHT: u64 = 64;
+
+struct Ctx<'a> {
+    file: &'a Path,
+    src: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, span: Range<usize>, msg: impl Into<String>) -> SceneError {
+        SceneError::at(self.file, self.src, span, msg)
+    }
+
+    fn number(
+        &self,
+        v: &Spanned<f64>,
+        field: &str,
+        ok: impl Fn(f64) -> bool,
+        wanted: &str,
+    ) -> Result<f64, SceneError> {
+        let x = *v.get_ref();
+        if !x.is_finite() || !ok(x) {
+            return Err(self.err(v.span(), format!("{field} = {x}: {wanted}")));
+        }
+        Ok(x)
+    }
+
+    fn integer(&self, v: &Spanned<i64>, field: &str, lo: i64, hi: i64) -> Result<i64, SceneError> {
+        let x = *v.get_ref();
+        if x < lo || x > hi {
+            return Err(self.err(
+                v.span(),
+                format!("{field} = {x}: must be from {lo} to {hi}"),
+            ));
+        }
+        Ok(x)
+    }
+
+    fn vector(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<DVec3, SceneError> {
+        let a = v.get_ref();
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(self.err(
+                v.span(),
+                format!("{field} = {a:?}: every component must be a finite number"),
+            ));
+        }
+        Ok(DVec3::from_array(*a))
+    }
+
+    fn color(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<[f32; 3], SceneError> {
+        let a = v.get_ref();
+        if a.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            return Err(self.err(
+                v.span(),
+                format!("{field} = {a:?}: a colour is three finite numbers ≥ 0 (linear RGB)"),
+            ));
+        }
+        Ok(a.map(|x| x as f32))
+    }
+}
+
+impl Scene {
+    /// Read and validate a scene file, solving its camera path.
+    pub fn load(file: &Path) -> Result<(Scene, CameraPath), SceneError> {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| SceneError::whole(file, format!("cannot read the scene file: {e}")))?;
+        Scene::parse(file, text)
+    }
+
+    /// Validate scene text; `file` names it in errors and anchors relative paths.
+    pub fn parse(file: &Path, text: String) -> Result<(Scene, CameraPath), SceneError> {
+        let ctx = Ctx { file, src: &text };
+        let raw: SceneFile = toml::from_str(&text).map_err(|e| match e.span() {
+            Some(span) => ctx.err(span, e.message().trim_end().to_string()),
+            None => SceneError::whole(file, e.message().trim_end().to_string()),
+        })?;
+        let base = file.parent().unwrap_or(Path::new("."));
+
+        let mesh = MeshSettings {
+            path: base.join(raw.mesh.path.get_ref()),
+            recenter: raw.mesh.recenter,
+            radius: raw
+                .mesh
+                .radius
+                .as_ref()
+                .map(|r| ctx.number(r, "mesh.radius", |x| x > 0.0, "must be a positive number"))
+                .transpose()?,
+            color: raw
+                .mesh
+                .color
+                .as_ref()
+                .map(|c| ctx.color(c, "mesh.color"))
+                .transpose()?,
+        };
+
+        let cam = &raw.camera;
+        let fov = ctx.number(
+            &cam.fov_y_deg,
+            "camera.fov_y_deg",
+            |x| x > 0.0 && x < 180.0,
+            "must be between 0 and 180 degrees",
+        )?;
+        let frames = ctx.integer(&cam.frames, "camera.frames", 1, MAX_FRAMES)? as usize;
+        let fps = ctx.number(
+            &cam.fps,
+            "camera.fps",
+            |x| x > 0.0,
+            "must be a positive number",
+        )?;
+        let spec = camera_spec(&ctx, cam)?;
+        let camera = CameraSettings {
+            spec,
+            distance: cam.distance,
+            spacing: cam.spacing,
+            ease: cam.ease,
+            frames,
+            fps,
+            fov_y: fov.to_radians(),
+        };
+        let path =
+            CameraPath::new(&camera.spec, camera.distance).map_err(|e| path_error(&ctx, cam, e))?;
+
+        let render = render_settings(&ctx, &raw.render)?;
+        let output = output_settings(&ctx, &raw.output, base)?;
+        let scene = Scene {
+            file: file.to_path_buf(),
+            text: text.clone(),
+            mesh,
+            camera,
+            render,
+            output,
+        };
+        Ok((scene, path))
+    }
+}
+
+fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneError> {
+    let keys = cam.keyframe.get_ref();
+    if keys.len() != 2 {
+        return Err(ctx.err(
+            cam.keyframe.span(),
+            format!("camera.keyframe: a path needs exactly two keyframes ([[camera.keyframe]] tables), found {}", keys.len()),
+        ));
+    }
+    let positions = [
+        ctx.vector(&keys[0].position, "camera.keyframe[0].position")?,
+        ctx.vector(&keys[1].position, "camera.keyframe[1].position")?,
+    ];
+    if let Some(phi) = &cam.phi_deg {
+        // The thesis' raw form: the angles fix everything, so nothing else may.
+        for (k, key) in keys.iter().enumerate() {
+            if let Some(o) = &key.orientation {
+                return Err(ctx.err(o.span(), format!("camera.keyframe[{k}].orientation cannot be combined with camera.phi_deg, which fixes the orientations")));
+            }
+            if let Some(r) = &key.roll_deg {
+                return Err(ctx.err(r.span(), format!("camera.keyframe[{k}].roll_deg cannot be combined with camera.phi_deg, which fixes the orientations")));
+            }
+        }
+        if let Some(s) = &cam.shape_deg {
+            return Err(ctx.err(s.span(), "camera.shape_deg cannot be combined with camera.phi_deg, whose middle angle is the shape"));
+        }
+        let angles = phi.get_ref();
+        if angles.iter().any(|x| !x.is_finite()) {
+            return Err(ctx.err(
+                phi.span(),
+                format!("camera.phi_deg = {angles:?}: every angle must be a finite number"),
+            ));
+        }
+        return Ok(PathSpec::Raw(RawPair {
+            start: positions[0],
+            end: positions[1],
+            phi: angles.map(f64::to_radians),
+        }));
+    }
+    let orientation = |k: usize, key: &KeyframeTable| -> Result<Orientation, SceneError> {
+        let kind = key.orientation.as_ref().map(|o| *o.get_ref());
+        match (kind, &key.roll_deg) {
+            (Some(OrientationKind::Free), Some(r)) => Err(ctx.err(
+                r.span(),
+                format!("camera.keyframe[{k}].roll_deg is measured from level, so it cannot go with orientation = \"free\""),
+            )),
+            (Some(OrientationKind::Free), None) => Ok(Orientation::Free),
+            (_, Some(r)) => Ok(Orientation::Roll(
+                ctx.number(r, &format!("camera.keyframe[{k}].roll_deg"), |_| true, "must be a finite number")?.to_radians(),
+            )),
+            (_, None) => Ok(Orientation::LEVEL),
+        }
+    };
+    let shape = cam
+        .shape_deg
+        .as_ref()
+        .map(|s| {
+            ctx.number(s, "camera.shape_deg", |_| true, "must be a finite number")
+                .map(f64::to_radians)
+        })
+        .transpose()?;
+    Ok(PathSpec::Keyframes(KeyframePair {
+        start: positions[0],
+        end: positions[1],
+        start_orientation: orientation(0, &keys[0])?,
+        end_orientation: orientation(1, &keys[1])?,
+        shape,
+        branch: cam.branch,
+    }))
+}
+
+/// A path error placed at the keyframe it names, or at the camera table.
+fn path_error(ctx: &Ctx, cam: &file::CameraTable, e: PathError) -> SceneError {
+    let keys = cam.keyframe.get_ref();
+    let span = match &e {
+        PathError::AtObject { keyframe } | PathError::LevelUndefined { keyframe } => {
+            keys[*keyframe].position.span()
+        }
+        PathError::TooClose { .. } | PathError::NoBranch { .. } => cam.keyframe.span(),
+        PathError::DistanceMismatch { .. } => keys[1].position.span(),
+        _ => cam.keyframe.span(),
+    };
+    ctx.err(span, e.to_string())
+}
+
+fn render_settings(ctx: &Ctx, r: &file::RenderTable) -> Result<RenderSettings, SceneError> {
+    let width = ctx.integer(&r.width, "render.width", 1, MAX_IMAGE_SIDE)? as u32;
+    let height = ctx.integer(&r.height, "render.height", 1, MAX_IMAGE_SIDE)? as u32;
+    let need = u64::from(width) * u64::from(height) * BYTES_PER_PIXEL_IN_FLIGHT;
+    if let Some(available) = available_memory()
+        && need > available
+    {
+        return Err(ctx.err(
+            r.width.span().start..r.height.span().end.max(r.width.span().end),
+            format!(
+                "render.width × render.height = {width} × {height} needs {:.1} GiB of frame buffers, more than the {:.1} GiB of memory available",
+                need as f64 / GIB,
+                available as f64 / GIB
+            ),
+        ));
+    }
+    let lights = r
+        .light
+        .iter()
+        .enumerate()
+        .map(|(i, l)| light(ctx, i, l))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(RenderSettings {
+        width,
+        height,
+        samples: ctx.integer(&r.samples, "render.samples", 1, MAX_SAMPLES)? as u32,
+        background: ctx.color(&r.background, "render.background")?,
+        sky: ctx.color(&r.sky, "render.sky")?,
+        ambient_occlusion: r.ambient_occlusion,
+        ground: r.ground,
+        ground_color: ctx.color(&r.ground_color, "render.ground_color")?,
+        lights,
+    })
+}
+
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// `MemAvailable` from /proc/meminfo, where there is one.
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+fn light(ctx: &Ctx, i: usize, l: &LightTable) -> Result<Light, SceneError> {
+    let field = |name: &str| format!("render.light[{i}].{name}");
+    let dir = ctx.vector(&l.direction, &field("direction"))?;
+    if dir.length() == 0.0 {
+        return Err(ctx.err(
+            l.direction.span(),
+            format!(
+                "{} = [0, 0, 0]: a direction must not be zero",
+                field("direction")
+            ),
+        ));
+    }
+    let intensity = ctx.number(
+        &l.intensity,
+        &field("intensity"),
+        |x| x >= 0.0,
+        "must be a number ≥ 0",
+    )?;
+    let color = ctx.color(&l.color, &field("color"))?;
+    let angle = ctx.number(
+        &l.angle_deg,
+        &field("angle_deg"),
+        |x| (0.0..90.0).contains(&x),
+        "must be from 0 to below 90 degrees",
+    )?;
+    Ok(Light {
+        direction: dir.normalize().as_vec3().to_array(),
+        irradiance: color.map(|c| c * intensity as f32),
+        angular_radius: (0.5 * angle).to_radians() as f32,
+    })
+}
+
+fn output_settings(
+    ctx: &Ctx,
+    o: &file::OutputTable,
+    base: &Path,
+) -> Result<OutputSettings, SceneError> {
+    let pattern = o.pattern.get_ref();
+    let runs = pattern
+        .split(|c| c != '#')
+        .filter(|s| !s.is_empty())
+        .count();
+    if runs != 1 || pattern.contains(['/', '\\']) || pattern.contains('.') {
+        return Err(ctx.err(
+            o.pattern.span(),
+            format!("output.pattern = {pattern:?}: a file stem with one run of # for the frame number (like \"frame_####\"), without folders or an extension"),
+        ));
+    }
+    Ok(OutputSettings {
+        directory: base.join(o.directory.get_ref()),
+        format: o.format,
+        pattern: pattern.clone(),
+    })
+}
