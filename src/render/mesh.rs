@@ -26,15 +26,17 @@ pub const DEFAULT_ALBEDO: [f32; 3] = [0.8, 0.8, 0.8];
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum MeshError {
-    #[error("cannot read mesh {}: {source}", path.display())]
+    // The io errors are part of the message, not a `source`, so that a
+    // printed error chain does not repeat them.
+    #[error("cannot read mesh {}: {cause}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        cause: std::io::Error,
     },
-    #[error("mesh {}: not a valid gzip file: {source}", path.display())]
+    #[error("mesh {}: not a valid gzip file: {cause}", path.display())]
     Gzip {
         path: PathBuf,
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     #[error("mesh {}: not valid UTF-8 text, so not an OBJ file", path.display())]
     NotText { path: PathBuf },
@@ -59,17 +61,17 @@ impl Mesh {
     /// Load an OBJ file (`.gz` is decompressed) with its MTL diffuse colours.
     /// Returns the mesh and warnings (such as a missing MTL file).
     pub fn load(path: &Path) -> Result<(Mesh, Vec<String>), MeshError> {
-        let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        let bytes = std::fs::read(path).map_err(|cause| MeshError::Io {
             path: path.into(),
-            source,
+            cause,
         })?;
         let bytes = if path.extension().is_some_and(|e| e == "gz") {
             let mut out = Vec::new();
             flate2::read::GzDecoder::new(&bytes[..])
                 .read_to_end(&mut out)
-                .map_err(|source| MeshError::Gzip {
+                .map_err(|cause| MeshError::Gzip {
                     path: path.into(),
-                    source,
+                    cause,
                 })?;
             out
         } else {

@@ -19,6 +19,9 @@ const RAY_OFFSET_REL: f32 = 1e-4;
 /// The ground fades into the background with a Gaussian of this many
 /// bounding radii around the object.
 const GROUND_FADE_RADII: f32 = 3.0;
+/// Where the ground's fade falls below this it counts as not there (no
+/// coverage, no depth): under half an 8-bit step.
+const GROUND_FADE_CUTOFF: f32 = 1.0 / 512.0;
 /// The ground sits this far (relative to the bounding radius) below the
 /// mesh's lowest point so that the bottom faces never coincide with it.
 const GROUND_GAP_REL: f32 = 1e-3;
@@ -105,12 +108,18 @@ impl World {
     ) -> Sample {
         rays.primary += 1;
         let mesh_hit = self.accel.closest(origin, dir, 0.0, f32::INFINITY);
-        let ground_t = self
+        let ground = self
             .ground_t(origin, dir)
-            .filter(|&t| mesh_hit.is_none_or(|h| t < h.t));
-        if let Some(t) = ground_t {
-            let p = origin + dir * t;
-            let fade = (-(p.x * p.x + p.z * p.z) / (GROUND_FADE_RADII * self.radius).powi(2)).exp();
+            .filter(|&t| mesh_hit.is_none_or(|h| t < h.t))
+            .map(|t| {
+                let p = origin + dir * t;
+                (
+                    t,
+                    p,
+                    (-(p.x * p.x + p.z * p.z) / (GROUND_FADE_RADII * self.radius).powi(2)).exp(),
+                )
+            });
+        if let Some((t, p, fade)) = ground.filter(|g| g.2 >= GROUND_FADE_CUTOFF) {
             let albedo = Vec3A::from(self.settings.ground_color);
             let color = self.surface(p, Vec3A::Y, Vec3A::Y, albedo, dims, rays);
             return Sample {
@@ -119,7 +128,7 @@ impl World {
                 depth: dir.dot(forward) * t,
             };
         }
-        let Some(hit) = mesh_hit else {
+        let Some(hit) = mesh_hit.filter(|_| ground.is_none()) else {
             return Sample {
                 depth: f32::INFINITY,
                 ..Sample::default()

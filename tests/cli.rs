@@ -1,0 +1,293 @@
+//! The binary as a user runs it: renders, pose export, and bad input (clear
+//! message, exit code 2, nothing written).
+
+mod common;
+use common::*;
+
+#[test]
+fn render_writes_every_frame_atomically_with_a_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(
+        dir.path(),
+        "s.toml",
+        &tiny_scene(
+            &bunny(),
+            3,
+            "",
+            "directory = \"frames\"\npattern = \"shot_###\"",
+        ),
+    );
+    let out = flyby(&["render", scene.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let frames = dir.path().join("frames");
+    assert_eq!(
+        files(&frames),
+        [
+            "manifest.json",
+            "shot_000.png",
+            "shot_001.png",
+            "shot_002.png"
+        ]
+    );
+    let img = image::open(frames.join("shot_001.png")).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (64, 36));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(frames.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["frames"].as_array().unwrap().len(), 3);
+    assert_eq!(manifest["frames"][2]["file"], "shot_002.png");
+    assert_eq!(manifest["mesh"]["triangles"], 3674);
+    let err = stderr(&out);
+    assert!(
+        err.contains("rendered 3 frames (64×36, 4 samples/pixel"),
+        "{err}"
+    );
+}
+
+#[test]
+fn threads_and_frame_ranges_give_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 4, "", ""));
+    let run = |name: &str, extra: &[&str]| {
+        let out_dir = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "-q",
+            "--output",
+            out_dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = flyby(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(stderr(&o), "", "quiet prints nothing");
+        out_dir
+    };
+    let one = run("one", &["--threads", "1"]);
+    let two = run("two", &["--threads", "2"]);
+    let part = run("part", &["--frames", "2..=3", "--threads", "2"]);
+    for f in ["frame_0002.png", "frame_0003.png"] {
+        let a = std::fs::read(one.join(f)).unwrap();
+        assert_eq!(
+            a,
+            std::fs::read(two.join(f)).unwrap(),
+            "{f}: 1 vs 2 threads"
+        );
+        assert_eq!(
+            a,
+            std::fs::read(part.join(f)).unwrap(),
+            "{f}: full run vs range"
+        );
+    }
+    assert_eq!(
+        files(&part),
+        ["frame_0002.png", "frame_0003.png", "manifest.json"]
+    );
+}
+
+#[test]
+fn exr_has_linear_rgba_and_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(
+        dir.path(),
+        "s.toml",
+        &tiny_scene(&bunny(), 1, "", "format = \"exr\""),
+    );
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = exr::prelude::read_all_flat_layers_from_file(dir.path().join("out/frame_0000.exr"))
+        .unwrap();
+    let layer = &img.layer_data[0];
+    let names: Vec<String> = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    assert_eq!(names, ["A", "B", "G", "R", "Z"]);
+    let values = |i: usize| {
+        layer.channel_data.list[i]
+            .sample_data
+            .values_as_f32()
+            .collect::<Vec<f32>>()
+    };
+    let (a, z) = (values(0), values(4));
+    assert_eq!(a.len(), 64 * 36);
+    assert!(a.iter().all(|&x| (0.0..=1.0).contains(&x)));
+    assert!(a.iter().any(|&x| x == 1.0) && a.iter().any(|&x| x < 1.0));
+    // Depth is finite exactly where something covers the pixel.
+    for (&alpha, &depth) in a.iter().zip(&z) {
+        assert_eq!(
+            alpha > 0.0,
+            depth.is_finite(),
+            "alpha {alpha}, depth {depth}"
+        );
+    }
+}
+
+#[test]
+fn path_command_writes_csv_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 5, "", ""));
+    let o = flyby(&["path", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("out/poses.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], flyby::poses::CSV_HEADER);
+    assert_eq!(lines.len(), 6);
+    let row: Vec<f64> = lines[5].split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(row.len(), 22);
+    for (got, want) in row[3..6].iter().zip([3.0176, 0.6946, 2.5321]) {
+        assert!((got - want).abs() < 1e-12, "end position {got} vs {want}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("out/poses.json")).unwrap()).unwrap();
+    assert_eq!(json["poses"].as_array().unwrap().len(), 5);
+    assert_eq!(json["camera"]["fov_y_deg"], 40.0);
+    assert_eq!(json["path"]["branches"], 2);
+    // The JSON and the CSV agree on every number.
+    let q = &json["poses"][4]["orientation"];
+    assert_eq!(q[0].as_f64().unwrap(), row[6]);
+    let o = flyby(&["path", scene.to_str().unwrap(), "--csv", "-"]);
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), csv);
+}
+
+/// A bad-input run: exit code 2, the message, and no output written.
+fn fails(args: &[&str], message: &str, out_dir: &std::path::Path) {
+    let o = flyby(args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.starts_with(&format!("error: {message}")),
+        "got: {err}\nwanted: {message}"
+    );
+    assert!(!err.contains("panicked"));
+    assert!(files(out_dir).is_empty(), "wrote {:?}", files(out_dir));
+}
+
+#[test]
+fn bad_meshes_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("out");
+    let cases = [
+        (
+            "missing.obj",
+            None,
+            "scene {S}: mesh.path: cannot read mesh {D}/missing.obj: No such file or directory (os error 2)",
+        ),
+        (
+            "bad.obj",
+            Some("v 0 0 0\nv 1 0 zero\nv 0 1 0\nf 1 2 3\n"),
+            "scene {S}: mesh.path: mesh {D}/bad.obj: not a valid OBJ file: position parse error (line 2: `v 1 0 zero`)",
+        ),
+        (
+            "empty.obj",
+            Some("# no faces\nv 0 0 0\n"),
+            "scene {S}: mesh.path: mesh {D}/empty.obj: it has no triangles",
+        ),
+        (
+            "nan.obj",
+            Some("v 0 0 0\nv 1 0 0\nv 0 NaN 0\nf 1 2 3\n"),
+            "scene {S}: mesh.path: mesh {D}/nan.obj: a vertex has a coordinate that is not a finite number (line 3: `v 0 NaN 0`)",
+        ),
+        (
+            "point.obj",
+            Some("v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n"),
+            "mesh {D}/point.obj: all vertices are at one point, so the mesh has no size",
+        ),
+        (
+            "notgz.obj.gz",
+            Some("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+            "scene {S}: mesh.path: mesh {D}/notgz.obj.gz: not a valid gzip file: invalid gzip header",
+        ),
+    ];
+    for (name, text, message) in cases {
+        if let Some(t) = text {
+            write(d, name, t);
+        }
+        let scene = write(d, "s.toml", &tiny_scene(&d.join(name), 2, "", ""));
+        let message = message
+            .replace("{S}", scene.to_str().unwrap())
+            .replace("{D}", d.to_str().unwrap());
+        fails(&["render", scene.to_str().unwrap()], &message, &out);
+    }
+}
+
+#[test]
+fn bad_scenes_flags_and_paths_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("out");
+    let missing = d.join("nope.toml");
+    fails(
+        &["render", missing.to_str().unwrap()],
+        &format!(
+            "{}: cannot read the scene file: No such file or directory",
+            missing.display()
+        ),
+        &out,
+    );
+
+    let scene = write(d, "typo.toml", &tiny_scene(&bunny(), 2, "sampels = 4", ""));
+    fails(
+        &["render", scene.to_str().unwrap()],
+        &format!("{}:21:1: unknown field `sampels`", scene.display()),
+        &out,
+    );
+
+    let scene = write(d, "s.toml", &tiny_scene(&bunny(), 2, "", ""));
+    fails(
+        &["render", scene.to_str().unwrap(), "--frames", "1..9"],
+        "--frames 1..9: the scene has 2 frames, numbered 0..2",
+        &out,
+    );
+
+    // An output "directory" that is a file: nothing can be created in it.
+    write(d, "blocker", "");
+    let scene = write(
+        d,
+        "blocked.toml",
+        &tiny_scene(&bunny(), 2, "", "directory = \"blocker/frames\""),
+    );
+    fails(
+        &["render", scene.to_str().unwrap()],
+        &format!(
+            "output directory {}/blocker/frames: cannot create the directory",
+            d.display()
+        ),
+        &out,
+    );
+
+    let o = flyby(&["render", scene.to_str().unwrap(), "--threads", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("invalid value '0' for '--threads <N>'"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn camera_inside_the_bounding_sphere_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny_scene(&bunny(), 3, "", "").replace("radius = 1.0", "radius = 4.5");
+    let scene = write(dir.path(), "s.toml", &text);
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).starts_with(
+            "warning: the camera is inside the mesh's bounding sphere (radius 4.5) in frames 0..=2"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn help_explains_every_subcommand() {
+    let o = flyby(&["--help"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    for sub in ["render", "path", "bench"] {
+        assert!(text.contains(&format!("  {sub} ")), "{text}");
+    }
+}

@@ -1,0 +1,77 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn bunny() -> PathBuf {
+    repo().join("scenes/meshes/bunny.obj")
+}
+
+/// Run the flyby binary.
+pub fn flyby(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small render scene around `mesh`, with `extra` TOML appended to the
+/// `[render]` table and `output` as the output table body.
+pub fn tiny_scene(mesh: &Path, frames: usize, extra_render: &str, output: &str) -> String {
+    format!(
+        r#"
+[mesh]
+path = "{mesh}"
+radius = 1.0
+
+[camera]
+fov_y_deg = 40
+frames = {frames}
+distance = "constant"
+
+[[camera.keyframe]]
+position = [-3.0176, 0.6946, 2.5321]
+
+[[camera.keyframe]]
+position = [3.0176, 0.6946, 2.5321]
+
+[render]
+width = 64
+height = 36
+samples = 4
+{extra_render}
+
+[output]
+{output}
+"#,
+        mesh = mesh.display()
+    )
+}
+
+/// Write `text` as `name` in `dir` and return its path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// The files in a directory, sorted.
+pub fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}

@@ -1,0 +1,76 @@
+//! Golden images: small renders of the bundled bunny compared with committed
+//! PNGs. `FLYBY_BLESS=1 cargo test --test golden` rewrites them; on a
+//! mismatch the actual image is saved under target/golden-out/.
+
+mod common;
+use common::*;
+
+/// Mean absolute difference allowed, in 8-bit levels: rounding and FMA
+/// differences between builds move a few pixels by a level or two.
+const MEAN_TOL: f64 = 0.5;
+/// Largest single difference allowed: an edge pixel whose sample flips from
+/// hit to miss between builds changes by 1/samples of full scale.
+const MAX_TOL: u8 = 72;
+
+#[test]
+fn bunny_frames_match_the_golden_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(
+        dir.path(),
+        "golden.toml",
+        &tiny_scene(&bunny(), 3, "", "pattern = \"golden_#\""),
+    );
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let golden_dir = repo().join("tests/golden");
+    let bless = std::env::var_os("FLYBY_BLESS").is_some();
+    for name in ["golden_0.png", "golden_2.png"] {
+        let actual_path = dir.path().join("out").join(name);
+        let golden_path = golden_dir.join(name);
+        if bless {
+            std::fs::copy(&actual_path, &golden_path).unwrap();
+            continue;
+        }
+        let actual = image::open(&actual_path).unwrap().to_rgb8();
+        let golden = image::open(&golden_path)
+            .unwrap_or_else(|e| panic!("{}: {e}", golden_path.display()))
+            .to_rgb8();
+        assert_eq!(actual.dimensions(), golden.dimensions());
+        let diffs: Vec<u8> = actual
+            .as_raw()
+            .iter()
+            .zip(golden.as_raw())
+            .map(|(a, b)| a.abs_diff(*b))
+            .collect();
+        let mean = diffs.iter().map(|&d| f64::from(d)).sum::<f64>() / diffs.len() as f64;
+        let max = *diffs.iter().max().unwrap();
+        if mean > MEAN_TOL || max > MAX_TOL {
+            let out = repo().join("target/golden-out");
+            std::fs::create_dir_all(&out).unwrap();
+            std::fs::copy(&actual_path, out.join(name)).unwrap();
+            panic!(
+                "{name}: mean difference {mean:.3}, max {max}; actual image saved in {}",
+                out.display()
+            );
+        }
+    }
+}
+
+/// The golden images are not blank: a broken renderer cannot match them by
+/// producing a flat background.
+#[test]
+fn golden_images_show_a_lit_object() {
+    for name in ["golden_0.png", "golden_2.png"] {
+        let img = image::open(repo().join("tests/golden").join(name))
+            .unwrap()
+            .to_rgb8();
+        let lum: Vec<f64> = img
+            .pixels()
+            .map(|p| f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2]))
+            .collect();
+        let (lo, hi) = lum
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+        assert!(hi - lo > 200.0, "{name}: contrast {lo}..{hi}");
+    }
+}
