@@ -19,10 +19,7 @@ pub fn temporary_name(path: &Path) -> PathBuf {
 
 /// Write `path` atomically: `write` fills a temporary file, which is synced
 /// and renamed over `path`. On failure the temporary file is removed.
-pub fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&Path) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> anyhow::Result<()>) -> anyhow::Result<()> {
     let tmp = temporary_name(path);
     let result = write(&tmp).and_then(|()| {
         std::fs::File::open(&tmp)?.sync_all()?;
@@ -71,12 +68,7 @@ pub fn png_bytes(image: &FrameImage, background: [f32; 3]) -> anyhow::Result<Vec
 }
 
 /// Write a frame file in `format`.
-pub fn write_frame(
-    path: &Path,
-    format: ImageFormat,
-    image: &FrameImage,
-    background: [f32; 3],
-) -> anyhow::Result<()> {
+pub fn write_frame(path: &Path, format: ImageFormat, image: &FrameImage, background: [f32; 3]) -> anyhow::Result<()> {
     match format {
         ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, background)?),
         ImageFormat::Exr => write_atomically(path, |tmp| write_exr(tmp, image)),
@@ -112,6 +104,6 @@ mod tests {
         assert_eq!(srgb8(0.0), 0);
         assert_eq!(srgb8(1.0), 255);
         assert_eq!(srgb8(2.0), 255);
-        assert_eq!(srgb8(0.214), 128); // linear 0.214 is sRGB 0.5
+        assert_eq!(srgb8(0.214_041_14), 128); // linear 0.21404 is sRGB 0.5
     }
 }

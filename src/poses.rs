@@ -89,7 +89,8 @@ pub fn summary(path: &CameraPath) -> PathSummary {
 }
 
 /// The CSV header; one row per frame follows, in this column order.
-pub const CSV_HEADER: &str = "frame,t,time_s,x,y,z,qw,qx,qy,qz,r00,r01,r02,r10,r11,r12,r20,r21,r22,distance,omega1,omega1_erf";
+pub const CSV_HEADER: &str =
+    "frame,t,time_s,x,y,z,qw,qx,qy,qz,r00,r01,r02,r10,r11,r12,r20,r21,r22,distance,omega1,omega1_erf";
 
 /// Write poses as CSV (numbers in Rust's shortest round-trip form).
 pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<()> {
@@ -99,11 +100,7 @@ pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<(
         row.extend(p.position.iter().map(f64::to_string));
         row.extend(p.orientation.iter().map(f64::to_string));
         row.extend(p.world_from_camera.iter().flatten().map(f64::to_string));
-        row.extend(
-            [p.distance, p.omega1, p.omega1_erf]
-                .iter()
-                .map(f64::to_string),
-        );
+        row.extend([p.distance, p.omega1, p.omega1_erf].iter().map(f64::to_string));
         writeln!(out, "{}", row.join(","))?;
     }
     Ok(())

@@ -1,9 +1,7 @@
 //! The rendered image agrees with the camera model: analytic spheres land
 //! where the pinhole projection says, with the size it says.
 
-use flyby::path::{
-    CameraPath, CameraPose, Distance, KeyframePair, Orientation, PathSpec, level_frame,
-};
+use flyby::path::{CameraPath, CameraPose, Distance, KeyframePair, Orientation, PathSpec, level_frame};
 use flyby::render::Renderer;
 use flyby::render::mesh::Mesh;
 use flyby::scene::{Light, RenderSettings};
@@ -131,8 +129,7 @@ fn level_pose(position: DVec3) -> CameraPose {
 fn centred_sphere_has_the_projected_size() {
     let fov = 40f64.to_radians();
     for position in [DVec3::new(0.0, 0.0, 4.0), DVec3::new(2.0, 1.5, -2.5)] {
-        let ((cx, cy), r, _) =
-            silhouette(&icosphere(DVec3::ZERO, 1.0, 4), level_pose(position), fov);
+        let ((cx, cy), r, _) = silhouette(&icosphere(DVec3::ZERO, 1.0, 4), level_pose(position), fov);
         let expected = (1.0 / position.length()).asin().tan() / (fov / 2.0).tan() * 45.0;
         assert!(
             (cx - 80.0).abs() < PIXEL_TOL && (cy - 45.0).abs() < PIXEL_TOL,
@@ -159,8 +156,7 @@ fn off_centre_sphere_lands_where_the_solver_pose_projects_it() {
     let path = CameraPath::new(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
     for t in [0.0, 0.4, 1.0] {
         let pose = path.pose(t);
-        let ((cx, cy), _, renderer) =
-            silhouette(&icosphere(centre, 0.1, 3), pose, 40f64.to_radians());
+        let ((cx, cy), _, renderer) = silhouette(&icosphere(centre, 0.1, 3), pose, 40f64.to_radians());
         let (px, py) = renderer.camera(pose).project(centre).unwrap();
         assert!(
             (cx - px).abs() < PIXEL_TOL && (cy - py).abs() < PIXEL_TOL,
@@ -182,11 +178,10 @@ fn positive_roll_turns_the_image_clockwise() {
         branch: Default::default(),
     };
     let path = CameraPath::new(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
-    let (mesh, _) =
-        Mesh::from_obj_text(Path::new("s.obj"), &icosphere(DVec3::ZERO, 0.1, 1), |_| {
-            Err(tobj::LoadError::OpenFileFailed)
-        })
-        .unwrap();
+    let (mesh, _) = Mesh::from_obj_text(Path::new("s.obj"), &icosphere(DVec3::ZERO, 0.1, 1), |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .unwrap();
     let cam = Renderer::new(mesh, &settings(), 40f64.to_radians()).camera(path.pose(0.0));
     let (x, y) = cam.project(DVec3::new(0.0, 1.0, 0.0)).unwrap();
     let angle = (x - 80.0).atan2(45.0 - y).to_degrees();

@@ -10,24 +10,14 @@ fn render_writes_every_frame_atomically_with_a_manifest() {
     let scene = write(
         dir.path(),
         "s.toml",
-        &tiny_scene(
-            &bunny(),
-            3,
-            "",
-            "directory = \"frames\"\npattern = \"shot_###\"",
-        ),
+        &tiny_scene(&bunny(), 3, "", "directory = \"frames\"\npattern = \"shot_###\""),
     );
     let out = flyby(&["render", scene.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
     let frames = dir.path().join("frames");
     assert_eq!(
         files(&frames),
-        [
-            "manifest.json",
-            "shot_000.png",
-            "shot_001.png",
-            "shot_002.png"
-        ]
+        ["manifest.json", "shot_000.png", "shot_001.png", "shot_002.png"]
     );
     let img = image::open(frames.join("shot_001.png")).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (64, 36));
@@ -37,10 +27,7 @@ fn render_writes_every_frame_atomically_with_a_manifest() {
     assert_eq!(manifest["frames"][2]["file"], "shot_002.png");
     assert_eq!(manifest["mesh"]["triangles"], 3674);
     let err = stderr(&out);
-    assert!(
-        err.contains("rendered 3 frames (64×36, 4 samples/pixel"),
-        "{err}"
-    );
+    assert!(err.contains("rendered 3 frames (64×36, 4 samples/pixel"), "{err}");
 }
 
 #[test]
@@ -67,42 +54,21 @@ fn threads_and_frame_ranges_give_identical_files() {
     let part = run("part", &["--frames", "2..=3", "--threads", "2"]);
     for f in ["frame_0002.png", "frame_0003.png"] {
         let a = std::fs::read(one.join(f)).unwrap();
-        assert_eq!(
-            a,
-            std::fs::read(two.join(f)).unwrap(),
-            "{f}: 1 vs 2 threads"
-        );
-        assert_eq!(
-            a,
-            std::fs::read(part.join(f)).unwrap(),
-            "{f}: full run vs range"
-        );
+        assert_eq!(a, std::fs::read(two.join(f)).unwrap(), "{f}: 1 vs 2 threads");
+        assert_eq!(a, std::fs::read(part.join(f)).unwrap(), "{f}: full run vs range");
     }
-    assert_eq!(
-        files(&part),
-        ["frame_0002.png", "frame_0003.png", "manifest.json"]
-    );
+    assert_eq!(files(&part), ["frame_0002.png", "frame_0003.png", "manifest.json"]);
 }
 
 #[test]
 fn exr_has_linear_rgba_and_depth() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = write(
-        dir.path(),
-        "s.toml",
-        &tiny_scene(&bunny(), 1, "", "format = \"exr\""),
-    );
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 1, "", "format = \"exr\""));
     let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let img = exr::prelude::read_all_flat_layers_from_file(dir.path().join("out/frame_0000.exr"))
-        .unwrap();
+    let img = exr::prelude::read_all_flat_layers_from_file(dir.path().join("out/frame_0000.exr")).unwrap();
     let layer = &img.layer_data[0];
-    let names: Vec<String> = layer
-        .channel_data
-        .list
-        .iter()
-        .map(|c| c.name.to_string())
-        .collect();
+    let names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
     assert_eq!(names, ["A", "B", "G", "R", "Z"]);
     let values = |i: usize| {
         layer.channel_data.list[i]
@@ -113,14 +79,10 @@ fn exr_has_linear_rgba_and_depth() {
     let (a, z) = (values(0), values(4));
     assert_eq!(a.len(), 64 * 36);
     assert!(a.iter().all(|&x| (0.0..=1.0).contains(&x)));
-    assert!(a.iter().any(|&x| x == 1.0) && a.iter().any(|&x| x < 1.0));
+    assert!(a.contains(&1.0) && a.iter().any(|&x| x < 1.0));
     // Depth is finite exactly where something covers the pixel.
     for (&alpha, &depth) in a.iter().zip(&z) {
-        assert_eq!(
-            alpha > 0.0,
-            depth.is_finite(),
-            "alpha {alpha}, depth {depth}"
-        );
+        assert_eq!(alpha > 0.0, depth.is_finite(), "alpha {alpha}, depth {depth}");
     }
 }
 
@@ -275,9 +237,7 @@ fn camera_inside_the_bounding_sphere_is_warned_about() {
     let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
     assert!(o.status.success());
     assert!(
-        stderr(&o).starts_with(
-            "warning: the camera is inside the mesh's bounding sphere (radius 4.5) in frames 0..=2"
-        ),
+        stderr(&o).starts_with("warning: the camera is inside the mesh's bounding sphere (radius 4.5) in frames 0..=2"),
         "{}",
         stderr(&o)
     );

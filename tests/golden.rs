@@ -61,16 +61,12 @@ fn bunny_frames_match_the_golden_images() {
 #[test]
 fn golden_images_show_a_lit_object() {
     for name in ["golden_0.png", "golden_2.png"] {
-        let img = image::open(repo().join("tests/golden").join(name))
-            .unwrap()
-            .to_rgb8();
+        let img = image::open(repo().join("tests/golden").join(name)).unwrap().to_rgb8();
         let lum: Vec<f64> = img
             .pixels()
             .map(|p| f64::from(p[0]) + f64::from(p[1]) + f64::from(p[2]))
             .collect();
-        let (lo, hi) = lum
-            .iter()
-            .fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+        let (lo, hi) = lum.iter().fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
         assert!(hi - lo > 200.0, "{name}: contrast {lo}..{hi}");
     }
 }

@@ -35,10 +35,7 @@ fn keyframe_at_the_object_is_rejected() {
         end: DVec3::X,
         phi: [0.0; 3],
     };
-    assert!(
-        err(PathSpec::Raw(raw), Distance::Curve)
-            .starts_with("camera.keyframe[0].position is at the object")
-    );
+    assert!(err(PathSpec::Raw(raw), Distance::Curve).starts_with("camera.keyframe[0].position is at the object"));
 }
 
 #[test]
@@ -47,15 +44,7 @@ fn path_through_the_object_is_rejected_with_where_and_how_close() {
     let (p0, p1) = (DVec3::new(1.0, 2.0, 10.0), DVec3::new(10.0, 5.0, 0.0));
     let worst = (0..3600)
         .map(|i| i as f64 * std::f64::consts::TAU / 3600.0)
-        .map(|s| {
-            (
-                s,
-                Segment::new(p0, p1, [0.0, s, 0.0])
-                    .unwrap()
-                    .closest_approach()
-                    .1,
-            )
-        })
+        .map(|s| (s, Segment::new(p0, p1, [0.0, s, 0.0]).unwrap().closest_approach().1))
         .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
     assert!(
         (worst.0 - std::f64::consts::PI).abs() < 0.3,
@@ -69,10 +58,7 @@ fn path_through_the_object_is_rejected_with_where_and_how_close() {
     };
     let e = CameraPath::new(&PathSpec::Raw(raw), Distance::Curve).unwrap_err();
     let PathError::TooClose {
-        t,
-        distance,
-        reference,
-        ..
+        t, distance, reference, ..
     } = e.clone()
     else {
         panic!("{e}")
@@ -94,23 +80,17 @@ fn antipode_of_i_has_a_defined_solution_everywhere() {
         (minus_i, DVec3::new(0.0, 1.0, 3.0)),
         (DVec3::new(0.0, 1.0, 3.0), minus_i),
     ] {
-        let path =
-            CameraPath::new(&PathSpec::Keyframes(level_pair(p0, p1)), Distance::Curve).unwrap();
+        let path = CameraPath::new(&PathSpec::Keyframes(level_pair(p0, p1)), Distance::Curve).unwrap();
         assert!((path.segment.position(0.0) - p0).length() < 1e-12);
         assert!((path.segment.position(1.0) - p1).length() < 1e-12);
     }
     // b = vect(A₀ i Ā₂) = −|…|·i: P₀ = P₁ = −i direction would be radial; use
     // P₀ = j, P₁ = k with φ chosen so that A₀ i Ā₂ points along −i.
-    let (s0, s1) = (
-        solve_a_i_abar(DVec3::Y).unwrap(),
-        solve_a_i_abar(DVec3::Z).unwrap(),
-    );
+    let (s0, s1) = (solve_a_i_abar(DVec3::Y).unwrap(), solve_a_i_abar(DVec3::Z).unwrap());
     let phi2 = (0..7200)
         .map(|i| i as f64 * std::f64::consts::TAU / 7200.0)
         .min_by(|a, b| {
-            let f = |x: f64| {
-                ((s0 * Quat::I * (s1 * Quat::u(x)).conj()).vect().normalize() + DVec3::X).length()
-            };
+            let f = |x: f64| ((s0 * Quat::I * (s1 * Quat::u(x)).conj()).vect().normalize() + DVec3::X).length();
             f(*a).total_cmp(&f(*b))
         })
         .unwrap();
@@ -166,16 +146,12 @@ fn constant_speed_frames_are_equally_spaced_in_arc_length() {
         let gaps: Vec<f64> = ts.windows(2).map(|w| length(w[0], w[1])).collect();
         let total: f64 = gaps.iter().sum();
         for g in &gaps {
-            assert!(
-                (g - total / 24.0).abs() < 1e-9 * total,
-                "{d:?}: gap {g} of {total}"
-            );
+            assert!((g - total / 24.0).abs() < 1e-9 * total, "{d:?}: gap {g} of {total}");
         }
         // Uniform spacing is not: the thesis' path is far from unit speed.
         let uniform = path.frame_params(25, Spacing::Uniform, Ease::None);
         let ugaps: Vec<f64> = uniform.windows(2).map(|w| length(w[0], w[1])).collect();
-        let spread = ugaps.iter().cloned().fold(0.0, f64::max)
-            / ugaps.iter().cloned().fold(f64::INFINITY, f64::min);
+        let spread = ugaps.iter().cloned().fold(0.0, f64::max) / ugaps.iter().cloned().fold(f64::INFINITY, f64::min);
         assert!(spread > 1.05, "{d:?}: uniform spread {spread}");
     }
 }
@@ -183,10 +159,7 @@ fn constant_speed_frames_are_equally_spaced_in_arc_length() {
 #[test]
 fn eased_frames_start_and_end_slowly() {
     let path = CameraPath::new(
-        &PathSpec::Keyframes(level_pair(
-            DVec3::new(0.0, 1.0, 3.0),
-            DVec3::new(3.0, 1.0, 0.0),
-        )),
+        &PathSpec::Keyframes(level_pair(DVec3::new(0.0, 1.0, 3.0), DVec3::new(3.0, 1.0, 0.0))),
         Distance::Constant,
     )
     .unwrap();
@@ -198,10 +171,7 @@ fn eased_frames_start_and_end_slowly() {
 #[test]
 fn level_is_undefined_straight_above() {
     let msg = err(
-        PathSpec::Keyframes(level_pair(
-            DVec3::new(0.0, 5.0, 0.0),
-            DVec3::new(3.0, 1.0, 0.0),
-        )),
+        PathSpec::Keyframes(level_pair(DVec3::new(0.0, 5.0, 0.0), DVec3::new(3.0, 1.0, 0.0))),
         Distance::Curve,
     );
     assert_eq!(

@@ -35,16 +35,14 @@ fn pair() -> impl Strategy<Value = KeyframePair> {
         orientation(),
         prop::option::of(0.0..std::f64::consts::TAU),
     )
-        .prop_map(
-            |(start, end, start_orientation, end_orientation, shape)| KeyframePair {
-                start,
-                end,
-                start_orientation,
-                end_orientation,
-                shape,
-                branch: Branch::Preferred,
-            },
-        )
+        .prop_map(|(start, end, start_orientation, end_orientation, shape)| KeyframePair {
+            start,
+            end,
+            start_orientation,
+            end_orientation,
+            shape,
+            branch: Branch::Preferred,
+        })
 }
 
 fn check_frame(f: &Frame, p: DVec3) -> Result<(), TestCaseError> {
@@ -58,10 +56,7 @@ fn check_frame(f: &Frame, p: DVec3) -> Result<(), TestCaseError> {
     ] {
         prop_assert!((a.dot(b) - dot).abs() < FRAME_TOL);
     }
-    prop_assert!(
-        (f.e2.cross(f.e3) - f.e1).length() < FRAME_TOL,
-        "right-handed"
-    );
+    prop_assert!((f.e2.cross(f.e3) - f.e1).length() < FRAME_TOL, "right-handed");
     prop_assert!((f.e1 - p.normalize()).length() < FRAME_TOL, "e1 = p/|p|");
     Ok(())
 }
@@ -71,8 +66,7 @@ fn check_end(o: Orientation, f: &Frame) -> Result<(), TestCaseError> {
     if let Orientation::Roll(r) = o {
         let level = level_frame(f.e1).unwrap();
         let got = level.roll_to(f);
-        let err = (got - r + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-            - std::f64::consts::PI;
+        let err = (got - r + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
         prop_assert!(err.abs() < FRAME_TOL, "end roll {got}, wanted {r}");
     }
     Ok(())
@@ -142,9 +136,7 @@ fn erf_spin_is_of_order_one_where_rmdf_spin_vanishes() {
     let mut ratios = Vec::new();
     let mut seed = 12345u64;
     let mut next = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
     while ratios.len() < 100 {
@@ -163,9 +155,5 @@ fn erf_spin_is_of_order_one_where_rmdf_spin_vanishes() {
         ratios.push(erf / turn);
     }
     ratios.sort_by(f64::total_cmp);
-    assert!(
-        ratios[50] > 0.1,
-        "median ERF spin / turn rate {}",
-        ratios[50]
-    );
+    assert!(ratios[50] > 0.1, "median ERF spin / turn rate {}", ratios[50]);
 }

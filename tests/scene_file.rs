@@ -43,17 +43,11 @@ fn defaults_and_resolved_paths() {
         (s.camera.spacing, s.camera.ease, s.camera.distance),
         (Spacing::ConstantSpeed, Ease::None, Distance::Curve)
     );
-    assert_eq!(
-        (s.render.width, s.render.height, s.render.samples),
-        (640, 360, 16)
-    );
+    assert_eq!((s.render.width, s.render.height, s.render.samples), (640, 360, 16));
     let PathSpec::Keyframes(k) = s.camera.spec else {
         panic!()
     };
-    assert_eq!(
-        k.end_orientation,
-        flyby::path::Orientation::Roll(5f64.to_radians())
-    );
+    assert_eq!(k.end_orientation, flyby::path::Orientation::Roll(5f64.to_radians()));
 }
 
 #[test]
@@ -63,17 +57,15 @@ fn unknown_keys_are_rejected_with_line_and_column() {
         e,
         "scenes/test.toml:7:1: unknown field `fov_deg`, expected one of `fov_y_deg`, `frames`, `fps`, `spacing`, `ease`, `distance`, `shape_deg`, `branch`, `phi_deg`, `keyframe`\n  |\n7 | fov_deg = 30\n  | ^^^^^^^"
     );
-    let e = parse(&with(
-        "position = [0, 1, 4]",
-        "position = [0, 1, 4]\nroll = 3",
-    ))
-    .unwrap_err();
-    assert!(e.starts_with("scenes/test.toml:10:1: unknown field `roll`, expected one of `position`, `orientation`, `roll_deg`"), "{e}");
-    let e = parse(&format!("{GOOD}\n[redner]\nwidth = 3\n")).unwrap_err();
+    let e = parse(&with("position = [0, 1, 4]", "position = [0, 1, 4]\nroll = 3")).unwrap_err();
     assert!(
-        e.starts_with("scenes/test.toml:15:2: unknown field `redner`"),
+        e.starts_with(
+            "scenes/test.toml:10:1: unknown field `roll`, expected one of `position`, `orientation`, `roll_deg`"
+        ),
         "{e}"
     );
+    let e = parse(&format!("{GOOD}\n[redner]\nwidth = 3\n")).unwrap_err();
+    assert!(e.starts_with("scenes/test.toml:15:2: unknown field `redner`"), "{e}");
 }
 
 #[test]
@@ -86,7 +78,12 @@ fn wrong_types_and_syntax_name_the_place() {
     let e = parse(&with("frames = 10", "frames = ")).unwrap_err();
     assert!(e.starts_with("scenes/test.toml:6:"), "{e}");
     let e = parse(&with("frames = 10", "distance = \"orbit\"\nframes = 10")).unwrap_err();
-    assert!(e.starts_with("scenes/test.toml:6:12: unknown variant `orbit`, expected one of `curve`, `constant`, `linear`, `eased`"), "{e}");
+    assert!(
+        e.starts_with(
+            "scenes/test.toml:6:12: unknown variant `orbit`, expected one of `curve`, `constant`, `linear`, `eased`"
+        ),
+        "{e}"
+    );
 }
 
 #[test]
@@ -132,54 +129,39 @@ fn values_out_of_range() {
         e.starts_with("scenes/test.toml:16:9: render.width = 0: must be from 1 to 32768"),
         "{e}"
     );
-    let e = parse(&format!(
-        "{GOOD}\n[render]\nwidth = 30000\nheight = 30000\n"
-    ))
-    .unwrap_err();
+    let e = parse(&format!("{GOOD}\n[render]\nwidth = 30000\nheight = 30000\n")).unwrap_err();
     assert!(e.starts_with("scenes/test.toml:16:9: render.width × render.height = 30000 × 30000 needs 53.6 GiB of frame buffers, more than the "), "{e}");
     let e = parse(&format!("{GOOD}\n[render]\nsamples = 100000\n")).unwrap_err();
     assert!(
         e.starts_with("scenes/test.toml:16:11: render.samples = 100000: must be from 1 to 65536"),
         "{e}"
     );
-    let e = parse(&format!(
-        "{GOOD}\n[[render.light]]\ndirection = [0, 0, 0]\n"
-    ))
-    .unwrap_err();
-    assert!(e.starts_with("scenes/test.toml:16:13: render.light[0].direction = [0, 0, 0]: a direction must not be zero"), "{e}");
+    let e = parse(&format!("{GOOD}\n[[render.light]]\ndirection = [0, 0, 0]\n")).unwrap_err();
+    assert!(
+        e.starts_with("scenes/test.toml:16:13: render.light[0].direction = [0, 0, 0]: a direction must not be zero"),
+        "{e}"
+    );
     let e = parse(&format!("{GOOD}\n[output]\npattern = \"frame.png\"\n")).unwrap_err();
     assert!(
-        e.starts_with(
-            "scenes/test.toml:16:11: output.pattern = \"frame.png\": a file stem with one run of #"
-        ),
+        e.starts_with("scenes/test.toml:16:11: output.pattern = \"frame.png\": a file stem with one run of #"),
         "{e}"
     );
 }
 
 #[test]
 fn camera_section_consistency() {
-    let e = parse(&with(
-        "[[camera.keyframe]]\nposition = [4, 1, 0]\nroll_deg = 5\n",
-        "",
-    ))
-    .unwrap_err();
+    let e = parse(&with("[[camera.keyframe]]\nposition = [4, 1, 0]\nroll_deg = 5\n", "")).unwrap_err();
     assert!(e.starts_with("scenes/test.toml:8:1: camera.keyframe: a path needs exactly two keyframes ([[camera.keyframe]] tables), found 1"), "{e}");
-    let e = parse(&with(
-        "roll_deg = 5",
-        "roll_deg = 5\norientation = \"free\"",
-    ))
-    .unwrap_err();
+    let e = parse(&with("roll_deg = 5", "roll_deg = 5\norientation = \"free\"")).unwrap_err();
     assert!(e.starts_with("scenes/test.toml:13:12: camera.keyframe[1].roll_deg is measured from level, so it cannot go with orientation = \"free\""), "{e}");
     let e = parse(&with("frames = 10", "frames = 10\nphi_deg = [0, 0, 57]")).unwrap_err();
-    assert!(e.starts_with("scenes/test.toml:14:12: camera.keyframe[1].roll_deg cannot be combined with camera.phi_deg"), "{e}");
-    let raw = with("roll_deg = 5", "").replace(
-        "frames = 10",
-        "frames = 10\nphi_deg = [0, 0, 57.29577951308232]",
+    assert!(
+        e.starts_with("scenes/test.toml:14:12: camera.keyframe[1].roll_deg cannot be combined with camera.phi_deg"),
+        "{e}"
     );
+    let raw = with("roll_deg = 5", "").replace("frames = 10", "frames = 10\nphi_deg = [0, 0, 57.29577951308232]");
     let s = parse(&raw).unwrap();
-    let PathSpec::Raw(r) = s.camera.spec else {
-        panic!()
-    };
+    let PathSpec::Raw(r) = s.camera.spec else { panic!() };
     assert!((r.phi[2] - 1.0).abs() < 1e-15);
 }
 
@@ -192,9 +174,7 @@ fn path_errors_point_at_the_keyframe() {
     );
     let e = parse(&with("position = [0, 1, 4]", "position = [0, 4, 0]")).unwrap_err();
     assert!(
-        e.starts_with(
-            "scenes/test.toml:9:12: camera.keyframe[0] is straight above or below the object"
-        ),
+        e.starts_with("scenes/test.toml:9:12: camera.keyframe[0] is straight above or below the object"),
         "{e}"
     );
 }
@@ -202,9 +182,7 @@ fn path_errors_point_at_the_keyframe() {
 #[test]
 fn the_bundled_scenes_load() {
     for name in ["bunny.toml", "dragon.toml"] {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenes")
-            .join(name);
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
         let (scene, _) = Scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
         assert!(scene.mesh.path.exists(), "{}", scene.mesh.path.display());
     }

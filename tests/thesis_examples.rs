@@ -53,20 +53,12 @@ fn examples() -> [Example; 2] {
 fn assert_quat(q: Quat, printed: [f64; 4], what: &str) {
     let got = [q.w, q.v.x, q.v.y, q.v.z];
     for (g, p) in got.iter().zip(printed) {
-        assert!(
-            (g - p).abs() < PRINTED_6,
-            "{what}: got {got:?}, printed {printed:?}"
-        );
+        assert!((g - p).abs() < PRINTED_6, "{what}: got {got:?}, printed {printed:?}");
     }
 }
 
 fn segment(ex: &Example) -> Segment {
-    Segment::new(
-        DVec3::new(1.0, 2.0, 10.0),
-        DVec3::new(10.0, 5.0, 0.0),
-        ex.phi,
-    )
-    .unwrap()
+    Segment::new(DVec3::new(1.0, 2.0, 10.0), DVec3::new(10.0, 5.0, 0.0), ex.phi).unwrap()
 }
 
 #[test]
@@ -90,19 +82,11 @@ fn erf_spin_numerator_and_denominator() {
         assert!(num[3].abs() < 1e-12 * lead);
         for (k, printed) in ex.num.iter().enumerate() {
             let got = num[2 - k] / lead;
-            assert!(
-                (got - printed).abs() < PRINTED_6,
-                "numerator t^{}: {got}",
-                2 - k
-            );
+            assert!((got - printed).abs() < PRINTED_6, "numerator t^{}: {got}", 2 - k);
         }
         for (k, printed) in ex.den.iter().enumerate() {
             let got = den[3 - k] / lead;
-            assert!(
-                (got - printed).abs() < PRINTED_6,
-                "denominator t^{}: {got}",
-                3 - k
-            );
+            assert!((got - printed).abs() < PRINTED_6, "denominator t^{}: {got}", 3 - k);
         }
     }
 }
@@ -123,12 +107,8 @@ fn spin_maxima_roll_and_closest_approach() {
         let roll = s.rmdf(1.0).roll_to(&s.erf(1.0));
         assert!((roll - ex.roll_at_1).abs() < 5e-6, "roll {roll}");
         // Both frames start equal, so the roll at t = 1 is the integral of the ERF spin.
-        let integral =
-            quadrature::double_exponential::integrate(|t| s.erf_spin(t), 0.0, 1.0, 1e-12).integral;
-        assert!(
-            (integral - roll).abs() < 1e-10,
-            "∫ω₁ = {integral}, roll {roll}"
-        );
+        let integral = quadrature::double_exponential::integrate(|t| s.erf_spin(t), 0.0, 1.0, 1e-12).integral;
+        assert!((integral - roll).abs() < 1e-10, "∫ω₁ = {integral}, roll {roll}");
 
         let (_, d) = s.closest_approach();
         assert!((d - ex.min_distance).abs() < 5e-4, "closest {d}");

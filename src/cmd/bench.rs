@@ -8,6 +8,7 @@
 use super::load_scene;
 use flyby::path::{CameraPose, level_frame};
 use flyby::render::Renderer;
+use flyby::render::accel::{LANES, RayPacket};
 use flyby::render::mesh::Mesh;
 use flyby::scene::{Light, RenderSettings};
 use glam::{DQuat, DVec3, Vec3A};
@@ -43,18 +44,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if cfg!(debug_assertions) {
-        eprintln!(
-            "warning: this is a debug build; figures are meaningless (use cargo run --release)"
-        );
+        eprintln!("warning: this is a debug build; figures are meaningless (use cargo run --release)");
     }
     let mesh_path = match args.mesh {
         Some(p) => p,
-        None => {
-            load_scene(std::path::Path::new("scenes/bunny.toml"))?
-                .0
-                .mesh
-                .path
-        }
+        None => load_scene(std::path::Path::new("scenes/bunny.toml"))?.0.mesh.path,
     };
     let t = Instant::now();
     let (mut mesh, _) = Mesh::load(&mesh_path)?;
@@ -95,9 +89,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "threads", "BVH ms", "primary Mray/s", "shadow Mray/s", "M camera samp/s", "frames/s"
     );
     for &threads in &args.threads {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let builds: Vec<f64> = (0..3)
             .map(|_| {
                 pool.install(|| Renderer::new(mesh.clone(), &settings, fov))
@@ -109,47 +101,62 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         let cam = renderer.camera(pose);
         let accel = &renderer.world.accel;
         let (w, h, spp) = (args.width, args.height, args.samples);
-        // Primary rays alone: one per camera sample, as the renderer traces them.
-        let dirs: Vec<Vec3A> = (0..w * h * spp)
-            .map(|i| {
-                let (p, s) = (i / spp, i % spp);
-                let off = (s as f32 + 0.5) / spp as f32;
-                cam.direction((p % w) as f32 + off, (p / w) as f32 + 1.0 - off)
+        // Primary rays alone, traced as the renderer traces them: each
+        // pixel's samples in packets of LANES.
+        let packets: Vec<RayPacket> = (0..w * h)
+            .flat_map(|p| (0..spp.div_ceil(LANES as u32)).map(move |c| (p, c)))
+            .map(|(p, c)| {
+                let mut packet = RayPacket::default();
+                for k in 0..(spp - c * LANES as u32).min(LANES as u32) {
+                    let s = c * LANES as u32 + k;
+                    let off = (s as f32 + 0.5) / spp as f32;
+                    packet.set(
+                        k as usize,
+                        cam.origin,
+                        cam.direction((p % w) as f32 + off, (p / w) as f32 + 1.0 - off),
+                        0.0,
+                        f32::INFINITY,
+                    );
+                }
+                packet
             })
             .collect();
+        let primary_rays = f64::from(w * h * spp);
         let mut prim = Vec::new();
         let mut hits = Vec::new();
         for _ in 0..args.frames {
             let t = Instant::now();
-            hits = pool.install(|| {
-                dirs.par_iter()
-                    .map(|&d| {
-                        accel
-                            .closest(cam.origin, d, 0.0, f32::INFINITY)
-                            .map(|h| cam.origin + d * h.t)
-                    })
-                    .collect::<Vec<_>>()
-            });
-            prim.push(dirs.len() as f64 / t.elapsed().as_secs_f64() / 1e6);
+            hits = pool.install(|| packets.par_iter().map(|p| accel.closest_packet(p)).collect::<Vec<_>>());
+            prim.push(primary_rays / t.elapsed().as_secs_f64() / 1e6);
         }
         // Shadow rays alone, from those hit points towards the light.
         let light = Vec3A::from(settings.lights[0].direction);
-        let origins: Vec<Vec3A> = hits
-            .into_iter()
-            .flatten()
-            .map(|p| p + light * 1e-4)
+        let mut shadow_rays = 0usize;
+        let shadow_packets: Vec<RayPacket> = packets
+            .iter()
+            .zip(&hits)
+            .map(|(primary, hit)| {
+                let mut packet = RayPacket::default();
+                for k in 0..LANES {
+                    if hit.t[k].is_finite() {
+                        packet.set(k, primary.point(k, hit.t[k]) + light * 1e-4, light, 0.0, f32::INFINITY);
+                        shadow_rays += 1;
+                    }
+                }
+                packet
+            })
             .collect();
         let mut shadow = Vec::new();
         for _ in 0..args.frames {
             let t = Instant::now();
-            let n = pool.install(|| {
-                origins
+            let n: u32 = pool.install(|| {
+                shadow_packets
                     .par_iter()
-                    .filter(|&&o| accel.occluded(o, light, 0.0, f32::INFINITY))
-                    .count()
+                    .map(|p| accel.occluded_packet(p).count_ones())
+                    .sum()
             });
             std::hint::black_box(n);
-            shadow.push(origins.len() as f64 / t.elapsed().as_secs_f64() / 1e6);
+            shadow.push(shadow_rays as f64 / t.elapsed().as_secs_f64() / 1e6);
         }
         // Whole frames, shading included.
         let mut frame_secs = Vec::new();

@@ -18,8 +18,8 @@ pub fn load_scene(file: &Path) -> anyhow::Result<(Scene, CameraPath)> {
 /// Load the scene's mesh, placed and coloured as the scene says; warnings go to stderr.
 pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
     let m = &scene.mesh;
-    let (mut mesh, warnings) = Mesh::load(&m.path)
-        .with_context(|| format!("scene {}: mesh.path", scene.file.display()))?;
+    let (mut mesh, warnings) =
+        Mesh::load(&m.path).with_context(|| format!("scene {}: mesh.path", scene.file.display()))?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -32,11 +32,9 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
 
 /// Create `dir` if needed and check that files can be created in it.
 pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("{what} {}: cannot create the directory", dir.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("{what} {}: cannot create the directory", dir.display()))?;
     let probe = dir.join(".flyby-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("{what} {}: the directory is not writable", dir.display()))?;
+    std::fs::write(&probe, b"").with_context(|| format!("{what} {}: the directory is not writable", dir.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }

@@ -30,10 +30,7 @@ pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
     write_csv(&mut csv, &doc.poses)?;
     let json = serde_json::to_vec_pretty(&doc)?;
 
-    let dir = args
-        .output
-        .clone()
-        .unwrap_or_else(|| scene.output.directory.clone());
+    let dir = args.output.clone().unwrap_or_else(|| scene.output.directory.clone());
     let targets = match (&args.csv, &args.json) {
         (None, None) => vec![(dir.join("poses.csv"), csv), (dir.join("poses.json"), json)],
         (c, j) => c
@@ -50,8 +47,7 @@ pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
         if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
             ensure_writable_dir(parent, "pose file folder")?;
         }
-        write_bytes_atomically(&target, &bytes)
-            .with_context(|| format!("writing {}", target.display()))?;
+        write_bytes_atomically(&target, &bytes).with_context(|| format!("writing {}", target.display()))?;
         eprintln!("wrote {}", target.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -115,9 +115,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |n| n as usize,
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let facts = MeshFacts {
         file: scene.mesh.path.display().to_string(),
         triangles: mesh.indices.len(),
@@ -140,8 +138,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let format = output.format;
     let writer = std::thread::spawn(move || -> anyhow::Result<()> {
         for (file, image) in receive {
-            write_frame(&file, format, &image, background)
-                .with_context(|| format!("writing {}", file.display()))?;
+            write_frame(&file, format, &image, background).with_context(|| format!("writing {}", file.display()))?;
         }
         Ok(())
     });
@@ -184,8 +181,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
     if !args.quiet {
         let r = &scene.render;
-        let samples =
-            range.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
+        let samples = range.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
         let secs = wall.as_secs_f64();
         eprintln!(
             "rendered {} frames ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
@@ -256,10 +252,8 @@ impl Progress {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
             b.set_style(
-                ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} frames  {elapsed} elapsed, ETA {eta}  {msg}",
-                )
-                .expect("valid template"),
+                ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {elapsed} elapsed, ETA {eta}  {msg}")
+                    .expect("valid template"),
             );
             b
         });
@@ -285,10 +279,7 @@ impl Progress {
             return;
         }
         let now = Instant::now();
-        let due = self
-            .last_line
-            .get()
-            .is_none_or(|t| now - t >= Duration::from_secs(1));
+        let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
         if due || done == self.total {
             self.last_line.set(Some(now));
             let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;

@@ -10,14 +10,8 @@ use std::ops::{Add, Mul, Sub};
 
 /// What a Bernstein coefficient must support: a vector space over f64 whose
 /// `Default` is zero.
-pub trait Coeff:
-    Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self>
-{
-}
-impl<T> Coeff for T where
-    T: Copy + Default + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T>
-{
-}
+pub trait Coeff: Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> {}
+impl<T> Coeff for T where T: Copy + Default + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T> {}
 
 /// A polynomial of degree `coeffs.len() − 1` in Bernstein form.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,10 +30,7 @@ impl<T: Coeff> Bernstein<T> {
     /// # Panics
     /// If `coeffs` is empty: a polynomial has at least one coefficient.
     pub fn new(coeffs: Vec<T>) -> Self {
-        assert!(
-            !coeffs.is_empty(),
-            "a Bernstein polynomial needs a coefficient"
-        );
+        assert!(!coeffs.is_empty(), "a Bernstein polynomial needs a coefficient");
         Bernstein { coeffs }
     }
 
@@ -79,11 +70,7 @@ impl<T: Coeff> Bernstein<T> {
     }
 
     /// The product `mul(a(t), b(t))` for a bilinear `mul`; degrees add.
-    pub fn product<U: Coeff, W: Coeff>(
-        &self,
-        other: &Bernstein<U>,
-        mul: impl Fn(T, U) -> W,
-    ) -> Bernstein<W> {
+    pub fn product<U: Coeff, W: Coeff>(&self, other: &Bernstein<U>, mul: impl Fn(T, U) -> W) -> Bernstein<W> {
         let (m, n) = (self.degree(), other.degree());
         let coeffs = (0..=m + n)
             .map(|k| {
@@ -138,9 +125,7 @@ mod tests {
         let p = cubic();
         for &t in &[0.0f64, 0.2, 0.5, 0.9, 1.0] {
             let direct: f64 = (0..=3)
-                .map(|i| {
-                    p.coeffs()[i] * binomial(3, i) * t.powi(i as i32) * (1.0 - t).powi(3 - i as i32)
-                })
+                .map(|i| p.coeffs()[i] * binomial(3, i) * t.powi(i as i32) * (1.0 - t).powi(3 - i as i32))
                 .sum();
             assert!((p.eval(t) - direct).abs() < 1e-14);
         }

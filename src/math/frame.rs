@@ -49,9 +49,7 @@ pub fn erf_spin(a: &Bernstein<Quat>, t: f64) -> f64 {
 /// The ERF spin of `a` as an exact rational function: (numerator
 /// `−2 scal(A′ i Ā)`, denominator `|A|²`), both in Bernstein form.
 pub fn erf_spin_rational(a: &Bernstein<Quat>) -> (Bernstein<f64>, Bernstein<f64>) {
-    let num = a
-        .deriv()
-        .product(a, |d, v| -2.0 * (d * Quat::I * v.conj()).scal());
+    let num = a.deriv().product(a, |d, v| -2.0 * (d * Quat::I * v.conj()).scal());
     (num, norm_sq_poly(a))
 }
 
@@ -102,10 +100,7 @@ mod tests {
         let p = a.eval(0.37).sandwich_i();
         assert!((f.e1 - p.normalize()).length() < 1e-14);
         assert!((f.e2.cross(f.e3) - f.e1).length() < 1e-14);
-        assert!(
-            (f.to_mat3().transpose() * f.to_mat3() - DMat3::IDENTITY)
-                .abs_diff_eq(DMat3::ZERO, 1e-14)
-        );
+        assert!((f.to_mat3().transpose() * f.to_mat3() - DMat3::IDENTITY).abs_diff_eq(DMat3::ZERO, 1e-14));
     }
 
     #[test]
@@ -114,9 +109,7 @@ mod tests {
         let a = sample_poly();
         let h = 1e-6;
         for &t in &[0.1, 0.5, 0.85] {
-            let de2 = (Frame::euler_rodrigues(a.eval(t + h)).e2
-                - Frame::euler_rodrigues(a.eval(t - h)).e2)
-                / (2.0 * h);
+            let de2 = (Frame::euler_rodrigues(a.eval(t + h)).e2 - Frame::euler_rodrigues(a.eval(t - h)).e2) / (2.0 * h);
             let fd = de2.dot(Frame::euler_rodrigues(a.eval(t)).e3);
             assert!((erf_spin(&a, t) - fd).abs() < 1e-7, "t = {t}");
             let (n, d) = erf_spin_rational(&a);

@@ -45,10 +45,7 @@ impl Quat {
 
     /// `Ā = (w, −v)`.
     pub fn conj(self) -> Quat {
-        Quat {
-            w: self.w,
-            v: -self.v,
-        }
+        Quat { w: self.w, v: -self.v }
     }
 
     /// `|A|² = AĀ`.
@@ -119,10 +116,7 @@ impl Sub for Quat {
 impl Neg for Quat {
     type Output = Quat;
     fn neg(self) -> Quat {
-        Quat {
-            w: -self.w,
-            v: -self.v,
-        }
+        Quat { w: -self.w, v: -self.v }
     }
 }
 

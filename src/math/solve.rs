@@ -41,22 +41,12 @@ mod tests {
     fn check(c: DVec3) {
         let a = solve_a_i_abar(c).unwrap();
         let back = a.sandwich_i();
-        assert!(
-            (back - c).length() <= 1e-14 * c.length().max(1.0),
-            "{c} -> {back}"
-        );
+        assert!((back - c).length() <= 1e-14 * c.length().max(1.0), "{c} -> {back}");
     }
 
     #[test]
     fn solves_axes_and_the_antipode() {
-        for c in [
-            DVec3::X,
-            DVec3::Y,
-            DVec3::Z,
-            -DVec3::Y,
-            -DVec3::Z,
-            -DVec3::X * 4.0,
-        ] {
+        for c in [DVec3::X, DVec3::Y, DVec3::Z, -DVec3::Y, -DVec3::Z, -DVec3::X * 4.0] {
             check(c);
         }
         assert_eq!(solve_a_i_abar(-DVec3::X * 4.0), Some(Quat::J * 2.0));

@@ -104,9 +104,7 @@ pub fn level_frame(e1: DVec3) -> Option<Frame> {
 /// `first` and `first + 1` in errors.
 pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathError> {
     let s0 = solve_a_i_abar(pair.start).ok_or(PathError::AtObject { keyframe: first })?;
-    let s1 = solve_a_i_abar(pair.end).ok_or(PathError::AtObject {
-        keyframe: first + 1,
-    })?;
+    let s1 = solve_a_i_abar(pair.end).ok_or(PathError::AtObject { keyframe: first + 1 })?;
     let target = |o: Orientation, s: Quat, k: usize| -> Result<Option<f64>, PathError> {
         match o {
             Orientation::Free => Ok(None),
@@ -155,10 +153,7 @@ pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathEr
         (None, Some(a1)) => {
             let phi = problem.best_delta(0.0, pair.shape);
             let seg = Segment::from_solutions(s0, s1, phi);
-            let psi = seg
-                .rmdf(1.0)
-                .roll_to(&rolled(Frame::euler_rodrigues(s1), a1))
-                / 2.0;
+            let psi = seg.rmdf(1.0).roll_to(&rolled(Frame::euler_rodrigues(s1), a1)) / 2.0;
             (phi.map(|x| x + psi), 0)
         }
     };

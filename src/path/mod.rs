@@ -6,9 +6,7 @@ mod pose;
 mod segment;
 mod timing;
 
-pub use interpolate::{
-    Branch, KeyframePair, Orientation, Solution, interpolate, level_frame, level_roll,
-};
+pub use interpolate::{Branch, KeyframePair, Orientation, Solution, interpolate, level_frame, level_roll};
 pub use pose::CameraPose;
 pub use segment::{Segment, SegmentError};
 pub use timing::{ArcLength, Ease, Spacing};
@@ -63,9 +61,7 @@ pub const SAME_DISTANCE_REL_TOL: f64 = 1e-9;
 #[derive(Clone, Debug, PartialEq, Error)]
 #[non_exhaustive]
 pub enum PathError {
-    #[error(
-        "camera.keyframe[{keyframe}].position is at the object (the origin): a camera there has no view direction"
-    )]
+    #[error("camera.keyframe[{keyframe}].position is at the object (the origin): a camera there has no view direction")]
     AtObject { keyframe: usize },
     #[error(
         "camera.keyframe[{keyframe}] is straight above or below the object, where a level horizon is undefined: \
@@ -209,10 +205,7 @@ impl CameraPath {
             }
             Distance::Constant => (self.r0, 0.0),
             Distance::Linear => (self.r0 + dr * t, dr),
-            Distance::Eased => (
-                self.r0 + dr * t * t * (3.0 - 2.0 * t),
-                dr * 6.0 * t * (1.0 - t),
-            ),
+            Distance::Eased => (self.r0 + dr * t * t * (3.0 - 2.0 * t), dr * 6.0 * t * (1.0 - t)),
         }
     }
 

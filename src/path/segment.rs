@@ -160,12 +160,7 @@ pub(crate) fn minimize_on_unit_interval(f: impl Fn(f64) -> f64) -> (f64, f64) {
 
 /// Minimum of a unimodal `f` on `[lo, hi]` by golden-section search, to an
 /// interval of width `tol`.
-pub(crate) fn golden_section_min(
-    f: &impl Fn(f64) -> f64,
-    mut lo: f64,
-    mut hi: f64,
-    tol: f64,
-) -> (f64, f64) {
+pub(crate) fn golden_section_min(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64) -> (f64, f64) {
     let r = (5f64.sqrt() - 1.0) / 2.0;
     let mut x1 = hi - r * (hi - lo);
     let mut x2 = lo + r * (hi - lo);

@@ -37,6 +37,7 @@ impl PinholeCamera {
     }
 
     /// The unit direction through the image point `(px, py)` in pixels.
+    #[inline(always)]
     pub fn direction(&self, px: f32, py: f32) -> Vec3A {
         let sx = (2.0 * px / self.width - 1.0) * self.half_w;
         let sy = (1.0 - 2.0 * py / self.height) * self.half_h;

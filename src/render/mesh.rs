@@ -29,15 +29,9 @@ pub enum MeshError {
     // The io errors are part of the message, not a `source`, so that a
     // printed error chain does not repeat them.
     #[error("cannot read mesh {}: {cause}", path.display())]
-    Io {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
+    Io { path: PathBuf, cause: std::io::Error },
     #[error("mesh {}: not a valid gzip file: {cause}", path.display())]
-    Gzip {
-        path: PathBuf,
-        cause: std::io::Error,
-    },
+    Gzip { path: PathBuf, cause: std::io::Error },
     #[error("mesh {}: not valid UTF-8 text, so not an OBJ file", path.display())]
     NotText { path: PathBuf },
     #[error("mesh {}: not a valid OBJ file: {what}{}", path.display(), at.as_ref().map(|(n, l)| format!(" (line {n}: `{l}`)")).unwrap_or_default())]
@@ -49,10 +43,7 @@ pub enum MeshError {
     #[error("mesh {}: it has no triangles", path.display())]
     Empty { path: PathBuf },
     #[error("mesh {}: a vertex has a coordinate that is not a finite number{}", path.display(), at.as_ref().map(|(n, l)| format!(" (line {n}: `{l}`)")).unwrap_or_default())]
-    NonFinite {
-        path: PathBuf,
-        at: Option<(usize, String)>,
-    },
+    NonFinite { path: PathBuf, at: Option<(usize, String)> },
     #[error("mesh {}: all vertices are at one point, so the mesh has no size", path.display())]
     NoExtent { path: PathBuf },
 }
@@ -77,8 +68,7 @@ impl Mesh {
         } else {
             bytes
         };
-        let text =
-            String::from_utf8(bytes).map_err(|_| MeshError::NotText { path: path.into() })?;
+        let text = String::from_utf8(bytes).map_err(|_| MeshError::NotText { path: path.into() })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         Mesh::from_obj_text(path, &text, |mtl| tobj::load_mtl(base.join(mtl)))
     }
@@ -90,16 +80,15 @@ impl Mesh {
         load_mtl: impl Fn(&Path) -> tobj::MTLLoadResult,
     ) -> Result<(Mesh, Vec<String>), MeshError> {
         let mut warnings = Vec::new();
-        let (models, materials) = tobj::load_obj_buf(
-            &mut BufReader::new(Cursor::new(text)),
-            &tobj::GPU_LOAD_OPTIONS,
-            |p| load_mtl(p),
-        )
-        .map_err(|e| MeshError::Parse {
-            path: path.into(),
-            what: e.to_string(),
-            at: first_bad_line(text),
-        })?;
+        let (models, materials) =
+            tobj::load_obj_buf(&mut BufReader::new(Cursor::new(text)), &tobj::GPU_LOAD_OPTIONS, |p| {
+                load_mtl(p)
+            })
+            .map_err(|e| MeshError::Parse {
+                path: path.into(),
+                what: e.to_string(),
+                at: first_bad_line(text),
+            })?;
         let materials = materials.unwrap_or_else(|e| {
             warnings.push(format!(
                 "mesh {}: materials not loaded ({e}); using the default colour",
@@ -107,10 +96,7 @@ impl Mesh {
             ));
             Vec::new()
         });
-        let mut palette: Vec<[f32; 3]> = materials
-            .iter()
-            .map(|m| m.diffuse.unwrap_or(DEFAULT_ALBEDO))
-            .collect();
+        let mut palette: Vec<[f32; 3]> = materials.iter().map(|m| m.diffuse.unwrap_or(DEFAULT_ALBEDO)).collect();
         let default_slot = palette.len() as u32;
         palette.push(DEFAULT_ALBEDO);
 
@@ -130,12 +116,8 @@ impl Mesh {
             let has_normals = m.mesh.normals.len() == p.len();
             mesh.file_normals &= has_normals;
             if has_normals {
-                mesh.normals.extend(
-                    m.mesh
-                        .normals
-                        .chunks_exact(3)
-                        .map(|c| Vec3A::new(c[0], c[1], c[2])),
-                );
+                mesh.normals
+                    .extend(m.mesh.normals.chunks_exact(3).map(|c| Vec3A::new(c[0], c[1], c[2])));
             } else {
                 mesh.normals.resize(mesh.positions.len(), Vec3A::ZERO);
             }
@@ -158,12 +140,7 @@ impl Mesh {
                 at: first_non_finite_vertex(text),
             });
         }
-        if !mesh.file_normals
-            || mesh
-                .normals
-                .iter()
-                .any(|n| !n.is_finite() || n.length_squared() == 0.0)
-        {
+        if !mesh.file_normals || mesh.normals.iter().any(|n| !n.is_finite() || n.length_squared() == 0.0) {
             mesh.compute_normals();
         } else {
             for n in &mut mesh.normals {
@@ -189,12 +166,7 @@ impl Mesh {
 
     /// Move the bounding-box centre to the origin (if `recenter`) and scale
     /// the bounding radius to `radius` (if given).
-    pub fn place(
-        &mut self,
-        path: &Path,
-        recenter: bool,
-        radius: Option<f64>,
-    ) -> Result<(), MeshError> {
+    pub fn place(&mut self, path: &Path, recenter: bool, radius: Option<f64>) -> Result<(), MeshError> {
         if recenter {
             let (lo, hi) = self.bounds();
             let centre = 0.5 * (lo + hi);
@@ -252,9 +224,8 @@ impl Mesh {
 /// The first line an OBJ parser would reject, with its 1-based number: tobj's
 /// errors carry no position, so this points the user at the culprit.
 fn first_bad_line(text: &str) -> Option<(usize, String)> {
-    let floats = |fields: &[&str], n: usize| {
-        fields.len() >= n && fields.iter().take(n).all(|f| f.parse::<f32>().is_ok())
-    };
+    let floats =
+        |fields: &[&str], n: usize| fields.len() >= n && fields.iter().take(n).all(|f| f.parse::<f32>().is_ok());
     let mut vertices = 0i64;
     for (i, line) in text.lines().enumerate() {
         let fields: Vec<&str> = line.split_whitespace().collect();
@@ -267,12 +238,12 @@ fn first_bad_line(text: &str) -> Option<(usize, String)> {
             Some("vt") => !floats(&fields[1..], 1),
             Some("f") => {
                 fields.len() < 4
-                    || fields[1..].iter().any(|f| {
-                        match f.split('/').next().unwrap_or("").parse::<i64>() {
+                    || fields[1..]
+                        .iter()
+                        .any(|f| match f.split('/').next().unwrap_or("").parse::<i64>() {
                             Ok(k) => k == 0 || k > vertices || -k > vertices,
                             Err(_) => true,
-                        }
-                    })
+                        })
             }
             _ => false,
         };
@@ -286,10 +257,8 @@ fn first_bad_line(text: &str) -> Option<(usize, String)> {
 fn first_non_finite_vertex(text: &str) -> Option<(usize, String)> {
     text.lines().enumerate().find_map(|(i, line)| {
         let mut f = line.split_whitespace();
-        (f.next() == Some("v")
-            && f.take(3)
-                .any(|x| x.parse::<f32>().is_ok_and(|v| !v.is_finite())))
-        .then(|| (i + 1, line.trim().to_string()))
+        (f.next() == Some("v") && f.take(3).any(|x| x.parse::<f32>().is_ok_and(|v| !v.is_finite())))
+            .then(|| (i + 1, line.trim().to_string()))
     })
 }
 
@@ -298,10 +267,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Mesh, MeshError> {
-        Mesh::from_obj_text(Path::new("t.obj"), text, |_| {
-            Err(tobj::LoadError::OpenFileFailed)
-        })
-        .map(|m| m.0)
+        Mesh::from_obj_text(Path::new("t.obj"), text, |_| Err(tobj::LoadError::OpenFileFailed)).map(|m| m.0)
     }
 
     #[test]
@@ -314,23 +280,17 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        let e = parse("v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n")
-            .unwrap_err()
-            .to_string();
+        let e = parse("v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n").unwrap_err().to_string();
         assert_eq!(
             e,
             "mesh t.obj: not a valid OBJ file: position parse error (line 2: `v 1 x 0`)"
         );
-        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n")
-            .unwrap_err()
-            .to_string();
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n").unwrap_err().to_string();
         assert_eq!(
             e,
             "mesh t.obj: not a valid OBJ file: face vertex index out of bounds (line 4: `f 1 2 7`)"
         );
-        let e = parse("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n")
-            .unwrap_err()
-            .to_string();
+        let e = parse("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n").unwrap_err().to_string();
         assert_eq!(
             e,
             "mesh t.obj: a vertex has a coordinate that is not a finite number (line 2: `v 1 nan 0`)"

@@ -9,17 +9,21 @@ pub mod shade;
 
 use crate::path::CameraPose;
 use crate::scene::RenderSettings;
+use accel::LANES;
 use camera::PinholeCamera;
 use glam::Vec3A;
 use mesh::Mesh;
 use rayon::prelude::*;
-use shade::SampleDims;
+use shade::PacketDims;
 pub use shade::{RayCounts, World};
 use std::time::Duration;
 
 /// Tile side in pixels: small enough to balance two cores on small frames,
 /// large enough that scheduling costs nothing.
 const TILE: u32 = 16;
+
+/// A rendered tile: `(premultiplied RGBA, depth)` per pixel, and its rays.
+type Tile = (Vec<([f32; 4], f32)>, RayCounts);
 
 /// A rendered frame in linear light: RGB premultiplied by alpha (no
 /// background), coverage alpha, and view-axis depth (∞ where nothing is).
@@ -47,6 +51,7 @@ pub struct Renderer {
     fov_y: f64,
     /// How long the BVH build took.
     pub build_time: Duration,
+    pattern: sampler::Cmj,
 }
 
 impl Renderer {
@@ -58,6 +63,7 @@ impl Renderer {
             settings: settings.clone(),
             fov_y,
             build_time,
+            pattern: sampler::Cmj::new(settings.samples),
         }
     }
 
@@ -99,13 +105,26 @@ impl Renderer {
     }
 
     /// One tile's pixels, row-major within the tile.
-    fn tile(
-        &self,
-        frame: u64,
-        cam: &PinholeCamera,
-        x0: u32,
-        y0: u32,
-    ) -> (Vec<([f32; 4], f32)>, RayCounts) {
+    fn tile(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.tile_avx2(frame, cam, x0, y0) };
+        }
+        self.tile_any(frame, cam, x0, y0)
+    }
+
+    /// The same code compiled for AVX2: the sampling and shading loops are
+    /// lane-parallel. Results are bit-identical to the SSE2 build (no fused
+    /// multiply-add; every operation exactly rounded either way).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn tile_avx2(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
+        self.tile_any(frame, cam, x0, y0)
+    }
+
+    #[inline(always)]
+    fn tile_any(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
         let (w, h) = (self.settings.width, self.settings.height);
         let mut rays = RayCounts::default();
         let mut out = Vec::with_capacity((TILE * TILE) as usize);
@@ -117,42 +136,41 @@ impl Renderer {
         (out, rays)
     }
 
-    fn pixel(
-        &self,
-        frame: u64,
-        cam: &PinholeCamera,
-        x: u32,
-        y: u32,
-        rays: &mut RayCounts,
-    ) -> ([f32; 4], f32) {
+    #[inline(always)]
+    fn pixel(&self, frame: u64, cam: &PinholeCamera, x: u32, y: u32, rays: &mut RayCounts) -> ([f32; 4], f32) {
         let n = self.settings.samples;
         let pixel = u64::from(y) * u64::from(self.settings.width) + u64::from(x);
         let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));
-        let light_seeds: Vec<u32> = (0..self.settings.lights.len() as u64)
-            .map(|i| seed(2 + i))
-            .collect();
-        let mut light_u = vec![[0.0; 2]; light_seeds.len()];
+        let light_seeds: Vec<u32> = (0..self.settings.lights.len() as u64).map(|i| seed(2 + i)).collect();
+        let mut light_u = vec![[[0.0; 2]; LANES]; light_seeds.len()];
+        let pattern = &self.pattern;
         let (mut color, mut alpha, mut depth) = (Vec3A::ZERO, 0.0, f32::INFINITY);
-        for s in 0..n {
-            let [ux, uy] = sampler::cmj(s, n, pos_seed);
-            let dir = cam.direction(
-                x as f32 + 0.5 + sampler::tent(ux),
-                y as f32 + 0.5 + sampler::tent(uy),
-            );
-            for (u, &ls) in light_u.iter_mut().zip(&light_seeds) {
-                *u = sampler::cmj(s, n, ls);
+        // The pixel's samples go through the BVH together, LANES at a time.
+        for first in (0..n).step_by(LANES) {
+            let lanes = (n - first).min(LANES as u32) as usize;
+            let offsets = pattern.samples(first, pos_seed);
+            let dirs = std::array::from_fn(|k| {
+                let [ux, uy] = offsets[k];
+                cam.direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
+            });
+            for (u, &seed) in light_u.iter_mut().zip(&light_seeds) {
+                *u = pattern.samples(first, seed);
             }
-            let dims = SampleDims {
-                sky: sampler::cmj(s, n, sky_seed),
-                lights: &light_u,
+            let sky = if self.settings.ambient_occlusion {
+                pattern.samples(first, sky_seed)
+            } else {
+                [[0.0; 2]; LANES]
             };
-            let sample = self
+            let dims = PacketDims { sky, lights: &light_u };
+            for sample in &self
                 .world
-                .sample(cam.origin, dir, cam.forward(), &dims, rays);
-            color += sample.color;
-            alpha += sample.alpha;
-            depth = depth.min(sample.depth);
+                .sample_packet(cam.origin, &dirs, lanes, cam.forward(), &dims, rays)[..lanes]
+            {
+                color += sample.color;
+                alpha += sample.alpha;
+                depth = depth.min(sample.depth);
+            }
         }
         let inv = 1.0 / n as f32;
         let c = color * inv;

@@ -2,9 +2,11 @@
 //! (frame, pixel, sample, dimension), so a frame is the same whatever the
 //! thread count, tile order or frame range.
 //!
-//! 2-D samples are Kensler's correlated multi-jittered pattern (Pixar
+//! 2-D samples are Kensler's correlated multi-jittered pattern ([`Cmj`]) (Pixar
 //! technical memo 13-01, 2013): stratified on a near-square grid and in both
 //! 1-D projections, for any sample count.
+
+use super::accel::LANES;
 
 /// SplitMix64's finaliser: a fast, well-mixed 64-bit hash.
 fn mix64(mut z: u64) -> u64 {
@@ -15,48 +17,70 @@ fn mix64(mut z: u64) -> u64 {
 
 /// The pattern seed of one pixel of one frame for one sampling dimension.
 pub fn pattern_seed(frame: u64, pixel: u64, dimension: u64) -> u32 {
-    let h = mix64(
-        mix64(mix64(frame ^ 0x9e3779b97f4a7c15) ^ pixel)
-            ^ dimension.wrapping_mul(0xd1b54a32d192ed03),
-    );
+    let h = mix64(mix64(mix64(frame ^ 0x9e3779b97f4a7c15) ^ pixel) ^ dimension.wrapping_mul(0xd1b54a32d192ed03));
     (h >> 32) as u32
 }
 
-/// Kensler's `permute`: a hashed permutation of `0..l`, `p` its seed.
-fn permute(mut i: u32, l: u32, p: u32) -> u32 {
+/// The bit mask covering `0..l`.
+fn mask_below(l: u32) -> u32 {
     let mut w = l - 1;
     w |= w >> 1;
     w |= w >> 2;
     w |= w >> 4;
     w |= w >> 8;
-    w |= w >> 16;
-    loop {
-        i ^= p;
-        i = i.wrapping_mul(0xe170893d);
-        i ^= p >> 16;
-        i ^= (i & w) >> 4;
-        i ^= p >> 8;
-        i = i.wrapping_mul(0x0929eb3f);
-        i ^= p >> 23;
-        i ^= (i & w) >> 1;
-        i = i.wrapping_mul(1 | p >> 27);
-        i = i.wrapping_mul(0x6935fa69);
-        i ^= (i & w) >> 11;
-        i = i.wrapping_mul(0x74dcb303);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0x9e501cc3);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0xc860a3df);
-        i &= w;
-        i ^= i >> 5;
-        if i < l {
-            break;
+    w | (w >> 16)
+}
+
+/// One round of Kensler's `permute` hash: a bijection of `0..=w`
+/// (`w + 1` a power of two) seeded by `p`.
+#[inline(always)]
+fn permute_round(mut i: u32, w: u32, p: u32) -> u32 {
+    i ^= p;
+    i = i.wrapping_mul(0xe170893d);
+    i ^= p >> 16;
+    i ^= (i & w) >> 4;
+    i ^= p >> 8;
+    i = i.wrapping_mul(0x0929eb3f);
+    i ^= p >> 23;
+    i ^= (i & w) >> 1;
+    i = i.wrapping_mul(1 | p >> 27);
+    i = i.wrapping_mul(0x6935fa69);
+    i ^= (i & w) >> 11;
+    i = i.wrapping_mul(0x74dcb303);
+    i ^= (i & w) >> 2;
+    i = i.wrapping_mul(0x9e501cc3);
+    i ^= (i & w) >> 2;
+    i = i.wrapping_mul(0xc860a3df);
+    i &= w;
+    i ^ (i >> 5)
+}
+
+/// Kensler's `permute` for every lane: a hashed permutation of `0..l` with
+/// seed `p`. Rounds repeat (cycle-walking) until the value is below `l`,
+/// then the result is rotated by `p mod l`. Every input must be below `l`
+/// (cycle-walking ends only for those).
+#[inline(always)]
+fn permute_lanes(i: &mut [u32; LANES], l: u32, p: u32) {
+    debug_assert!(i.iter().all(|&x| x < l), "permute input out of range");
+    let w = mask_below(l);
+    for x in i.iter_mut() {
+        *x = permute_round(*x, w, p);
+    }
+    // Rare: only values that landed in `l..=w` need more rounds.
+    for x in i.iter_mut() {
+        while *x >= l {
+            *x = permute_round(*x, w, p);
         }
     }
-    (i.wrapping_add(p)) % l
+    let shift = p % l;
+    for x in i.iter_mut() {
+        let r = *x + shift;
+        *x = if r >= l { r - l } else { r };
+    }
 }
 
 /// Kensler's `randfloat`: a hashed number in [0, 1).
+#[inline(always)]
 fn rand_float(mut i: u32, p: u32) -> f32 {
     i ^= p;
     i ^= i >> 17;
@@ -69,28 +93,66 @@ fn rand_float(mut i: u32, p: u32) -> f32 {
     i ^= i >> 17;
     i = i.wrapping_mul(1 | p >> 18);
     // 2^32 + 512 keeps the largest u32 below 1.0 after rounding to f32.
-    (i as f32 * (1.0 / 4294967808.0)).min(1.0 - f32::EPSILON / 2.0)
+    (i as f32 * (1.0 / 4294967808.0)).min(ONE_BELOW)
 }
 
-/// Sample `s` of `n` of the correlated multi-jittered pattern with seed `p`.
-pub fn cmj(s: u32, n: u32, p: u32) -> [f32; 2] {
-    let m = (n as f32).sqrt() as u32;
-    let m = m.max(1);
-    let rows = n.div_ceil(m);
-    let s = permute(s, n, p.wrapping_mul(0x51633e2d));
-    let sx = permute(s % m, m, p.wrapping_mul(0x68bc21eb));
-    let sy = permute(s / m, rows, p.wrapping_mul(0x02e5be93));
-    let jx = rand_float(s, p.wrapping_mul(0x967a889b));
-    let jy = rand_float(s, p.wrapping_mul(0x368cc8b7));
-    [
-        ((sx as f32 + (sy as f32 + jx) / rows as f32) / m as f32).min(1.0 - f32::EPSILON / 2.0),
-        ((s as f32 + jy) / n as f32).min(1.0 - f32::EPSILON / 2.0),
-    ]
+/// Kensler's correlated multi-jittered pattern of `n` samples on an
+/// `m × rows` grid (`m = ⌊√n⌋`, `rows = ⌈n/m⌉`), evaluated [`LANES`]
+/// samples at a time in lane-parallel integer code (the scalar form cost
+/// half of all rendering time).
+#[derive(Clone, Copy, Debug)]
+pub struct Cmj {
+    n: u32,
+    m: u32,
+    rows: u32,
 }
+
+impl Cmj {
+    pub fn new(n: u32) -> Cmj {
+        assert!(n > 0, "a pattern has at least one sample");
+        let m = ((n as f32).sqrt() as u32).max(1);
+        Cmj {
+            n,
+            m,
+            rows: n.div_ceil(m),
+        }
+    }
+
+    /// Samples `first .. first + LANES` of the pattern with seed `p`, in
+    /// `[0, 1)²`; lanes past the last sample repeat it.
+    #[inline(always)]
+    pub fn samples(&self, first: u32, p: u32) -> [[f32; 2]; LANES] {
+        let mut s: [u32; LANES] = std::array::from_fn(|k| (first + k as u32).min(self.n - 1));
+        permute_lanes(&mut s, self.n, p.wrapping_mul(0x51633e2d));
+        // s / m and s % m through f32: exact, since s < 2²⁴ (a truncated
+        // correctly rounded quotient of such integers is their floor).
+        let mut sx = [0u32; LANES];
+        let mut sy = [0u32; LANES];
+        for k in 0..LANES {
+            sy[k] = (s[k] as f32 / self.m as f32) as u32;
+            sx[k] = s[k] - sy[k] * self.m;
+        }
+        permute_lanes(&mut sx, self.m, p.wrapping_mul(0x68bc21eb));
+        permute_lanes(&mut sy, self.rows, p.wrapping_mul(0x02e5be93));
+        let (m, rows, n) = (self.m as f32, self.rows as f32, self.n as f32);
+        std::array::from_fn(|k| {
+            let jx = rand_float(s[k], p.wrapping_mul(0x967a889b));
+            let jy = rand_float(s[k], p.wrapping_mul(0x368cc8b7));
+            [
+                ((sx[k] as f32 + (sy[k] as f32 + jx) / rows) / m).min(ONE_BELOW),
+                ((s[k] as f32 + jy) / n).min(ONE_BELOW),
+            ]
+        })
+    }
+}
+
+/// The largest f32 below 1.
+const ONE_BELOW: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// Map `u ∈ [0, 1)` to an offset in (−1, 1) distributed as the tent filter
 /// `1 − |x|`: sampling the pixel filter by importance, so every sample
 /// weighs the same.
+#[inline(always)]
 pub fn tent(u: f32) -> f32 {
     if u < 0.5 {
         (2.0 * u).sqrt() - 1.0
@@ -106,7 +168,12 @@ mod tests {
     #[test]
     fn cmj_is_stratified_in_both_projections() {
         for n in [1u32, 4, 7, 16, 64] {
-            let pts: Vec<[f32; 2]> = (0..n).map(|s| cmj(s, n, 1234)).collect();
+            let pattern = Cmj::new(n);
+            let pts: Vec<[f32; 2]> = (0..n)
+                .step_by(LANES)
+                .flat_map(|f| pattern.samples(f, 1234))
+                .take(n as usize)
+                .collect();
             for d in 0..2 {
                 let mut cells: Vec<u32> = pts.iter().map(|p| (p[d] * n as f32) as u32).collect();
                 cells.sort();
@@ -117,6 +184,21 @@ mod tests {
                 }
             }
             assert!(pts.iter().flatten().all(|&v| (0.0..1.0).contains(&v)));
+        }
+    }
+
+    #[test]
+    fn permutations_are_bijections() {
+        for l in [1u32, 3, 4, 5, 16, 17, 100] {
+            let mut seen = vec![false; l as usize];
+            for first in (0..l).step_by(LANES) {
+                let mut i: [u32; LANES] = std::array::from_fn(|k| (first + k as u32).min(l - 1));
+                permute_lanes(&mut i, l, 0xdeadbeef);
+                for k in 0..LANES.min((l - first) as usize) {
+                    assert!(!seen[i[k] as usize], "l = {l}: {} twice", i[k]);
+                    seen[i[k] as usize] = true;
+                }
+            }
         }
     }
 

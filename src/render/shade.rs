@@ -6,7 +6,7 @@
 //! shadow ray per light towards a point on the light's disc, and (with
 //! ambient occlusion) one cosine-distributed sky ray.
 
-use super::accel::Accel;
+use super::accel::{Accel, LANES, PacketHits, RayPacket};
 use super::mesh::Mesh;
 use crate::scene::RenderSettings;
 use glam::Vec3A;
@@ -64,18 +64,30 @@ impl std::ops::AddAssign for RayCounts {
     }
 }
 
-/// The random numbers one sample uses: light `i` takes `lights[i]`.
-pub struct SampleDims<'a> {
-    pub sky: [f32; 2],
-    pub lights: &'a [[f32; 2]],
+/// The random numbers of a packet's samples, per lane: the sky ray's, and
+/// for light `i` the point on its disc, `lights[i][lane]`.
+pub struct PacketDims<'a> {
+    pub sky: [[f32; 2]; LANES],
+    pub lights: &'a [[[f32; 2]; LANES]],
+}
+
+/// A camera sample's visible surface point.
+#[derive(Clone, Copy)]
+struct Surface {
+    p: Vec3A,
+    /// Geometric and shading normals, both facing the viewer.
+    ng: Vec3A,
+    ns: Vec3A,
+    albedo: Vec3A,
+    /// Coverage: 1 on the mesh, the fade on the ground.
+    weight: f32,
+    depth: f32,
 }
 
 impl World {
     pub fn new(mesh: Mesh, accel: Accel, settings: &RenderSettings) -> World {
         let radius = mesh.bounding_radius();
-        let ground_y = settings
-            .ground
-            .then(|| mesh.bounds().0.y - GROUND_GAP_REL * radius);
+        let ground_y = settings.ground.then(|| mesh.bounds().0.y - GROUND_GAP_REL * radius);
         let sky = Vec3A::from(settings.sky);
         let sun: Vec3A = settings
             .lights
@@ -96,45 +108,99 @@ impl World {
         self.radius
     }
 
-    /// Trace one camera sample from `origin` along the unit `dir`;
-    /// `forward` is the camera's view axis (for depth).
-    pub fn sample(
+    /// Trace the first `lanes` camera samples from `origin` along the unit
+    /// `dirs`; `forward` is the camera's view axis (for depth).
+    #[inline(always)]
+    pub fn sample_packet(
         &self,
         origin: Vec3A,
-        dir: Vec3A,
+        dirs: &[Vec3A; LANES],
+        lanes: usize,
         forward: Vec3A,
-        dims: &SampleDims,
+        dims: &PacketDims,
         rays: &mut RayCounts,
-    ) -> Sample {
-        rays.primary += 1;
-        let mesh_hit = self.accel.closest(origin, dir, 0.0, f32::INFINITY);
-        let ground = self
-            .ground_t(origin, dir)
-            .filter(|&t| mesh_hit.is_none_or(|h| t < h.t))
-            .map(|t| {
-                let p = origin + dir * t;
-                (
-                    t,
-                    p,
-                    (-(p.x * p.x + p.z * p.z) / (GROUND_FADE_RADII * self.radius).powi(2)).exp(),
-                )
-            });
-        if let Some((t, p, fade)) = ground.filter(|g| g.2 >= GROUND_FADE_CUTOFF) {
-            let albedo = Vec3A::from(self.settings.ground_color);
-            let color = self.surface(p, Vec3A::Y, Vec3A::Y, albedo, dims, rays);
-            return Sample {
-                color: color * fade,
-                alpha: fade,
-                depth: dir.dot(forward) * t,
-            };
+    ) -> [Sample; LANES] {
+        let mut primary = RayPacket::default();
+        for (k, d) in dirs.iter().enumerate().take(lanes) {
+            primary.set(k, origin, *d, 0.0, f32::INFINITY);
         }
-        let Some(hit) = mesh_hit.filter(|_| ground.is_none()) else {
-            return Sample {
+        rays.primary += lanes as u64;
+        let hits = self.accel.closest_packet(&primary);
+        let surfaces: [Option<Surface>; LANES] = std::array::from_fn(|k| {
+            (k < lanes)
+                .then(|| self.surface_at(origin, dirs[k], forward, &hits, k))
+                .flatten()
+        });
+
+        let mut irradiance = [Vec3A::ZERO; LANES];
+        for (light, u) in self.settings.lights.iter().zip(dims.lights) {
+            let mut shadow = RayPacket::default();
+            let mut cosines = [0.0f32; LANES];
+            for (k, s) in surfaces.iter().enumerate() {
+                let Some(s) = s else { continue };
+                let d = sample_cone(Vec3A::from(light.direction), light.angular_radius, u[k]);
+                let cos = s.ns.dot(d);
+                let from = self.offset(s);
+                // Light from behind the geometric surface, or from under the
+                // ground, never reaches it.
+                if cos > 0.0 && s.ng.dot(d) > 0.0 && self.ground_t(from, d).is_none() {
+                    shadow.set(k, from, d, 0.0, f32::INFINITY);
+                    cosines[k] = cos;
+                    rays.shadow += 1;
+                }
+            }
+            let occluded = self.accel.occluded_packet(&shadow);
+            for k in 0..LANES {
+                if cosines[k] > 0.0 && occluded & (1 << k) == 0 {
+                    irradiance[k] += Vec3A::from(light.irradiance) * cosines[k];
+                }
+            }
+        }
+
+        std::array::from_fn(|k| match surfaces[k] {
+            None => Sample {
                 depth: f32::INFINITY,
                 ..Sample::default()
-            };
-        };
-        let tri = self.mesh.indices[hit.triangle as usize];
+            },
+            // Lambert: radiance = albedo/π · irradiance; the sky term is the
+            // cosine-weighted estimate of albedo · ∫ L_sky V cos/π.
+            Some(s) => Sample {
+                color: s.albedo
+                    * (irradiance[k] / PI + self.sky_radiance(self.offset(&s), s.ns, dims.sky[k], rays))
+                    * s.weight,
+                alpha: s.weight,
+                depth: s.depth,
+            },
+        })
+    }
+
+    /// Where a secondary ray from `s` starts: off the surface, on the viewer's side.
+    #[inline(always)]
+    fn offset(&self, s: &Surface) -> Vec3A {
+        s.p + s.ng * (RAY_OFFSET_REL * self.radius)
+    }
+
+    /// The surface lane `k` sees: the mesh, or the ground in front of it.
+    #[inline(always)]
+    fn surface_at(&self, origin: Vec3A, dir: Vec3A, forward: Vec3A, hits: &PacketHits, k: usize) -> Option<Surface> {
+        let mesh_t = hits.t[k];
+        if let Some(t) = self.ground_t(origin, dir).filter(|&t| t < mesh_t) {
+            let p = origin + dir * t;
+            let fade = (-(p.x * p.x + p.z * p.z) / (GROUND_FADE_RADII * self.radius).powi(2)).exp();
+            return (fade >= GROUND_FADE_CUTOFF).then(|| Surface {
+                p,
+                ng: Vec3A::Y,
+                ns: Vec3A::Y,
+                albedo: Vec3A::from(self.settings.ground_color),
+                weight: fade,
+                depth: dir.dot(forward) * t,
+            });
+        }
+        if !mesh_t.is_finite() {
+            return None;
+        }
+        let triangle = hits.triangle[k] as usize;
+        let tri = self.mesh.indices[triangle];
         let [a, b, c] = tri.map(|i| self.mesh.positions[i as usize]);
         let mut ng = (b - a).cross(c - a).normalize_or_zero();
         // Two-sided: face the viewer.
@@ -142,59 +208,29 @@ impl World {
             ng = -ng;
         }
         let [na, nb, nc] = tri.map(|i| self.mesh.normals[i as usize]);
-        let (u, v) = (hit.uv.x, hit.uv.y);
+        let (u, v) = (hits.uv[k].x, hits.uv[k].y);
         let mut ns = (na * (1.0 - u - v) + nb * u + nc * v).normalize_or(ng);
         if ns.dot(ng) < 0.0 {
             ns = -ns;
         }
-        let albedo =
-            Vec3A::from(self.mesh.palette[self.mesh.material[hit.triangle as usize] as usize]);
-        let p = origin + dir * hit.t;
-        Sample {
-            color: self.surface(p, ng, ns, albedo, dims, rays),
-            alpha: 1.0,
-            depth: dir.dot(forward) * hit.t,
-        }
+        Some(Surface {
+            p: origin + dir * mesh_t,
+            ng,
+            ns,
+            albedo: Vec3A::from(self.mesh.palette[self.mesh.material[triangle] as usize]),
+            weight: 1.0,
+            depth: dir.dot(forward) * mesh_t,
+        })
     }
 
+    #[inline(always)]
     fn ground_t(&self, origin: Vec3A, dir: Vec3A) -> Option<f32> {
         let y = self.ground_y?;
         (dir.y < 0.0 && origin.y > y).then(|| (y - origin.y) / dir.y)
     }
 
-    /// Outgoing radiance of a Lambertian point with geometric normal `ng` and
-    /// shading normal `ns`, both facing the viewer.
-    fn surface(
-        &self,
-        p: Vec3A,
-        ng: Vec3A,
-        ns: Vec3A,
-        albedo: Vec3A,
-        dims: &SampleDims,
-        rays: &mut RayCounts,
-    ) -> Vec3A {
-        let origin = p + ng * (RAY_OFFSET_REL * self.radius);
-        let mut irradiance = Vec3A::ZERO;
-        for (light, u) in self.settings.lights.iter().zip(dims.lights) {
-            let d = sample_cone(Vec3A::from(light.direction), light.angular_radius, *u);
-            let cos = ns.dot(d);
-            // Light from behind the geometric surface never reaches it.
-            if cos <= 0.0 || ng.dot(d) <= 0.0 {
-                continue;
-            }
-            rays.shadow += 1;
-            if !self.accel.occluded(origin, d, 0.0, f32::INFINITY)
-                && self.ground_t(origin, d).is_none()
-            {
-                irradiance += Vec3A::from(light.irradiance) * cos;
-            }
-        }
-        // Lambert: radiance = albedo/π · irradiance; the sky term is the
-        // cosine-weighted estimate of albedo · ∫ L_sky V cos/π.
-        albedo * (irradiance / PI + self.sky_radiance(origin, ns, dims.sky, rays))
-    }
-
     /// Radiance arriving along one cosine-distributed direction about `n`.
+    #[inline(always)]
     fn sky_radiance(&self, origin: Vec3A, n: Vec3A, u: [f32; 2], rays: &mut RayCounts) -> Vec3A {
         let sky = Vec3A::from(self.settings.sky);
         if !self.settings.ambient_occlusion {
@@ -213,6 +249,7 @@ impl World {
 }
 
 /// An orthonormal basis `(t, b)` with `n` (Duff et al. 2017, branchless).
+#[inline(always)]
 fn basis(n: Vec3A) -> (Vec3A, Vec3A) {
     let sign = 1f32.copysign(n.z);
     let a = -1.0 / (sign + n.z);
@@ -224,6 +261,7 @@ fn basis(n: Vec3A) -> (Vec3A, Vec3A) {
 }
 
 /// A direction within `radius` of the unit `axis`, uniform in solid angle.
+#[inline(always)]
 fn sample_cone(axis: Vec3A, radius: f32, u: [f32; 2]) -> Vec3A {
     if radius == 0.0 {
         return axis;
@@ -236,6 +274,7 @@ fn sample_cone(axis: Vec3A, radius: f32, u: [f32; 2]) -> Vec3A {
 }
 
 /// A direction about the unit `n` with density `cos θ / π`.
+#[inline(always)]
 fn cosine_hemisphere(n: Vec3A, u: [f32; 2]) -> Vec3A {
     let r = u[0].sqrt();
     let phi = TAU * u[1];
@@ -249,11 +288,7 @@ mod tests {
 
     #[test]
     fn basis_is_orthonormal() {
-        for n in [
-            Vec3A::X,
-            Vec3A::NEG_Z,
-            Vec3A::new(0.3, -0.4, 0.5).normalize(),
-        ] {
+        for n in [Vec3A::X, Vec3A::NEG_Z, Vec3A::new(0.3, -0.4, 0.5).normalize()] {
             let (t, b) = basis(n);
             assert!(t.dot(b).abs() < 1e-6 && t.dot(n).abs() < 1e-6 && b.dot(n).abs() < 1e-6);
             assert!((t.length() - 1.0).abs() < 1e-6 && (b.length() - 1.0).abs() < 1e-6);
@@ -268,10 +303,7 @@ mod tests {
             .map(|i| {
                 cosine_hemisphere(
                     n,
-                    [
-                        ((i / k) as f32 + 0.5) / k as f32,
-                        ((i % k) as f32 + 0.5) / k as f32,
-                    ],
+                    [((i / k) as f32 + 0.5) / k as f32, ((i % k) as f32 + 0.5) / k as f32],
                 )
                 .dot(n)
             })
@@ -284,11 +316,7 @@ mod tests {
     fn cone_samples_stay_within_the_radius() {
         let axis = Vec3A::new(-0.5, 1.0, 0.6).normalize();
         for i in 0..100 {
-            let d = sample_cone(
-                axis,
-                0.05,
-                [(i as f32 + 0.5) / 100.0, (i * 37 % 100) as f32 / 100.0],
-            );
+            let d = sample_cone(axis, 0.05, [(i as f32 + 0.5) / 100.0, (i * 37 % 100) as f32 / 100.0]);
             assert!(d.dot(axis) >= 0.05f32.cos() - 1e-6);
         }
     }

@@ -26,17 +26,10 @@ impl Place {
     pub fn of(source: &str, span: Range<usize>) -> Place {
         let start = span.start.min(source.len());
         let line_start = source[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = source[start..]
-            .find('\n')
-            .map_or(source.len(), |i| start + i);
-        let text = source[line_start..line_end]
-            .trim_end_matches('\r')
-            .to_string();
+        let line_end = source[start..].find('\n').map_or(source.len(), |i| start + i);
+        let text = source[line_start..line_end].trim_end_matches('\r').to_string();
         let column = source[line_start..start].chars().count() + 1;
-        let width = source[start..span.end.clamp(start, line_end)]
-            .chars()
-            .count()
-            .max(1);
+        let width = source[start..span.end.clamp(start, line_end)].chars().count().max(1);
         Place {
             line: source[..start].matches('\n').count() + 1,
             column,
@@ -47,12 +40,7 @@ impl Place {
 }
 
 impl SceneError {
-    pub fn at(
-        file: &Path,
-        source: &str,
-        span: Range<usize>,
-        message: impl Into<String>,
-    ) -> SceneError {
+    pub fn at(file: &Path, source: &str, span: Range<usize>, message: impl Into<String>) -> SceneError {
         SceneError {
             file: file.to_path_buf(),
             place: Some(Place::of(source, span)),

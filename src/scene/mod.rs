@@ -9,9 +9,7 @@ mod file;
 pub use error::{Place, SceneError};
 pub use file::{ImageFormat, OrientationKind};
 
-use crate::path::{
-    CameraPath, Distance, Ease, KeyframePair, Orientation, PathError, PathSpec, RawPair, Spacing,
-};
+use crate::path::{CameraPath, Distance, Ease, KeyframePair, Orientation, PathError, PathSpec, RawPair, Spacing};
 use file::{KeyframeTable, LightTable, SceneFile};
 use glam::DVec3;
 use serde::Serialize;
@@ -99,10 +97,7 @@ impl OutputSettings {
     /// number, zero-padded to the run's width (or wider when it must be).
     pub fn file_name(&self, index: usize) -> String {
         let start = self.pattern.find('#').expect("validated pattern has #");
-        let width = self.pattern[start..]
-            .chars()
-            .take_while(|&c| c == '#')
-            .count();
+        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
         format!(
             "{}{index:0width$}{}.{}",
             &self.pattern[..start],
@@ -133,13 +128,7 @@ impl Ctx<'_> {
         SceneError::at(self.file, self.src, span, msg)
     }
 
-    fn number(
-        &self,
-        v: &Spanned<f64>,
-        field: &str,
-        ok: impl Fn(f64) -> bool,
-        wanted: &str,
-    ) -> Result<f64, SceneError> {
+    fn number(&self, v: &Spanned<f64>, field: &str, ok: impl Fn(f64) -> bool, wanted: &str) -> Result<f64, SceneError> {
         let x = *v.get_ref();
         if !x.is_finite() || !ok(x) {
             return Err(self.err(v.span(), format!("{field} = {x}: {wanted}")));
@@ -150,10 +139,7 @@ impl Ctx<'_> {
     fn integer(&self, v: &Spanned<i64>, field: &str, lo: i64, hi: i64) -> Result<i64, SceneError> {
         let x = *v.get_ref();
         if x < lo || x > hi {
-            return Err(self.err(
-                v.span(),
-                format!("{field} = {x}: must be from {lo} to {hi}"),
-            ));
+            return Err(self.err(v.span(), format!("{field} = {x}: must be from {lo} to {hi}")));
         }
         Ok(x)
     }
@@ -223,12 +209,7 @@ impl Scene {
             "must be between 0 and 180 degrees",
         )?;
         let frames = ctx.integer(&cam.frames, "camera.frames", 1, MAX_FRAMES)? as usize;
-        let fps = ctx.number(
-            &cam.fps,
-            "camera.fps",
-            |x| x > 0.0,
-            "must be a positive number",
-        )?;
+        let fps = ctx.number(&cam.fps, "camera.fps", |x| x > 0.0, "must be a positive number")?;
         let spec = camera_spec(&ctx, cam)?;
         let camera = CameraSettings {
             spec,
@@ -239,8 +220,7 @@ impl Scene {
             fps,
             fov_y: fov.to_radians(),
         };
-        let path =
-            CameraPath::new(&camera.spec, camera.distance).map_err(|e| path_error(&ctx, cam, e))?;
+        let path = CameraPath::new(&camera.spec, camera.distance).map_err(|e| path_error(&ctx, cam, e))?;
 
         let render = render_settings(&ctx, &raw.render)?;
         let output = output_settings(&ctx, &raw.output, base)?;
@@ -261,7 +241,10 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
     if keys.len() != 2 {
         return Err(ctx.err(
             cam.keyframe.span(),
-            format!("camera.keyframe: a path needs exactly two keyframes ([[camera.keyframe]] tables), found {}", keys.len()),
+            format!(
+                "camera.keyframe: a path needs exactly two keyframes ([[camera.keyframe]] tables), found {}",
+                keys.len()
+            ),
         ));
     }
     let positions = [
@@ -279,7 +262,10 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
             }
         }
         if let Some(s) = &cam.shape_deg {
-            return Err(ctx.err(s.span(), "camera.shape_deg cannot be combined with camera.phi_deg, whose middle angle is the shape"));
+            return Err(ctx.err(
+                s.span(),
+                "camera.shape_deg cannot be combined with camera.phi_deg, whose middle angle is the shape",
+            ));
         }
         let angles = phi.get_ref();
         if angles.iter().any(|x| !x.is_finite()) {
@@ -299,11 +285,19 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
         match (kind, &key.roll_deg) {
             (Some(OrientationKind::Free), Some(r)) => Err(ctx.err(
                 r.span(),
-                format!("camera.keyframe[{k}].roll_deg is measured from level, so it cannot go with orientation = \"free\""),
+                format!(
+                    "camera.keyframe[{k}].roll_deg is measured from level, so it cannot go with orientation = \"free\""
+                ),
             )),
             (Some(OrientationKind::Free), None) => Ok(Orientation::Free),
             (_, Some(r)) => Ok(Orientation::Roll(
-                ctx.number(r, &format!("camera.keyframe[{k}].roll_deg"), |_| true, "must be a finite number")?.to_radians(),
+                ctx.number(
+                    r,
+                    &format!("camera.keyframe[{k}].roll_deg"),
+                    |_| true,
+                    "must be a finite number",
+                )?
+                .to_radians(),
             )),
             (_, None) => Ok(Orientation::LEVEL),
         }
@@ -330,9 +324,7 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
 fn path_error(ctx: &Ctx, cam: &file::CameraTable, e: PathError) -> SceneError {
     let keys = cam.keyframe.get_ref();
     let span = match &e {
-        PathError::AtObject { keyframe } | PathError::LevelUndefined { keyframe } => {
-            keys[*keyframe].position.span()
-        }
+        PathError::AtObject { keyframe } | PathError::LevelUndefined { keyframe } => keys[*keyframe].position.span(),
         PathError::TooClose { .. } | PathError::NoBranch { .. } => cam.keyframe.span(),
         PathError::DistanceMismatch { .. } => keys[1].position.span(),
         _ => cam.keyframe.span(),
@@ -391,18 +383,10 @@ fn light(ctx: &Ctx, i: usize, l: &LightTable) -> Result<Light, SceneError> {
     if dir.length() == 0.0 {
         return Err(ctx.err(
             l.direction.span(),
-            format!(
-                "{} = [0, 0, 0]: a direction must not be zero",
-                field("direction")
-            ),
+            format!("{} = [0, 0, 0]: a direction must not be zero", field("direction")),
         ));
     }
-    let intensity = ctx.number(
-        &l.intensity,
-        &field("intensity"),
-        |x| x >= 0.0,
-        "must be a number ≥ 0",
-    )?;
+    let intensity = ctx.number(&l.intensity, &field("intensity"), |x| x >= 0.0, "must be a number ≥ 0")?;
     let color = ctx.color(&l.color, &field("color"))?;
     let angle = ctx.number(
         &l.angle_deg,
@@ -417,16 +401,9 @@ fn light(ctx: &Ctx, i: usize, l: &LightTable) -> Result<Light, SceneError> {
     })
 }
 
-fn output_settings(
-    ctx: &Ctx,
-    o: &file::OutputTable,
-    base: &Path,
-) -> Result<OutputSettings, SceneError> {
+fn output_settings(ctx: &Ctx, o: &file::OutputTable, base: &Path) -> Result<OutputSettings, SceneError> {
     let pattern = o.pattern.get_ref();
-    let runs = pattern
-        .split(|c| c != '#')
-        .filter(|s| !s.is_empty())
-        .count();
+    let runs = pattern.split(|c| c != '#').filter(|s| !s.is_empty()).count();
     if runs != 1 || pattern.contains(['/', '\\']) || pattern.contains('.') {
         return Err(ctx.err(
             o.pattern.span(),
