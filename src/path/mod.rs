@@ -45,7 +45,9 @@ pub enum Distance {
     /// `|p(t)|`: the P-curve itself.
     #[default]
     Curve,
-    /// The keyframes' common distance (they must agree).
+    /// The keyframes' common distance (they must agree to
+    /// [`SAME_DISTANCE_REL_TOL`]; what difference there is, is spread
+    /// linearly so that both keyframes are met exactly).
     Constant,
     /// Linear in `t` from `|P₀|` to `|P₁|`.
     Linear,
@@ -54,8 +56,9 @@ pub enum Distance {
 }
 
 /// Relative tolerance for "the keyframes are at the same distance" with
-/// [`Distance::Constant`]: a few digits of a typed-in coordinate.
-pub const SAME_DISTANCE_REL_TOL: f64 = 1e-9;
+/// [`Distance::Constant`]: coordinates typed with six or seven significant
+/// digits agree to this.
+pub const SAME_DISTANCE_REL_TOL: f64 = 1e-6;
 
 /// Why a path cannot be made. Messages name the scene field.
 #[derive(Clone, Debug, PartialEq, Error)]
@@ -203,8 +206,7 @@ impl CameraPath {
                 let r = p.length();
                 (r, p.dot(v) / r)
             }
-            Distance::Constant => (self.r0, 0.0),
-            Distance::Linear => (self.r0 + dr * t, dr),
+            Distance::Constant | Distance::Linear => (self.r0 + dr * t, dr),
             Distance::Eased => (self.r0 + dr * t * t * (3.0 - 2.0 * t), dr * 6.0 * t * (1.0 - t)),
         }
     }
@@ -239,9 +241,8 @@ impl CameraPath {
     pub fn closest_approach(&self) -> (f64, f64) {
         match self.distance {
             Distance::Curve => self.segment.closest_approach(),
-            Distance::Constant => (0.0, self.r0),
             // Monotone between the keyframes' distances.
-            Distance::Linear | Distance::Eased => {
+            Distance::Constant | Distance::Linear | Distance::Eased => {
                 if self.r0 <= self.r1 {
                     (0.0, self.r0)
                 } else {
