@@ -256,9 +256,17 @@ fn help_explains_every_subcommand() {
 fn mtl_diffuse_colours_are_used_and_can_be_overridden() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    write(d, "two.mtl", "newmtl red\nKd 0.9 0.05 0.05\nnewmtl blue\nKd 0.05 0.05 0.9\n");
+    write(
+        d,
+        "two.mtl",
+        "newmtl red\nKd 0.9 0.05 0.05\nnewmtl blue\nKd 0.05 0.05 0.9\n",
+    );
     // Two big triangles facing +Z, left red and right blue.
-    write(d, "two.obj", "mtllib two.mtl\nv -2 -1 0\nv 0 -1 0\nv -1 1 0\nv 0 -1 0\nv 2 -1 0\nv 1 1 0\nusemtl red\nf 1 2 3\nusemtl blue\nf 4 5 6\n");
+    write(
+        d,
+        "two.obj",
+        "mtllib two.mtl\nv -2 -1 0\nv 0 -1 0\nv -1 1 0\nv 0 -1 0\nv 2 -1 0\nv 1 1 0\nusemtl red\nf 1 2 3\nusemtl blue\nf 4 5 6\n",
+    );
     let scene_text = |color: &str| {
         tiny_scene(&d.join("two.obj"), 1, "ground = false\nsamples = 1", "")
             .replace("[[camera.keyframe]]\nposition = [-3.0176, 0.6946, 2.5321]\n\n[[camera.keyframe]]\nposition = [3.0176, 0.6946, 2.5321]", "[[camera.keyframe]]\nposition = [0, 0, 3]\n\n[[camera.keyframe]]\nposition = [0.6, 0, 2.939388]")
@@ -273,7 +281,13 @@ fn mtl_diffuse_colours_are_used_and_can_be_overridden() {
         (*img.get_pixel(24, 22), *img.get_pixel(40, 22))
     };
     let (left, right) = pixel("");
-    assert!(left[0] > 2 * left[2] && right[2] > 2 * right[0], "MTL colours: left {left:?}, right {right:?}");
+    assert!(
+        left[0] > 2 * left[2] && right[2] > 2 * right[0],
+        "MTL colours: left {left:?}, right {right:?}"
+    );
     let (left, right) = pixel("color = [0.1, 0.8, 0.1]");
-    assert!(left[1] > 2 * left[0] && right[1] > 2 * right[2], "override: left {left:?}, right {right:?}");
+    assert!(
+        left[1] > 2 * left[0] && right[1] > 2 * right[2],
+        "override: left {left:?}, right {right:?}"
+    );
 }
