@@ -36,6 +36,8 @@ fn defaults_and_resolved_paths() {
     let s = parse(GOOD).unwrap();
     assert_eq!(s.mesh.path, Path::new("scenes/meshes/bunny.obj"));
     assert_eq!(s.output.directory, Path::new("scenes/out"));
+    let up = parse(&format!("{GOOD}\n[output]\ndirectory = \"./../out/./x/..\"\n")).unwrap();
+    assert_eq!(up.output.directory, Path::new("out"));
     assert_eq!(s.output.file_name(7), "frame_0007.png");
     assert_eq!((s.camera.frames, s.camera.fps), (10, 30.0));
     assert!((s.camera.fov_y - 40f64.to_radians()).abs() < 1e-15);

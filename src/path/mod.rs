@@ -153,11 +153,10 @@ impl CameraPath {
                 (seg, 0)
             }
             PathSpec::Keyframes(k) => {
-                for (name, x) in [("start", k.start_orientation), ("end", k.end_orientation)] {
-                    if let Orientation::Roll(r) = x
+                for (i, o) in [k.start_orientation, k.end_orientation].into_iter().enumerate() {
+                    if let Orientation::Roll(r) = o
                         && !r.is_finite()
                     {
-                        let i = usize::from(name == "end");
                         return Err(PathError::NonFinite {
                             field: format!("camera.keyframe[{i}].roll_deg"),
                         });

@@ -308,7 +308,7 @@ impl Accel {
             );
             return;
         }
-        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        let mut stack = Stack::default();
         let mut current = root.first_index;
         loop {
             let (a, b) = (&nodes[current as usize], &nodes[current as usize + 1]);
@@ -347,6 +347,48 @@ impl Accel {
                 None => return,
             };
         }
+    }
+}
+
+/// The traversal stack: a fixed array (no allocation per packet), spilling
+/// into a `Vec` for the rare BVH deeper than it.
+struct Stack {
+    fixed: [u32; 64],
+    len: usize,
+    spill: Vec<u32>,
+}
+
+impl Default for Stack {
+    fn default() -> Self {
+        Stack {
+            fixed: [0; 64],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+}
+
+impl Stack {
+    #[inline(always)]
+    fn push(&mut self, x: u32) {
+        if self.len < self.fixed.len() {
+            self.fixed[self.len] = x;
+            self.len += 1;
+        } else {
+            self.spill.push(x);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<u32> {
+        if let Some(x) = self.spill.pop() {
+            return Some(x);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.fixed[self.len])
     }
 }
 

@@ -128,22 +128,30 @@ impl Renderer {
         let (w, h) = (self.settings.width, self.settings.height);
         let mut rays = RayCounts::default();
         let mut out = Vec::with_capacity((TILE * TILE) as usize);
+        // Per light, the packet's points on its disc (allocated once a tile).
+        let mut light_u = vec![[[0.0; 2]; LANES]; self.settings.lights.len()];
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                out.push(self.pixel(frame, cam, x, y, &mut rays));
+                out.push(self.pixel(frame, cam, x, y, &mut light_u, &mut rays));
             }
         }
         (out, rays)
     }
 
     #[inline(always)]
-    fn pixel(&self, frame: u64, cam: &PinholeCamera, x: u32, y: u32, rays: &mut RayCounts) -> ([f32; 4], f32) {
+    fn pixel(
+        &self,
+        frame: u64,
+        cam: &PinholeCamera,
+        x: u32,
+        y: u32,
+        light_u: &mut [[[f32; 2]; LANES]],
+        rays: &mut RayCounts,
+    ) -> ([f32; 4], f32) {
         let n = self.settings.samples;
         let pixel = u64::from(y) * u64::from(self.settings.width) + u64::from(x);
         let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));
-        let light_seeds: Vec<u32> = (0..self.settings.lights.len() as u64).map(|i| seed(2 + i)).collect();
-        let mut light_u = vec![[[0.0; 2]; LANES]; light_seeds.len()];
         let pattern = &self.pattern;
         let (mut color, mut alpha, mut depth) = (Vec3A::ZERO, 0.0, f32::INFINITY);
         // The pixel's samples go through the BVH together, LANES at a time.
@@ -154,15 +162,15 @@ impl Renderer {
                 let [ux, uy] = offsets[k];
                 cam.direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
             });
-            for (u, &seed) in light_u.iter_mut().zip(&light_seeds) {
-                *u = pattern.samples(first, seed);
+            for (i, u) in light_u.iter_mut().enumerate() {
+                *u = pattern.samples(first, seed(2 + i as u64));
             }
             let sky = if self.settings.ambient_occlusion {
                 pattern.samples(first, sky_seed)
             } else {
                 [[0.0; 2]; LANES]
             };
-            let dims = PacketDims { sky, lights: &light_u };
+            let dims = PacketDims { sky, lights: light_u };
             for sample in &self
                 .world
                 .sample_packet(cam.origin, &dirs, lanes, cam.forward(), &dims, rays)[..lanes]

@@ -185,7 +185,7 @@ impl Scene {
         let base = file.parent().unwrap_or(Path::new("."));
 
         let mesh = MeshSettings {
-            path: base.join(raw.mesh.path.get_ref()),
+            path: lexically_clean(&base.join(raw.mesh.path.get_ref())),
             recenter: raw.mesh.recenter,
             radius: raw
                 .mesh
@@ -367,6 +367,23 @@ fn render_settings(ctx: &Ctx, r: &file::RenderTable) -> Result<RenderSettings, S
     })
 }
 
+/// `a/./b/../c` as `a/c`, without touching the file system (so a path that
+/// does not exist yet is fine). A leading `..` is kept.
+fn lexically_clean(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.components().next_back(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    if out.as_os_str().is_empty() { PathBuf::from(".") } else { out }
+}
+
 const GIB: f64 = (1u64 << 30) as f64;
 
 /// `MemAvailable` from /proc/meminfo, where there is one.
@@ -411,7 +428,7 @@ fn output_settings(ctx: &Ctx, o: &file::OutputTable, base: &Path) -> Result<Outp
         ));
     }
     Ok(OutputSettings {
-        directory: base.join(o.directory.get_ref()),
+        directory: lexically_clean(&base.join(o.directory.get_ref())),
         format: o.format,
         pattern: pattern.clone(),
     })
