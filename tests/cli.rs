@@ -60,6 +60,31 @@ fn threads_and_frame_ranges_give_identical_files() {
     assert_eq!(files(&part), ["frame_0002.png", "frame_0003.png", "manifest.json"]);
 }
 
+/// The AVX2 and the baseline (SSE2) builds of the hot loops give the same
+/// bits, so frames do not depend on the machine's vector width.
+#[test]
+fn vector_width_does_not_change_the_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2, "", ""));
+    let render = |name: &str, simd: &str| {
+        let out = dir.path().join(name);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_flyby"))
+            .args([
+                "render",
+                scene.to_str().unwrap(),
+                "-q",
+                "--output",
+                out.to_str().unwrap(),
+            ])
+            .env("FLYBY_SIMD", simd)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read(out.join("frame_0001.png")).unwrap()
+    };
+    assert_eq!(render("sse2", "sse2"), render("best", "best"));
+}
+
 #[test]
 fn exr_has_linear_rgba_and_depth() {
     let dir = tempfile::tempdir().unwrap();

@@ -192,8 +192,8 @@ impl Accel {
     /// nearer child first for the packet as a whole).
     pub fn closest_packet(&self, packet: &RayPacket) -> PacketHits {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
             return unsafe { self.closest_packet_avx2(packet) };
         }
         self.closest_packet_any(packet)
@@ -202,8 +202,8 @@ impl Accel {
     /// Per lane, whether anything lies along its ray (bit k set: occluded).
     pub fn occluded_packet(&self, packet: &RayPacket) -> u32 {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
             return unsafe { self.occluded_packet_avx2(packet) };
         }
         self.occluded_packet_any(packet)
@@ -311,7 +311,15 @@ impl Accel {
         let mut stack = Stack::default();
         let mut current = root.first_index;
         loop {
-            let (a, b) = (&nodes[current as usize], &nodes[current as usize + 1]);
+            debug_assert!((current as usize) + 1 < nodes.len());
+            // SAFETY: obvhs keeps an inner node's two children at
+            // `first_index` and `first_index + 1`, both within `nodes`.
+            let (a, b) = unsafe {
+                (
+                    nodes.get_unchecked(current as usize),
+                    nodes.get_unchecked(current as usize + 1),
+                )
+            };
             let (hit_a, near_a) = test.enter(p, a.aabb.min, a.aabb.max);
             let (hit_b, near_b) = test.enter(p, b.aabb.min, b.aabb.max);
             let mut next = [(hit_a, a), (hit_b, b)];
@@ -453,13 +461,13 @@ impl Interval {
                 if (p.inv[a][k] < 0.0) != iv.negative[a] {
                     return None;
                 }
-                iv.o_lo[a] = iv.o_lo[a].min(p.o[a][k]);
-                iv.o_hi[a] = iv.o_hi[a].max(p.o[a][k]);
-                iv.inv_lo[a] = iv.inv_lo[a].min(p.inv[a][k]);
-                iv.inv_hi[a] = iv.inv_hi[a].max(p.inv[a][k]);
+                iv.o_lo[a] = min_f(iv.o_lo[a], p.o[a][k]);
+                iv.o_hi[a] = max_f(iv.o_hi[a], p.o[a][k]);
+                iv.inv_lo[a] = min_f(iv.inv_lo[a], p.inv[a][k]);
+                iv.inv_hi[a] = max_f(iv.inv_hi[a], p.inv[a][k]);
             }
-            iv.tmin = iv.tmin.min(p.tmin[k]);
-            iv.tmax = iv.tmax.max(p.tmax[k]);
+            iv.tmin = min_f(iv.tmin, p.tmin[k]);
+            iv.tmax = max_f(iv.tmax, p.tmax[k]);
         }
         Some(iv)
     }

@@ -18,6 +18,17 @@ use shade::PacketDims;
 pub use shade::{RayCounts, World};
 use std::time::Duration;
 
+/// Whether the AVX2 builds of the hot loops run: when the CPU has AVX2 and
+/// the environment variable `FLYBY_SIMD` is not `sse2` (which forces the
+/// baseline code, to check that both give the same bits).
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn use_avx2() -> bool {
+    static USE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *USE.get_or_init(|| {
+        std::is_x86_feature_detected!("avx2") && std::env::var_os("FLYBY_SIMD").is_none_or(|v| v != "sse2")
+    })
+}
+
 /// Tile side in pixels: small enough to balance two cores on small frames,
 /// large enough that scheduling costs nothing.
 const TILE: u32 = 16;
@@ -107,8 +118,8 @@ impl Renderer {
     /// One tile's pixels, row-major within the tile.
     fn tile(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
             return unsafe { self.tile_avx2(frame, cam, x0, y0) };
         }
         self.tile_any(frame, cam, x0, y0)
@@ -162,8 +173,11 @@ impl Renderer {
                 let [ux, uy] = offsets[k];
                 cam.direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
             });
-            for (i, u) in light_u.iter_mut().enumerate() {
-                *u = pattern.samples(first, seed(2 + i as u64));
+            for (i, (u, light)) in light_u.iter_mut().zip(&self.settings.lights).enumerate() {
+                // A point light direction needs no random numbers.
+                if light.angular_radius > 0.0 {
+                    *u = pattern.samples(first, seed(2 + i as u64));
+                }
             }
             let sky = if self.settings.ambient_occlusion {
                 pattern.samples(first, sky_seed)

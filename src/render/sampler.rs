@@ -93,7 +93,7 @@ fn rand_float(mut i: u32, p: u32) -> f32 {
     i ^= i >> 17;
     i = i.wrapping_mul(1 | p >> 18);
     // 2^32 + 512 keeps the largest u32 below 1.0 after rounding to f32.
-    (i as f32 * (1.0 / 4294967808.0)).min(ONE_BELOW)
+    min_below_one(i as f32 * (1.0 / 4294967808.0))
 }
 
 /// Kensler's correlated multi-jittered pattern of `n` samples on an
@@ -122,7 +122,10 @@ impl Cmj {
     /// `[0, 1)²`; lanes past the last sample repeat it.
     #[inline(always)]
     pub fn samples(&self, first: u32, p: u32) -> [[f32; 2]; LANES] {
-        let mut s: [u32; LANES] = std::array::from_fn(|k| (first + k as u32).min(self.n - 1));
+        let mut s = [0u32; LANES];
+        for (k, x) in s.iter_mut().enumerate() {
+            *x = (first + k as u32).min(self.n - 1);
+        }
         permute_lanes(&mut s, self.n, p.wrapping_mul(0x51633e2d));
         // s / m and s % m through f32: exact, since s < 2²⁴ (a truncated
         // correctly rounded quotient of such integers is their floor).
@@ -135,15 +138,25 @@ impl Cmj {
         permute_lanes(&mut sx, self.m, p.wrapping_mul(0x68bc21eb));
         permute_lanes(&mut sy, self.rows, p.wrapping_mul(0x02e5be93));
         let (m, rows, n) = (self.m as f32, self.rows as f32, self.n as f32);
-        std::array::from_fn(|k| {
-            let jx = rand_float(s[k], p.wrapping_mul(0x967a889b));
-            let jy = rand_float(s[k], p.wrapping_mul(0x368cc8b7));
-            [
-                ((sx[k] as f32 + (sy[k] as f32 + jx) / rows) / m).min(ONE_BELOW),
-                ((s[k] as f32 + jy) / n).min(ONE_BELOW),
-            ]
-        })
+        let (px, py) = (p.wrapping_mul(0x967a889b), p.wrapping_mul(0x368cc8b7));
+        // Plain loops rather than `array::from_fn`, which does not vectorise.
+        let mut out = [[0.0f32; 2]; LANES];
+        for k in 0..LANES {
+            let jx = rand_float(s[k], px);
+            let jy = rand_float(s[k], py);
+            out[k] = [
+                min_below_one((sx[k] as f32 + (sy[k] as f32 + jx) / rows) / m),
+                min_below_one((s[k] as f32 + jy) / n),
+            ];
+        }
+        out
     }
+}
+
+/// `x` capped just below 1, without NaN handling (one vector instruction).
+#[inline(always)]
+fn min_below_one(x: f32) -> f32 {
+    if x < ONE_BELOW { x } else { ONE_BELOW }
 }
 
 /// The largest f32 below 1.
