@@ -14,7 +14,7 @@
 //! `E` grows without bound as the path nears the object, so the choice also
 //! stays clear of it. Branches are ranked by the same `E`.
 
-use super::segment::golden_section_min;
+use super::segment::{end_frame_quat, golden_section_min};
 use super::{PathError, Segment};
 use crate::math::{Frame, Quat, solve_a_i_abar};
 use glam::DVec3;
@@ -228,8 +228,8 @@ impl Problem {
 
     /// The roll from the ERF of `solve(P₁)` to the RMDF at t = 1.
     fn end_roll(&self, phi0: f64, phi2: f64) -> f64 {
-        let seg = Segment::from_solutions(self.s0, self.s1, [phi0, 0.0, phi2]);
-        Frame::euler_rodrigues(self.s1).roll_to(&seg.rmdf(1.0))
+        let end = end_frame_quat(self.s0 * Quat::u(phi0), self.s1 * Quat::u(phi2));
+        Frame::euler_rodrigues(self.s1).roll_to(&Frame::euler_rodrigues(end))
     }
 
     /// Every `δ ∈ [0, 2π)` for which the end frame is rolled by `target` from

@@ -143,6 +143,19 @@ impl Segment {
     }
 }
 
+/// `B(1) = A₂ Q(1) = A₂ (|A₁|² − i⟨Ā₀A₂, i⟩)` with `|A₁|² = |b|`: the end
+/// frame of the segment with these end coefficients, without building it
+/// (the end-orientation solver evaluates it hundreds of times).
+pub(crate) fn end_frame_quat(a0: Quat, a2: Quat) -> Quat {
+    let b = (a0 * Quat::I * a2.conj()).vect();
+    let a1_sq = if b.length() <= RADIAL_B_TOL * (a0.norm() * a2.norm()) {
+        0.0
+    } else {
+        b.length()
+    };
+    a2 * Quat::new(a1_sq, -(a0.conj() * a2).v.x, 0.0, 0.0)
+}
+
 /// Global minimum `(t, f(t))` of a smooth function with few extrema on
 /// `[0, 1]`: a dense scan, then golden-section refinement around the best
 /// sample. 256 samples resolve every extremum of a quartic.

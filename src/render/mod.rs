@@ -58,7 +58,6 @@ impl FrameImage {
 
 pub struct Renderer {
     pub world: World,
-    settings: RenderSettings,
     fov_y: f64,
     /// How long the BVH build took.
     pub build_time: Duration,
@@ -71,7 +70,6 @@ impl Renderer {
         let (accel, build_time) = accel::Accel::build(&mesh.triangles());
         Renderer {
             world: World::new(mesh, accel, settings),
-            settings: settings.clone(),
             fov_y,
             build_time,
             pattern: sampler::Cmj::new(settings.samples),
@@ -79,13 +77,18 @@ impl Renderer {
     }
 
     pub fn camera(&self, pose: CameraPose) -> PinholeCamera {
-        PinholeCamera::new(pose, self.fov_y, self.settings.width, self.settings.height)
+        PinholeCamera::new(
+            pose,
+            self.fov_y,
+            self.world.settings().width,
+            self.world.settings().height,
+        )
     }
 
     /// Render frame number `frame` (which seeds its samples) from `pose`, in
     /// parallel on the current rayon pool.
     pub fn render(&self, frame: usize, pose: CameraPose) -> (FrameImage, RayCounts) {
-        let (w, h) = (self.settings.width, self.settings.height);
+        let (w, h) = (self.world.settings().width, self.world.settings().height);
         let cam = self.camera(pose);
         let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
             .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
@@ -136,11 +139,11 @@ impl Renderer {
 
     #[inline(always)]
     fn tile_any(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
-        let (w, h) = (self.settings.width, self.settings.height);
+        let (w, h) = (self.world.settings().width, self.world.settings().height);
         let mut rays = RayCounts::default();
         let mut out = Vec::with_capacity((TILE * TILE) as usize);
         // Per light, the packet's points on its disc (allocated once a tile).
-        let mut light_u = vec![[[0.0; 2]; LANES]; self.settings.lights.len()];
+        let mut light_u = vec![[[0.0; 2]; LANES]; self.world.settings().lights.len()];
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
                 out.push(self.pixel(frame, cam, x, y, &mut light_u, &mut rays));
@@ -159,8 +162,8 @@ impl Renderer {
         light_u: &mut [[[f32; 2]; LANES]],
         rays: &mut RayCounts,
     ) -> ([f32; 4], f32) {
-        let n = self.settings.samples;
-        let pixel = u64::from(y) * u64::from(self.settings.width) + u64::from(x);
+        let n = self.world.settings().samples;
+        let pixel = u64::from(y) * u64::from(self.world.settings().width) + u64::from(x);
         let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));
         let pattern = &self.pattern;
@@ -173,13 +176,13 @@ impl Renderer {
                 let [ux, uy] = offsets[k];
                 cam.direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
             });
-            for (i, (u, light)) in light_u.iter_mut().zip(&self.settings.lights).enumerate() {
+            for (i, (u, light)) in light_u.iter_mut().zip(&self.world.settings().lights).enumerate() {
                 // A point light direction needs no random numbers.
                 if light.angular_radius > 0.0 {
                     *u = pattern.samples(first, seed(2 + i as u64));
                 }
             }
-            let sky = if self.settings.ambient_occlusion {
+            let sky = if self.world.settings().ambient_occlusion {
                 pattern.samples(first, sky_seed)
             } else {
                 [[0.0; 2]; LANES]

@@ -104,6 +104,10 @@ impl World {
         }
     }
 
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
     pub fn bounding_radius(&self) -> f32 {
         self.radius
     }
