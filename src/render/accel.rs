@@ -228,26 +228,16 @@ impl Accel {
     #[inline(always)]
     fn closest_packet_any(&self, packet: &RayPacket) -> PacketHits {
         let mut p = *packet;
-        let mut hits = PacketHits {
-            t: [f32::INFINITY; LANES],
-            triangle: [u32::MAX; LANES],
-            uv: [Vec2::ZERO; LANES],
+        let mut leaf = NearestLeaf {
+            tris: &self.tris,
+            hits: PacketHits {
+                t: [f32::INFINITY; LANES],
+                triangle: [u32::MAX; LANES],
+                uv: [Vec2::ZERO; LANES],
+            },
         };
-        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-        self.traverse(&mut p, |node_prims, live: &mut RayPacket| {
-            for local in node_prims {
-                live.intersect(&self.tris[local], &mut t, &mut u, &mut v);
-                for k in 0..LANES {
-                    if t[k] < live.tmax[k] {
-                        live.tmax[k] = t[k];
-                        hits.t[k] = t[k];
-                        hits.triangle[k] = local as u32;
-                        hits.uv[k] = Vec2::new(u[k], v[k]);
-                    }
-                }
-            }
-            true
-        });
+        self.traverse(&mut p, &mut leaf);
+        let mut hits = leaf.hits;
         for k in 0..LANES {
             if hits.t[k].is_finite() {
                 hits.triangle[k] = self.bvh.primitive_indices[hits.triangle[k] as usize];
@@ -259,21 +249,12 @@ impl Accel {
     #[inline(always)]
     fn occluded_packet_any(&self, packet: &RayPacket) -> u32 {
         let mut p = *packet;
-        let mut occluded = 0u32;
-        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-        self.traverse(&mut p, |node_prims, live: &mut RayPacket| {
-            for local in node_prims {
-                live.intersect(&self.tris[local], &mut t, &mut u, &mut v);
-                for (k, (&hit_t, tmax)) in t.iter().zip(live.tmax.iter_mut()).enumerate() {
-                    if hit_t < f32::INFINITY {
-                        occluded |= 1 << k;
-                        *tmax = f32::NEG_INFINITY; // done
-                    }
-                }
-            }
-            live.tmax.iter().any(|&x| x > f32::NEG_INFINITY)
-        });
-        occluded
+        let mut leaf = AnyLeaf {
+            tris: &self.tris,
+            occluded: 0,
+        };
+        self.traverse(&mut p, &mut leaf);
+        leaf.occluded
     }
 
     /// Depth-first traversal of the packet; `leaf` gets each reached leaf's
@@ -282,7 +263,7 @@ impl Accel {
     /// the same signs) test boxes once for the whole packet with interval
     /// arithmetic; others test every lane.
     #[inline(always)]
-    fn traverse(&self, p: &mut RayPacket, leaf: impl FnMut(std::ops::Range<usize>, &mut RayPacket) -> bool) {
+    fn traverse(&self, p: &mut RayPacket, leaf: &mut impl Leaf) {
         match Interval::of(p) {
             Some(iv) => self.traverse_with(p, iv, leaf),
             None => self.traverse_with(p, LaneTest, leaf),
@@ -294,7 +275,7 @@ impl Accel {
         &self,
         p: &mut RayPacket,
         mut test: T,
-        mut leaf: impl FnMut(std::ops::Range<usize>, &mut RayPacket) -> bool,
+        leaf: &mut impl Leaf,
     ) {
         let nodes = &self.bvh.nodes;
         let Some(root) = nodes.first() else { return };
@@ -302,7 +283,7 @@ impl Accel {
             return;
         }
         if root.prim_count > 0 {
-            leaf(
+            leaf.visit(
                 root.first_index as usize..(root.first_index + root.prim_count) as usize,
                 p,
             );
@@ -338,7 +319,7 @@ impl Accel {
                         continue;
                     }
                     let first = node.first_index as usize;
-                    if !leaf(first..first + node.prim_count as usize, p) {
+                    if !leaf.visit(first..first + node.prim_count as usize, p) {
                         return;
                     }
                     test.refresh(p);
@@ -397,6 +378,63 @@ impl Stack {
         }
         self.len -= 1;
         Some(self.fixed[self.len])
+    }
+}
+
+/// What a traversal does at a leaf. A trait with inlined methods rather than
+/// a closure: closures do not inherit `#[target_feature]`, so a closure's
+/// triangle tests would run with SSE2 inside the AVX2 traversal.
+trait Leaf {
+    /// Test the primitives `range` against the live packet (shortening its
+    /// `tmax` or retiring lanes); whether to go on traversing.
+    fn visit(&mut self, range: std::ops::Range<usize>, live: &mut RayPacket) -> bool;
+}
+
+/// Keeps each lane's nearest hit.
+struct NearestLeaf<'a> {
+    tris: &'a [RtTriangle],
+    hits: PacketHits,
+}
+
+impl Leaf for NearestLeaf<'_> {
+    #[inline(always)]
+    fn visit(&mut self, range: std::ops::Range<usize>, live: &mut RayPacket) -> bool {
+        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for local in range {
+            live.intersect(&self.tris[local], &mut t, &mut u, &mut v);
+            for k in 0..LANES {
+                if t[k] < live.tmax[k] {
+                    live.tmax[k] = t[k];
+                    self.hits.t[k] = t[k];
+                    self.hits.triangle[k] = local as u32;
+                    self.hits.uv[k] = Vec2::new(u[k], v[k]);
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Retires a lane at its first hit; stops when every lane is retired.
+struct AnyLeaf<'a> {
+    tris: &'a [RtTriangle],
+    occluded: u32,
+}
+
+impl Leaf for AnyLeaf<'_> {
+    #[inline(always)]
+    fn visit(&mut self, range: std::ops::Range<usize>, live: &mut RayPacket) -> bool {
+        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for tri in &self.tris[range] {
+            live.intersect(tri, &mut t, &mut u, &mut v);
+            for (k, (&hit_t, tmax)) in t.iter().zip(live.tmax.iter_mut()).enumerate() {
+                if hit_t < f32::INFINITY {
+                    self.occluded |= 1 << k;
+                    *tmax = f32::NEG_INFINITY; // done
+                }
+            }
+        }
+        live.tmax.iter().any(|&x| x > f32::NEG_INFINITY)
     }
 }
 
