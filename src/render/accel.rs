@@ -99,14 +99,29 @@ impl Default for RayPacket {
 impl RayPacket {
     /// Put the ray `origin + t·dir`, `t ∈ [tmin, tmax]`, in `lane`; `dir` unit length.
     pub fn set(&mut self, lane: usize, origin: Vec3A, dir: Vec3A, tmin: f32, tmax: f32) {
-        let r = Ray::new(origin, dir, tmin, tmax);
         for a in 0..3 {
             self.o[a][lane] = origin[a];
             self.d[a][lane] = dir[a];
-            self.inv[a][lane] = r.inv_direction[a];
         }
         self.tmin[lane] = tmin;
         self.tmax[lane] = tmax;
+    }
+
+    /// Fill in the inverse directions, all lanes at once (in the traversal's
+    /// vector code), as obvhs' `Ray::new` computes them: components within
+    /// `f32::EPSILON` of zero invert to `±1/EPSILON`, never to infinity.
+    #[inline(always)]
+    fn invert(&mut self) {
+        for a in 0..3 {
+            for k in 0..LANES {
+                let x = self.d[a][k];
+                self.inv[a][k] = if x.abs() <= f32::EPSILON {
+                    x.signum() / f32::EPSILON
+                } else {
+                    1.0 / x
+                };
+            }
+        }
     }
 
     /// The point at distance `t` along lane `lane`'s ray.
@@ -228,6 +243,7 @@ impl Accel {
     #[inline(always)]
     fn closest_packet_any(&self, packet: &RayPacket) -> PacketHits {
         let mut p = *packet;
+        p.invert();
         let mut leaf = NearestLeaf {
             tris: &self.tris,
             hits: PacketHits {
@@ -249,6 +265,7 @@ impl Accel {
     #[inline(always)]
     fn occluded_packet_any(&self, packet: &RayPacket) -> u32 {
         let mut p = *packet;
+        p.invert();
         let mut leaf = AnyLeaf {
             tris: &self.tris,
             occluded: 0,
@@ -271,12 +288,7 @@ impl Accel {
     }
 
     #[inline(always)]
-    fn traverse_with<T: BoxTest>(
-        &self,
-        p: &mut RayPacket,
-        mut test: T,
-        leaf: &mut impl Leaf,
-    ) {
+    fn traverse_with<T: BoxTest>(&self, p: &mut RayPacket, mut test: T, leaf: &mut impl Leaf) {
         let nodes = &self.bvh.nodes;
         let Some(root) = nodes.first() else { return };
         if !test.enter(p, root.aabb.min, root.aabb.max).0 {
@@ -511,32 +523,33 @@ impl Interval {
     }
 }
 
-/// The smallest and largest of the four products of two intervals.
-#[inline(always)]
-fn products(a_lo: f32, a_hi: f32, b_lo: f32, b_hi: f32) -> (f32, f32) {
-    let (p, q, r, s) = (a_lo * b_lo, a_lo * b_hi, a_hi * b_lo, a_hi * b_hi);
-    (min_f(min_f(p, q), min_f(r, s)), max_f(max_f(p, q), max_f(r, s)))
-}
-
 impl BoxTest for Interval {
     const CONSERVATIVE: bool = true;
+    /// Per axis the slab distances are the products of the interval
+    /// `bound − origin` with the interval of inverse directions, whose sign
+    /// is fixed. The smallest (entry) and largest (exit) product are then
+    /// known without trying all four: one product and one choice each.
+    /// They are the very products the four-way test would pick, since
+    /// rounding is monotone.
     #[inline(always)]
     fn enter(&self, _: &RayPacket, min: Vec3A, max: Vec3A) -> (bool, f32) {
         let (mut near, mut far) = (self.tmin, self.tmax);
         for a in 0..3 {
-            let (entry, exit) = if self.negative[a] {
-                (max[a], min[a])
+            let (lo, hi) = if self.negative[a] {
+                let x = max[a] - self.o_lo[a];
+                let y = min[a] - self.o_hi[a];
+                (
+                    x * if x >= 0.0 { self.inv_lo[a] } else { self.inv_hi[a] },
+                    y * if y >= 0.0 { self.inv_hi[a] } else { self.inv_lo[a] },
+                )
             } else {
-                (min[a], max[a])
+                let x = min[a] - self.o_hi[a];
+                let y = max[a] - self.o_lo[a];
+                (
+                    x * if x >= 0.0 { self.inv_lo[a] } else { self.inv_hi[a] },
+                    y * if y >= 0.0 { self.inv_hi[a] } else { self.inv_lo[a] },
+                )
             };
-            let lo = products(
-                entry - self.o_hi[a],
-                entry - self.o_lo[a],
-                self.inv_lo[a],
-                self.inv_hi[a],
-            )
-            .0;
-            let hi = products(exit - self.o_hi[a], exit - self.o_lo[a], self.inv_lo[a], self.inv_hi[a]).1;
             near = max_f(near, lo);
             far = min_f(far, hi);
         }

@@ -130,11 +130,12 @@ impl World {
         }
         rays.primary += lanes as u64;
         let hits = self.accel.closest_packet(&primary);
-        let surfaces: [Option<Surface>; LANES] = std::array::from_fn(|k| {
-            (k < lanes)
-                .then(|| self.surface_at(origin, dirs[k], forward, &hits, k))
-                .flatten()
-        });
+        // Loops rather than `array::from_fn`: closures do not inherit the
+        // caller's `#[target_feature]`.
+        let mut surfaces: [Option<Surface>; LANES] = [None; LANES];
+        for k in 0..lanes {
+            surfaces[k] = self.surface_at(origin, dirs[k], forward, &hits, k);
+        }
 
         let mut irradiance = [Vec3A::ZERO; LANES];
         for (light, u) in self.settings.lights.iter().zip(dims.lights) {
@@ -160,22 +161,24 @@ impl World {
                 }
             }
         }
+        let sky = self.sky_radiance(&surfaces, &dims.sky, rays);
 
-        std::array::from_fn(|k| match surfaces[k] {
-            None => Sample {
-                depth: f32::INFINITY,
-                ..Sample::default()
-            },
+        let mut out = [Sample {
+            depth: f32::INFINITY,
+            ..Sample::default()
+        }; LANES];
+        for (k, s) in surfaces.iter().enumerate() {
             // Lambert: radiance = albedo/π · irradiance; the sky term is the
             // cosine-weighted estimate of albedo · ∫ L_sky V cos/π.
-            Some(s) => Sample {
-                color: s.albedo
-                    * (irradiance[k] / PI + self.sky_radiance(self.offset(&s), s.ns, dims.sky[k], rays))
-                    * s.weight,
-                alpha: s.weight,
-                depth: s.depth,
-            },
-        })
+            if let Some(s) = s {
+                out[k] = Sample {
+                    color: s.albedo * (irradiance[k] / PI + sky[k]) * s.weight,
+                    alpha: s.weight,
+                    depth: s.depth,
+                };
+            }
+        }
+        out
     }
 
     /// Where a secondary ray from `s` starts: off the surface, on the viewer's side.
@@ -233,22 +236,35 @@ impl World {
         (dir.y < 0.0 && origin.y > y).then(|| (y - origin.y) / dir.y)
     }
 
-    /// Radiance arriving along one cosine-distributed direction about `n`.
+    /// Per lane, the sky radiance arriving at the surface along one
+    /// cosine-distributed direction about its normal (the sky ray, traced
+    /// as a packet); the unoccluded sky without ambient occlusion.
     #[inline(always)]
-    fn sky_radiance(&self, origin: Vec3A, n: Vec3A, u: [f32; 2], rays: &mut RayCounts) -> Vec3A {
+    fn sky_radiance(
+        &self,
+        surfaces: &[Option<Surface>; LANES],
+        u: &[[f32; 2]; LANES],
+        rays: &mut RayCounts,
+    ) -> [Vec3A; LANES] {
         let sky = Vec3A::from(self.settings.sky);
         if !self.settings.ambient_occlusion {
-            return sky;
+            return [sky; LANES];
         }
-        let d = cosine_hemisphere(n, u);
-        rays.sky += 1;
-        if self.accel.occluded(origin, d, 0.0, f32::INFINITY) {
-            return Vec3A::ZERO;
+        let mut packet = RayPacket::default();
+        let mut to_ground = 0u32;
+        for (k, s) in surfaces.iter().enumerate() {
+            let Some(s) = s else { continue };
+            let (from, d) = (self.offset(s), cosine_hemisphere(s.ns, u[k]));
+            packet.set(k, from, d, 0.0, f32::INFINITY);
+            to_ground |= u32::from(self.ground_t(from, d).is_some()) << k;
+            rays.sky += 1;
         }
-        if self.ground_t(origin, d).is_some() {
-            return self.ground_radiance;
-        }
-        sky
+        let occluded = self.accel.occluded_packet(&packet);
+        std::array::from_fn(|k| match (occluded >> k & 1, to_ground >> k & 1) {
+            (1, _) => Vec3A::ZERO,
+            (_, 1) => self.ground_radiance,
+            _ => sky,
+        })
     }
 }
 
