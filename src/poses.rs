@@ -1,7 +1,7 @@
 //! Per-frame camera poses: what `flyby path` exports and the render manifest
 //! records.
 
-use crate::path::CameraPath;
+use crate::path::{CameraPath, Junction, OrbitDeviation, OrientationMode};
 use crate::scene::Scene;
 use serde::Serialize;
 use std::io::Write;
@@ -22,8 +22,9 @@ pub struct FramePose {
     pub world_from_camera: [[f64; 3]; 3],
     /// Distance from the camera to the object (the origin).
     pub distance: f64,
-    /// Analytic spin `ω₁` of the camera's frame (the RMDF) about the view
-    /// axis, radians per unit t: zero up to rounding.
+    /// Analytic spin `ω₁` of the camera's frame about the view axis,
+    /// radians per unit t: zero up to rounding for the RMDF (see
+    /// [`CameraPath::spin`] for the other modes).
     pub omega1: f64,
     /// The same for the Euler–Rodrigues frame, for comparison.
     pub omega1_erf: f64,
@@ -32,16 +33,35 @@ pub struct FramePose {
 /// Facts about the whole path.
 #[derive(Clone, Debug, Serialize)]
 pub struct PathSummary {
-    /// The free angles `[φ₀, φ₁, φ₂]` in degrees.
-    pub phi_deg: [f64; 3],
-    /// The shape angle `φ₁ − φ₀` in degrees (the scene's `camera.shape_deg`).
-    pub shape_deg: f64,
-    /// Paths that met both end orientations (0 when not solved for them).
+    pub orientation: OrientationMode,
+    /// One entry per segment (keyframe `k` to `k + 1`).
+    pub segments: Vec<SegmentSummary>,
+    /// The kink of the direction of motion where segments meet.
+    pub junctions: Vec<Junction>,
+    /// Paths that met both end orientations of a two-keyframe path (0 when
+    /// not solved for them).
     pub branches: usize,
     /// Closest approach of the camera to the object.
     pub closest_approach: Approach,
     /// Length of the camera's path.
     pub length: f64,
+    /// Whether the path ends where it starts.
+    pub closed: bool,
+    /// For a closed path: the roll of the last frame against the first,
+    /// degrees (for `rmdf`, the solid angle the view direction encloses).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub net_roll_deg: Option<f64>,
+    /// For an orbit: how far the path strays from the intended one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orbit_deviation: Option<OrbitDeviation>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SegmentSummary {
+    /// The free angles `[φ₀, φ₁, φ₂]` in degrees.
+    pub phi_deg: [f64; 3],
+    /// The shape angle `φ₁ − φ₀` in degrees (the scene's `camera.shape_deg`).
+    pub shape_deg: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -68,23 +88,33 @@ pub fn frame_poses(scene: &Scene, path: &CameraPath) -> Vec<FramePose> {
                 orientation: [q.w, q.x, q.y, q.z],
                 world_from_camera: [0, 1, 2].map(|r| m.row(r).to_array()),
                 distance: pose.position.length(),
-                omega1: path.segment.rmdf_spin(t),
-                omega1_erf: path.segment.erf_spin(t),
+                omega1: path.spin(t),
+                omega1_erf: path.erf_spin(t),
             }
         })
         .collect()
 }
 
-pub fn summary(path: &CameraPath) -> PathSummary {
-    let phi = path.segment.phi;
+pub fn summary(scene: &Scene, path: &CameraPath) -> PathSummary {
     let (t, distance) = path.closest_approach();
-    let arc = crate::path::ArcLength::new(|t| path.velocity(t).length());
+    let closed = path.is_closed();
     PathSummary {
-        phi_deg: phi.map(f64::to_degrees),
-        shape_deg: (phi[1] - phi[0]).to_degrees(),
+        orientation: path.mode,
+        segments: path
+            .segments
+            .iter()
+            .map(|s| SegmentSummary {
+                phi_deg: s.phi.map(f64::to_degrees),
+                shape_deg: (s.phi[1] - s.phi[0]).to_degrees(),
+            })
+            .collect(),
+        junctions: path.junctions(),
         branches: path.branches,
         closest_approach: Approach { t, distance },
-        length: arc.total(),
+        length: path.length(),
+        closed,
+        net_roll_deg: closed.then(|| path.net_roll().to_degrees()),
+        orbit_deviation: scene.camera.orbit.map(|o| o.deviation(path)),
     }
 }
 
@@ -126,7 +156,7 @@ impl<'a> PoseDocument<'a> {
             scene: scene.file.display().to_string(),
             conventions: CONVENTIONS,
             camera: &scene.camera,
-            path: summary(path),
+            path: summary(scene, path),
             poses: frame_poses(scene, path),
         }
     }

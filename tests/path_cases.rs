@@ -81,8 +81,8 @@ fn antipode_of_i_has_a_defined_solution_everywhere() {
         (DVec3::new(0.0, 1.0, 3.0), minus_i),
     ] {
         let path = CameraPath::new(&PathSpec::Keyframes(level_pair(p0, p1)), Distance::Curve).unwrap();
-        assert!((path.segment.position(0.0) - p0).length() < 1e-12);
-        assert!((path.segment.position(1.0) - p1).length() < 1e-12);
+        assert!((path.segments[0].position(0.0) - p0).length() < 1e-12);
+        assert!((path.segments[0].position(1.0) - p1).length() < 1e-12);
     }
     // b = vect(A₀ i Ā₂) = −|…|·i: P₀ = P₁ = −i direction would be radial; use
     // P₀ = j, P₁ = k with φ chosen so that A₀ i Ā₂ points along −i.
@@ -200,7 +200,7 @@ fn branch_errors_and_the_alternate_branch() {
     .unwrap();
     assert_eq!((a.branches, b.branches), (2, 2));
     assert!(
-        (a.segment.phi[2] - b.segment.phi[2]).abs() > 1e-3,
+        (a.segments[0].phi[2] - b.segments[0].phi[2]).abs() > 1e-3,
         "two different paths"
     );
     let free_end = KeyframePair {

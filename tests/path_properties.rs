@@ -82,7 +82,7 @@ proptest! {
             Err(PathError::TooClose { .. }) => return Err(TestCaseError::reject("too close")),
             Err(e) => return Err(TestCaseError::fail(e.to_string())),
         };
-        let s = &path.segment;
+        let s = &path.segments[0];
         prop_assert!((s.position(0.0) - k.start).length() < FRAME_TOL * k.start.length());
         prop_assert!((s.position(1.0) - k.end).length() < FRAME_TOL * k.end.length());
         check_end(k.start_orientation, &s.rmdf(0.0))?;

@@ -57,7 +57,7 @@ fn unknown_keys_are_rejected_with_line_and_column() {
     let e = parse(&with("frames = 10", "frames = 10\nfov_deg = 30")).unwrap_err();
     assert_eq!(
         e,
-        "scenes/test.toml:7:1: unknown field `fov_deg`, expected one of `fov_y_deg`, `frames`, `fps`, `spacing`, `ease`, `distance`, `shape_deg`, `branch`, `phi_deg`, `keyframe`\n  |\n7 | fov_deg = 30\n  | ^^^^^^^"
+        "scenes/test.toml:7:1: unknown field `fov_deg`, expected one of `fov_y_deg`, `frames`, `fps`, `spacing`, `ease`, `distance`, `orientation`, `shape_deg`, `branch`, `phi_deg`, `keyframe`, `orbit`\n  |\n7 | fov_deg = 30\n  | ^^^^^^^"
     );
     let e = parse(&with("position = [0, 1, 4]", "position = [0, 1, 4]\nroll = 3")).unwrap_err();
     assert!(
@@ -153,7 +153,7 @@ fn values_out_of_range() {
 #[test]
 fn camera_section_consistency() {
     let e = parse(&with("[[camera.keyframe]]\nposition = [4, 1, 0]\nroll_deg = 5\n", "")).unwrap_err();
-    assert!(e.starts_with("scenes/test.toml:8:1: camera.keyframe: a path needs exactly two keyframes ([[camera.keyframe]] tables), found 1"), "{e}");
+    assert!(e.starts_with("scenes/test.toml:8:1: camera.keyframe: a path needs at least two keyframes ([[camera.keyframe]] tables), found 1"), "{e}");
     let e = parse(&with("roll_deg = 5", "roll_deg = 5\norientation = \"free\"")).unwrap_err();
     assert!(e.starts_with("scenes/test.toml:13:12: camera.keyframe[1].roll_deg is measured from level, so it cannot go with orientation = \"free\""), "{e}");
     let e = parse(&with("frames = 10", "frames = 10\nphi_deg = [0, 0, 57]")).unwrap_err();

@@ -171,7 +171,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         camera: cam,
         render: &scene.render,
         format: output.format,
-        path: summary(&path),
+        path: summary(&scene, &path),
         frames: rendered,
     };
     write_bytes_atomically(

@@ -34,6 +34,17 @@ impl Frame {
         other.e2.dot(self.e3).atan2(other.e2.dot(self.e2))
     }
 
+    /// This frame turned by `angle` about `e₁` (right-hand rule: `e₂`
+    /// towards `e₃`).
+    pub fn rolled(&self, angle: f64) -> Frame {
+        let (s, c) = angle.sin_cos();
+        Frame {
+            e1: self.e1,
+            e2: self.e2 * c + self.e3 * s,
+            e3: self.e3 * c - self.e2 * s,
+        }
+    }
+
     /// Columns `e₁, e₂, e₃`.
     pub fn to_mat3(&self) -> DMat3 {
         DMat3::from_cols(self.e1, self.e2, self.e3)

@@ -153,7 +153,7 @@ pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathEr
         (None, Some(a1)) => {
             let phi = problem.best_delta(0.0, pair.shape);
             let seg = Segment::from_solutions(s0, s1, phi);
-            let psi = seg.rmdf(1.0).roll_to(&rolled(Frame::euler_rodrigues(s1), a1)) / 2.0;
+            let psi = seg.rmdf(1.0).roll_to(&Frame::euler_rodrigues(s1).rolled(a1)) / 2.0;
             (phi.map(|x| x + psi), 0)
         }
     };
@@ -170,32 +170,22 @@ pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathEr
     })
 }
 
-/// `f` rolled by `angle` about `e₁`.
-fn rolled(f: Frame, angle: f64) -> Frame {
-    let (s, c) = angle.sin_cos();
-    Frame {
-        e1: f.e1,
-        e2: f.e2 * c + f.e3 * s,
-        e3: f.e3 * c - f.e2 * s,
-    }
-}
-
 /// Wrap an angle into `(−π, π]`.
 fn wrap(a: f64) -> f64 {
     let w = a.rem_euclid(TAU);
     if w > PI { w - TAU } else { w }
 }
 
-struct Problem {
-    s0: Quat,
-    s1: Quat,
-    r0: f64,
-    r1: f64,
+pub(crate) struct Problem {
+    pub s0: Quat,
+    pub s1: Quat,
+    pub r0: f64,
+    pub r1: f64,
 }
 
 impl Problem {
     /// The distance deviation `E` of the segment with these angles.
-    fn deviation(&self, phi: [f64; 3]) -> f64 {
+    pub(crate) fn deviation(&self, phi: [f64; 3]) -> f64 {
         const SAMPLES: usize = 64;
         let seg = Segment::from_solutions(self.s0, self.s1, phi);
         let (l0, l1) = (self.r0.ln(), self.r1.ln());
@@ -235,7 +225,7 @@ impl Problem {
     /// Every `δ ∈ [0, 2π)` for which the end frame is rolled by `target` from
     /// the ERF of `solve(P₁)`: a scan for sign changes of the wrapped residual
     /// (skipping its 2π jumps), each refined by bisection.
-    fn end_roots(&self, phi0: f64, target: f64) -> Vec<f64> {
+    pub(crate) fn end_roots(&self, phi0: f64, target: f64) -> Vec<f64> {
         let residual = |delta: f64| wrap(self.end_roll(phi0, phi0 + delta) - target);
         let step = TAU / ROOT_SCAN_STEPS as f64;
         let mut roots = Vec::new();
@@ -266,7 +256,7 @@ impl Problem {
 
 /// Minimum of a 2π-periodic function: a scan, then golden-section refinement
 /// in the best sample's neighbourhood. Returns `(argument in [0, 2π), value)`.
-fn minimize_periodic(f: impl Fn(f64) -> f64) -> (f64, f64) {
+pub(crate) fn minimize_periodic(f: impl Fn(f64) -> f64) -> (f64, f64) {
     let step = TAU / ANGLE_SCAN_STEPS as f64;
     let best = (0..ANGLE_SCAN_STEPS)
         .map(|k| k as f64 * step)

@@ -1,16 +1,22 @@
-//! Camera paths: a P-curve segment with its RMDF, the distance profile and
-//! the frame timing, evaluated to exact per-frame poses.
+//! Camera paths: P-curve segments through the keyframes with their RMDF, the
+//! distance profile, the orientation mode and the frame timing, evaluated to
+//! exact per-frame poses.
 
+mod chain;
 mod interpolate;
+mod orbit;
 mod pose;
 mod segment;
 mod timing;
 
+pub use chain::{KINK_TIE_RAD, Keyframe, Motion, kink};
 pub use interpolate::{Branch, KeyframePair, Orientation, Solution, interpolate, level_frame, level_roll};
+pub use orbit::{Orbit, OrbitDeviation};
 pub use pose::CameraPose;
 pub use segment::{Segment, SegmentError};
 pub use timing::{ArcLength, Ease, Spacing};
 
+use crate::math::Frame;
 use glam::DVec3;
 use thiserror::Error;
 
@@ -30,10 +36,46 @@ pub struct RawPair {
 }
 
 /// How a path is specified.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum PathSpec {
+    /// One segment with the thesis' three angles.
     Raw(RawPair),
+    /// Two keyframes, with the shape and branch choices of a single segment.
     Keyframes(KeyframePair),
+    /// Three or more keyframes: a chain of segments (see [`chain`](self)).
+    Chain(Vec<Keyframe>),
+}
+
+/// How the camera is turned about its view axis along the path. Every mode
+/// aims exactly at the object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OrientationMode {
+    /// The rotation-minimizing directed frame: no spin about the view axis
+    /// at all; the horizon may tilt (by the keyframes' rolls and by the
+    /// path's geometry, MATH §7).
+    #[default]
+    Rmdf,
+    /// World-up look-at: the horizon stays level, and the image spins about
+    /// its centre as the view direction requires (`ω₁ = λ′ sin(elevation)`).
+    Level,
+    /// For closed loops: the RMDF plus the smallest constant spin that makes
+    /// the last frame equal the first, so that a looping video has no seam.
+    RmdfClosed,
+}
+
+/// Positions this close (relative to their distance) count as the same:
+/// a closed loop's last keyframe repeats its first.
+pub const SAME_POSITION_REL_TOL: f64 = 1e-9;
+
+/// A junction of two segments: where keyframe `keyframe` joins them.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Junction {
+    pub keyframe: usize,
+    /// The path parameter of the junction.
+    pub t: f64,
+    /// The angle between the directions of motion arriving and leaving, degrees.
+    pub kink_deg: f64,
 }
 
 /// How the camera's distance to the object varies along the path. Every
@@ -98,11 +140,45 @@ pub enum PathError {
     },
     #[error(
         "camera.distance = \"constant\" needs the keyframes at one distance from the object, \
-         but camera.keyframe[0] is at {r0} and camera.keyframe[1] at {r1}"
+         but camera.keyframe[{keyframe}] is at {r0} and camera.keyframe[{}] at {r1}",
+        keyframe + 1
     )]
-    DistanceMismatch { r0: f64, r1: f64 },
+    DistanceMismatch { keyframe: usize, r0: f64, r1: f64 },
     #[error("{field} is not a finite number")]
     NonFinite { field: String },
+    #[error("camera.keyframe[{keyframe}] is at the same position as camera.keyframe[{}]: a segment needs two different places", keyframe + 1)]
+    Repeated { keyframe: usize },
+    #[error(
+        "camera.orientation = \"level\": the path passes straight above or below the object at t = {t:.6}, \
+         where a level horizon is undefined; use orientation = \"rmdf\" or move the path off the vertical axis"
+    )]
+    LevelPole { t: f64 },
+    #[error(
+        "camera.orientation = \"rmdf-closed\" needs a closed path (the last keyframe at the first one's position, \
+         or camera.orbit.sweep_deg = 360), but the path ends {gap:.6} away from its start"
+    )]
+    NotClosed { gap: f64 },
+}
+
+impl PathError {
+    /// A segment's error with its own parameter turned into the path's
+    /// (segment `k` of `n`).
+    fn at_path_parameter(self, k: usize, n: f64) -> PathError {
+        match self {
+            PathError::TooClose {
+                keyframe,
+                t,
+                distance,
+                reference,
+            } => PathError::TooClose {
+                keyframe,
+                t: (k as f64 + t) / n,
+                distance,
+                reference,
+            },
+            e => e,
+        }
+    }
 }
 
 fn branch_name(b: Branch) -> &'static str {
@@ -113,33 +189,62 @@ fn branch_name(b: Branch) -> &'static str {
 }
 
 /// A camera path: where the camera is at each `t ∈ [0, 1]` and how it is
-/// turned. The orientation is the RMDF of the segment, exact and rational.
+/// turned. Segment `k` of `n` covers `t ∈ [k/n, (k+1)/n]`; within each the
+/// orientation is exact (the rational RMDF, then the mode's correction).
 #[derive(Clone, Debug)]
 pub struct CameraPath {
-    pub segment: Segment,
+    pub segments: Vec<Segment>,
     pub distance: Distance,
-    /// The number of branches that met both end orientations (0 when not
-    /// solved for orientations).
+    pub mode: OrientationMode,
+    /// The number of branches that met both end orientations of a
+    /// two-keyframe path (0 when not solved for orientations).
     pub branches: usize,
-    r0: f64,
-    r1: f64,
+    /// The keyframes' distances to the object.
+    radii: Vec<f64>,
+    /// `rmdf-closed`: the roll about the view axis added per unit `t`.
+    closing_spin: f64,
+    motion: Motion,
 }
 
 impl CameraPath {
-    /// Solve the path and check its clearance ([`MIN_CLEARANCE_FRACTION`]).
+    /// Solve the path in [`OrientationMode::Rmdf`] and check its clearance
+    /// ([`MIN_CLEARANCE_FRACTION`]).
     pub fn new(spec: &PathSpec, distance: Distance) -> Result<CameraPath, PathError> {
-        let (start, end) = match spec {
-            PathSpec::Raw(r) => (r.start, r.end),
-            PathSpec::Keyframes(k) => (k.start, k.end),
+        CameraPath::with_mode(spec, distance, OrientationMode::Rmdf)
+    }
+
+    /// Solve the path with the given orientation mode.
+    pub fn with_mode(spec: &PathSpec, distance: Distance, mode: OrientationMode) -> Result<CameraPath, PathError> {
+        let positions: Vec<DVec3> = match spec {
+            PathSpec::Raw(r) => vec![r.start, r.end],
+            PathSpec::Keyframes(k) => vec![k.start, k.end],
+            PathSpec::Chain(keys) => keys.iter().map(|k| k.position).collect(),
         };
-        for (k, p) in [start, end].iter().enumerate() {
+        for (k, p) in positions.iter().enumerate() {
             if !p.is_finite() {
                 return Err(PathError::NonFinite {
                     field: format!("camera.keyframe[{k}].position"),
                 });
             }
         }
-        let (segment, branches) = match spec {
+        let radii: Vec<f64> = positions.iter().map(|p| p.length()).collect();
+        for (k, w) in positions.windows(2).enumerate() {
+            if (w[0] - w[1]).length() <= SAME_POSITION_REL_TOL * w[0].length() {
+                return Err(PathError::Repeated { keyframe: k });
+            }
+            if distance == Distance::Constant && (radii[k] - radii[k + 1]).abs() > SAME_DISTANCE_REL_TOL * radii[k].max(radii[k + 1]) {
+                return Err(PathError::DistanceMismatch {
+                    keyframe: k,
+                    r0: radii[k],
+                    r1: radii[k + 1],
+                });
+            }
+        }
+        let motion = match distance {
+            Distance::Curve => Motion::Velocity,
+            _ => Motion::Tangential,
+        };
+        let (segments, branches) = match spec {
             PathSpec::Raw(r) => {
                 if let Some(i) = r.phi.iter().position(|x| !x.is_finite()) {
                     return Err(PathError::NonFinite {
@@ -150,18 +255,10 @@ impl CameraPath {
                     SegmentError::BadEnd(k) => PathError::AtObject { keyframe: k },
                     SegmentError::BadAngle => unreachable!("angles were checked above"),
                 })?;
-                (seg, 0)
+                (vec![seg], 0)
             }
             PathSpec::Keyframes(k) => {
-                for (i, o) in [k.start_orientation, k.end_orientation].into_iter().enumerate() {
-                    if let Orientation::Roll(r) = o
-                        && !r.is_finite()
-                    {
-                        return Err(PathError::NonFinite {
-                            field: format!("camera.keyframe[{i}].roll_deg"),
-                        });
-                    }
-                }
+                check_rolls(&[k.start_orientation, k.end_orientation])?;
                 if let Some(s) = k.shape
                     && !s.is_finite()
                 {
@@ -170,85 +267,237 @@ impl CameraPath {
                     });
                 }
                 let sol = interpolate(k, 0)?;
-                (sol.segment, sol.branches)
+                (vec![sol.segment], sol.branches)
+            }
+            PathSpec::Chain(keys) => {
+                check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
+                let first = KeyframePair {
+                    start: keys[0].position,
+                    end: keys[1].position,
+                    start_orientation: keys[0].orientation,
+                    end_orientation: keys[1].orientation,
+                    shape: None,
+                    branch: Branch::Preferred,
+                };
+                let mut segments = vec![interpolate(&first, 0)?.segment];
+                check_clearance(&segments[0], 0, &radii).map_err(|e| e.at_path_parameter(0, (keys.len() - 1) as f64))?;
+                let n = (keys.len() - 1) as f64;
+                for k in 1..keys.len() - 1 {
+                    let next = chain::continue_chain(&segments[k - 1], &keys[k], &keys[k + 1], k, motion)
+                        .map_err(|e| e.at_path_parameter(k, n))?;
+                    segments.push(next);
+                }
+                (segments, 0)
             }
         };
-        let (r0, r1) = (start.length(), end.length());
-        if distance == Distance::Constant && (r0 - r1).abs() > SAME_DISTANCE_REL_TOL * r0.max(r1) {
-            return Err(PathError::DistanceMismatch { r0, r1 });
+        let n = segments.len() as f64;
+        for (k, seg) in segments.iter().enumerate() {
+            check_clearance(seg, k, &radii).map_err(|e| e.at_path_parameter(k, n))?;
         }
-        let (t, d) = segment.closest_approach();
-        let reference = r0.min(r1);
-        if d < MIN_CLEARANCE_FRACTION * reference {
-            return Err(PathError::TooClose {
-                keyframe: 0,
-                t,
-                distance: d,
-                reference,
-            });
-        }
-        Ok(CameraPath {
-            segment,
+        let mut path = CameraPath {
+            segments,
             distance,
+            mode,
             branches,
-            r0,
-            r1,
-        })
+            radii,
+            closing_spin: 0.0,
+            motion,
+        };
+        match mode {
+            OrientationMode::Rmdf => {}
+            OrientationMode::RmdfClosed => {
+                let gap = (path.position(1.0) - path.position(0.0)).length();
+                if gap > SAME_POSITION_REL_TOL * path.radii[0] {
+                    return Err(PathError::NotClosed { gap });
+                }
+                path.closing_spin = path.rmdf_frame(1.0).roll_to(&path.rmdf_frame(0.0));
+            }
+            OrientationMode::Level => {
+                // |e₁ × Y| is smooth; its minimum on the path must stay clear of 0.
+                for k in 0..path.segments.len() {
+                    let n = path.segments.len() as f64;
+                    let (tau, s) = segment::minimize_on_unit_interval(|tau| {
+                        path.segments[k].position(tau).normalize().cross(DVec3::Y).length()
+                    });
+                    if s < LEVEL_POLE_SIN {
+                        return Err(PathError::LevelPole { t: (k as f64 + tau) / n });
+                    }
+                }
+            }
+        }
+        Ok(path)
     }
 
-    /// The camera's distance to the object at `t`, and its derivative.
-    fn radius(&self, t: f64) -> (f64, f64) {
-        let dr = self.r1 - self.r0;
+    /// The segment and its own parameter at path parameter `t`.
+    pub fn locate(&self, t: f64) -> (usize, f64) {
+        let n = self.segments.len();
+        let x = t.clamp(0.0, 1.0) * n as f64;
+        let k = (x.floor() as usize).min(n - 1);
+        (k, x - k as f64)
+    }
+
+    /// The camera's distance to the object within segment `k` at `tau`,
+    /// and its derivative by `tau`.
+    fn radius(&self, k: usize, tau: f64) -> (f64, f64) {
+        let (r0, r1) = (self.radii[k], self.radii[k + 1]);
+        let dr = r1 - r0;
+        let seg = &self.segments[k];
         match self.distance {
             Distance::Curve => {
-                let (p, v) = (self.segment.position(t), self.segment.velocity(t));
+                let (p, v) = (seg.position(tau), seg.velocity(tau));
                 let r = p.length();
                 (r, p.dot(v) / r)
             }
-            Distance::Constant | Distance::Linear => (self.r0 + dr * t, dr),
-            Distance::Eased => (self.r0 + dr * t * t * (3.0 - 2.0 * t), dr * 6.0 * t * (1.0 - t)),
+            Distance::Constant | Distance::Linear => (r0 + dr * tau, dr),
+            Distance::Eased => (r0 + dr * tau * tau * (3.0 - 2.0 * tau), dr * 6.0 * tau * (1.0 - tau)),
         }
+    }
+
+    fn local_position(&self, k: usize, tau: f64) -> DVec3 {
+        let p = self.segments[k].position(tau);
+        match self.distance {
+            Distance::Curve => p,
+            _ => p.normalize() * self.radius(k, tau).0,
+        }
+    }
+
+    /// `d position / dτ` within segment `k`.
+    fn local_velocity(&self, k: usize, tau: f64) -> DVec3 {
+        let seg = &self.segments[k];
+        if self.distance == Distance::Curve {
+            return seg.velocity(tau);
+        }
+        let (p, v) = (seg.position(tau), seg.velocity(tau));
+        let len = p.length();
+        let o = p / len;
+        let o_dot = v.reject_from_normalized(o) / len;
+        let (r, r_dot) = self.radius(k, tau);
+        o * r_dot + o_dot * r
     }
 
     /// The camera position at `t`.
     pub fn position(&self, t: f64) -> DVec3 {
-        match self.distance {
-            Distance::Curve => self.segment.position(t),
-            _ => self.segment.position(t).normalize() * self.radius(t).0,
-        }
+        let (k, tau) = self.locate(t);
+        self.local_position(k, tau)
     }
 
-    /// `d position / dt`.
+    /// `d position / dt` (one-sided at a junction: the later segment's).
     pub fn velocity(&self, t: f64) -> DVec3 {
-        if self.distance == Distance::Curve {
-            return self.segment.velocity(t);
-        }
-        let (p, v) = (self.segment.position(t), self.segment.velocity(t));
-        let len = p.length();
-        let o = p / len;
-        let o_dot = v.reject_from_normalized(o) / len;
-        let (r, r_dot) = self.radius(t);
-        o * r_dot + o_dot * r
+        let (k, tau) = self.locate(t);
+        self.local_velocity(k, tau) * self.segments.len() as f64
     }
 
-    /// The camera pose at `t`: position and the RMDF orientation.
+    /// The RMDF at `t` (before the mode's correction).
+    pub fn rmdf_frame(&self, t: f64) -> Frame {
+        let (k, tau) = self.locate(t);
+        self.segments[k].rmdf(tau)
+    }
+
+    /// The camera's frame at `t` in the path's orientation mode.
+    pub fn frame(&self, t: f64) -> Frame {
+        let rmdf = self.rmdf_frame(t);
+        match self.mode {
+            OrientationMode::Rmdf => rmdf,
+            OrientationMode::RmdfClosed => rmdf.rolled(self.closing_spin * t),
+            OrientationMode::Level => level_frame(rmdf.e1).expect("checked clear of the poles"),
+        }
+    }
+
+    /// The camera pose at `t`.
     pub fn pose(&self, t: f64) -> CameraPose {
-        CameraPose::from_frame_rotation(self.position(t), self.segment.b.eval(t).to_rotation())
+        let rotation = match self.mode {
+            // Exact and rational: straight from B(t).
+            OrientationMode::Rmdf => {
+                let (k, tau) = self.locate(t);
+                self.segments[k].b.eval(tau).to_rotation()
+            }
+            _ => glam::DQuat::from_mat3(&self.frame(t).to_mat3()),
+        };
+        CameraPose::from_frame_rotation(self.position(t), rotation)
+    }
+
+    /// The analytic spin `ω₁` of the camera's frame about the view axis,
+    /// radians per unit `t`: zero up to rounding for the RMDF, the constant
+    /// closing spin for `rmdf-closed`, and `λ′ sin(elevation)` for `level`
+    /// (λ the azimuth about +Y).
+    pub fn spin(&self, t: f64) -> f64 {
+        let (k, tau) = self.locate(t);
+        let n = self.segments.len() as f64;
+        let rmdf = self.segments[k].rmdf_spin(tau) * n;
+        match self.mode {
+            OrientationMode::Rmdf => rmdf,
+            OrientationMode::RmdfClosed => rmdf + self.closing_spin,
+            OrientationMode::Level => {
+                let (p, v) = (self.segments[k].position(tau), self.segments[k].velocity(tau) * n);
+                let horizontal = p.x * p.x + p.z * p.z;
+                // λ = atan2(x, z): right-handed about +Y.
+                let azimuth_rate = (v.x * p.z - v.z * p.x) / horizontal;
+                azimuth_rate * p.y / p.length()
+            }
+        }
+    }
+
+    /// The analytic spin of the Euler–Rodrigues frame, for comparison.
+    pub fn erf_spin(&self, t: f64) -> f64 {
+        let (k, tau) = self.locate(t);
+        self.segments[k].erf_spin(tau) * self.segments.len() as f64
     }
 
     /// The closest approach of the camera to the object, `(t, distance)`.
     pub fn closest_approach(&self) -> (f64, f64) {
-        match self.distance {
-            Distance::Curve => self.segment.closest_approach(),
-            // Monotone between the keyframes' distances.
-            Distance::Constant | Distance::Linear | Distance::Eased => {
-                if self.r0 <= self.r1 {
-                    (0.0, self.r0)
-                } else {
-                    (1.0, self.r1)
+        let n = self.segments.len() as f64;
+        (0..self.segments.len())
+            .map(|k| {
+                let (tau, d) = match self.distance {
+                    Distance::Curve => self.segments[k].closest_approach(),
+                    // Monotone between the keyframes' distances.
+                    _ if self.radii[k] <= self.radii[k + 1] => (0.0, self.radii[k]),
+                    _ => (1.0, self.radii[k + 1]),
+                };
+                ((k as f64 + tau) / n, d)
+            })
+            .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+    }
+
+    /// Whether the path ends where it starts.
+    pub fn is_closed(&self) -> bool {
+        (self.position(1.0) - self.position(0.0)).length() <= SAME_POSITION_REL_TOL * self.radii[0]
+    }
+
+    /// The kink of the direction of motion at each junction of segments.
+    pub fn junctions(&self) -> Vec<Junction> {
+        let n = self.segments.len();
+        (1..n)
+            .map(|k| {
+                let before = self.local_velocity(k - 1, 1.0);
+                let after = self.local_velocity(k, 0.0);
+                Junction {
+                    keyframe: k,
+                    t: k as f64 / n as f64,
+                    kink_deg: kink(before, after).to_degrees(),
                 }
-            }
-        }
+            })
+            .collect()
+    }
+
+    /// The direction-of-motion kinks the solver minimised (tangential for
+    /// distance profiles), radians.
+    pub fn motion_kinks(&self) -> Vec<f64> {
+        (1..self.segments.len())
+            .map(|k| {
+                let (a, b) = (&self.segments[k - 1], &self.segments[k]);
+                kink(
+                    self.motion.direction(a.position(1.0), a.velocity(1.0)),
+                    self.motion.direction(b.position(0.0), b.velocity(0.0)),
+                )
+            })
+            .collect()
+    }
+
+    /// The roll of the last frame against the first, radians in `(−π, π]`
+    /// (meaningful when the path is closed: both look along the same axis).
+    pub fn net_roll(&self) -> f64 {
+        self.frame(0.0).roll_to(&self.frame(1.0))
     }
 
     /// The curve parameter of each frame.
@@ -263,16 +512,67 @@ impl CameraPath {
         match spacing {
             Spacing::Uniform => (0..frames).map(|i| ease.apply(u(i))).collect(),
             Spacing::ConstantSpeed => {
-                let arc = ArcLength::new(|t| self.velocity(t).length());
-                let total = arc.total();
+                // One arc-length table per segment: the speed may jump at
+                // junctions, which quadrature across them would not resolve.
+                let arcs: Vec<_> = (0..self.segments.len())
+                    .map(|k| ArcLength::new(move |tau| self.local_velocity(k, tau).length()))
+                    .collect();
+                let mut ends = vec![0.0];
+                for a in &arcs {
+                    ends.push(ends.last().unwrap() + a.total());
+                }
+                let total = *ends.last().unwrap();
+                let n = arcs.len() as f64;
                 (0..frames)
                     .map(|i| match i {
                         0 => 0.0,
                         _ if i + 1 == frames => 1.0,
-                        _ => arc.inverse(ease.apply(u(i)) * total),
+                        _ => {
+                            let s = ease.apply(u(i)) * total;
+                            let k = ends.partition_point(|&e| e <= s).clamp(1, arcs.len()) - 1;
+                            (k as f64 + arcs[k].inverse(s - ends[k])) / n
+                        }
                     })
                     .collect()
             }
         }
     }
+
+    /// The length of the camera's path.
+    pub fn length(&self) -> f64 {
+        (0..self.segments.len())
+            .map(|k| ArcLength::new(move |tau| self.local_velocity(k, tau).length()).total())
+            .sum()
+    }
+}
+
+/// Below this `sin` of the angle between the view axis and world Y, `level`
+/// is undefined.
+const LEVEL_POLE_SIN: f64 = 1e-6;
+
+fn check_rolls(orientations: &[Orientation]) -> Result<(), PathError> {
+    for (i, o) in orientations.iter().enumerate() {
+        if let Orientation::Roll(r) = o
+            && !r.is_finite()
+        {
+            return Err(PathError::NonFinite {
+                field: format!("camera.keyframe[{i}].roll_deg"),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn check_clearance(seg: &Segment, k: usize, radii: &[f64]) -> Result<(), PathError> {
+    let (t, d) = seg.closest_approach();
+    let reference = radii[k].min(radii[k + 1]);
+    if d < MIN_CLEARANCE_FRACTION * reference {
+        return Err(PathError::TooClose {
+            keyframe: k,
+            t,
+            distance: d,
+            reference,
+        });
+    }
+    Ok(())
 }

@@ -64,15 +64,7 @@ impl Segment {
     pub(crate) fn from_solutions(s0: Quat, s1: Quat, phi: [f64; 3]) -> Segment {
         let a0 = s0 * Quat::u(phi[0]);
         let a2 = s1 * Quat::u(phi[2]);
-        let b = (a0 * Quat::I * a2.conj()).vect();
-        // b = 0 only for a radial path (P₁ = cP₀, c > 0, φ₂ − φ₀ = ±π/2);
-        // there rounding leaves |b| ≈ 1e-16·|A₀||A₂|, whose square root
-        // would put a spurious 1e-8 into A₁.
-        let radial = b.length() <= RADIAL_B_TOL * (a0.norm() * a2.norm());
-        let a1 = match solve_a_i_abar(b) {
-            Some(s) if !radial => s * Quat::u(phi[1]),
-            _ => Quat::ZERO,
-        };
+        let a1 = Segment::middle_coefficient(a0, a2, phi[1]);
         let a = Bernstein::new(vec![a0, a1, a2]);
 
         let a0c_a1 = a0.conj() * a1;
@@ -91,6 +83,19 @@ impl Segment {
             b: bq,
             q,
             a,
+        }
+    }
+
+    /// `A₁ = solve(b)·U(φ₁)` with `b = vect(A₀ i Ā₂)`, or 0 when `b` is.
+    pub(crate) fn middle_coefficient(a0: Quat, a2: Quat, phi1: f64) -> Quat {
+        let b = (a0 * Quat::I * a2.conj()).vect();
+        // b = 0 only for a radial path (P₁ = cP₀, c > 0, φ₂ − φ₀ = ±π/2);
+        // there rounding leaves |b| ≈ 1e-16·|A₀||A₂|, whose square root
+        // would put a spurious 1e-8 into A₁.
+        let radial = b.length() <= RADIAL_B_TOL * (a0.norm() * a2.norm());
+        match solve_a_i_abar(b) {
+            Some(s) if !radial => s * Quat::u(phi1),
+            _ => Quat::ZERO,
         }
     }
 

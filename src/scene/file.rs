@@ -1,7 +1,7 @@
 //! The scene file as written: TOML, every table closed to unknown keys.
 //! [`super::Scene::load`] validates it into settings.
 
-use crate::path::{Branch, Distance, Ease, Spacing};
+use crate::path::{Branch, Distance, Ease, OrientationMode, Spacing};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
@@ -38,13 +38,29 @@ pub struct CameraTable {
     pub spacing: Spacing,
     #[serde(default)]
     pub ease: Ease,
+    pub distance: Option<Spanned<Distance>>,
     #[serde(default)]
-    pub distance: Distance,
+    pub orientation: OrientationMode,
     pub shape_deg: Option<Spanned<f64>>,
-    #[serde(default)]
-    pub branch: Branch,
+    pub branch: Option<Spanned<Branch>>,
     pub phi_deg: Option<Spanned<[f64; 3]>>,
-    pub keyframe: Spanned<Vec<KeyframeTable>>,
+    pub keyframe: Option<Spanned<Vec<KeyframeTable>>>,
+    pub orbit: Option<Spanned<OrbitTable>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OrbitTable {
+    pub radius: Spanned<f64>,
+    pub elevation_deg: Option<Spanned<f64>>,
+    pub start_elevation_deg: Option<Spanned<f64>>,
+    pub end_elevation_deg: Option<Spanned<f64>>,
+    #[serde(default = "zero")]
+    pub start_azimuth_deg: Spanned<f64>,
+    #[serde(default = "whole_turn")]
+    pub sweep_deg: Spanned<f64>,
+    #[serde(default = "default_orbit_keyframes")]
+    pub keyframes: Spanned<i64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -161,6 +177,15 @@ fn unspanned<T>(v: T) -> Spanned<T> {
 }
 fn yes() -> bool {
     true
+}
+fn zero() -> Spanned<f64> {
+    unspanned(0.0)
+}
+fn whole_turn() -> Spanned<f64> {
+    unspanned(360.0)
+}
+fn default_orbit_keyframes() -> Spanned<i64> {
+    unspanned(8)
 }
 fn default_fov() -> Spanned<f64> {
     unspanned(40.0)

@@ -9,7 +9,10 @@ mod file;
 pub use error::{Place, SceneError};
 pub use file::{ImageFormat, OrientationKind};
 
-use crate::path::{CameraPath, Distance, Ease, KeyframePair, Orientation, PathError, PathSpec, RawPair, Spacing};
+use crate::path::{
+    CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec, RawPair,
+    Spacing,
+};
 use file::{KeyframeTable, LightTable, SceneFile};
 use glam::DVec3;
 use serde::Serialize;
@@ -47,6 +50,10 @@ pub struct CameraSettings {
     #[serde(skip)]
     pub spec: PathSpec,
     pub distance: Distance,
+    pub orientation: OrientationMode,
+    /// The orbit preset the keyframes came from, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<Orbit>,
     pub spacing: Spacing,
     pub ease: Ease,
     pub frames: usize,
@@ -210,17 +217,23 @@ impl Scene {
         )?;
         let frames = ctx.integer(&cam.frames, "camera.frames", 1, MAX_FRAMES)? as usize;
         let fps = ctx.number(&cam.fps, "camera.fps", |x| x > 0.0, "must be a positive number")?;
-        let spec = camera_spec(&ctx, cam)?;
+        let (spec, orbit) = camera_spec(&ctx, cam)?;
         let camera = CameraSettings {
             spec,
-            distance: cam.distance,
+            distance: match orbit {
+                Some(_) => Distance::Constant,
+                None => cam.distance.as_ref().map(|d| *d.get_ref()).unwrap_or_default(),
+            },
+            orientation: cam.orientation,
+            orbit,
             spacing: cam.spacing,
             ease: cam.ease,
             frames,
             fps,
             fov_y: fov.to_radians(),
         };
-        let path = CameraPath::new(&camera.spec, camera.distance).map_err(|e| path_error(&ctx, cam, e))?;
+        let path = CameraPath::with_mode(&camera.spec, camera.distance, camera.orientation)
+            .map_err(|e| path_error(&ctx, cam, e))?;
 
         let render = render_settings(&ctx, &raw.render)?;
         let output = output_settings(&ctx, &raw.output, base)?;
@@ -236,21 +249,147 @@ impl Scene {
     }
 }
 
-fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneError> {
-    let keys = cam.keyframe.get_ref();
-    if keys.len() != 2 {
+/// The camera table's path: keyframes (two, or a chain) or an orbit, and
+/// the orbit when there is one.
+fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<(PathSpec, Option<Orbit>), SceneError> {
+    match (&cam.keyframe, &cam.orbit) {
+        (Some(_), Some(o)) => Err(ctx.err(
+            o.span(),
+            "camera.orbit cannot be combined with [[camera.keyframe]] tables: an orbit makes its own keyframes",
+        )),
+        (None, None) => Err(ctx.err(
+            0..0,
+            "camera: no path; give [[camera.keyframe]] tables (two or more) or a [camera.orbit] table",
+        )),
+        (None, Some(o)) => {
+            for (given, name) in [
+                (cam.shape_deg.as_ref().map(|s| s.span()), "camera.shape_deg"),
+                (cam.branch.as_ref().map(|s| s.span()), "camera.branch"),
+                (cam.phi_deg.as_ref().map(|s| s.span()), "camera.phi_deg"),
+            ] {
+                if let Some(span) = given {
+                    return Err(ctx.err(
+                        span,
+                        format!("{name} applies to a path of two keyframes, not to camera.orbit"),
+                    ));
+                }
+            }
+            if let Some(d) = &cam.distance
+                && *d.get_ref() != Distance::Constant
+            {
+                return Err(ctx.err(
+                    d.span(),
+                    "camera.distance: an orbit keeps the camera at camera.orbit.radius (distance = \"constant\"); remove camera.distance",
+                ));
+            }
+            let orbit = orbit(ctx, o.get_ref())?;
+            Ok((PathSpec::Chain(orbit.keyframes()), Some(orbit)))
+        }
+        (Some(keyframes), None) => keyframe_spec(ctx, cam, keyframes).map(|spec| (spec, None)),
+    }
+}
+
+fn orbit(ctx: &Ctx, o: &file::OrbitTable) -> Result<Orbit, SceneError> {
+    let radius = ctx.number(&o.radius, "camera.orbit.radius", |x| x > 0.0, "must be a positive number")?;
+    let elevation = |v: &Spanned<f64>, field: &str| {
+        ctx.number(
+            v,
+            field,
+            |x| x > -90.0 && x < 90.0,
+            "must be between -90 and 90 degrees (the poles have no level horizon to start from)",
+        )
+        .map(f64::to_radians)
+    };
+    let (start_elevation, end_elevation) = match (&o.elevation_deg, &o.start_elevation_deg, &o.end_elevation_deg) {
+        (Some(e), None, None) => {
+            let e = elevation(e, "camera.orbit.elevation_deg")?;
+            (e, e)
+        }
+        (None, Some(a), Some(b)) => (
+            elevation(a, "camera.orbit.start_elevation_deg")?,
+            elevation(b, "camera.orbit.end_elevation_deg")?,
+        ),
+        (Some(e), _, _) => {
+            return Err(ctx.err(
+                e.span(),
+                "camera.orbit.elevation_deg cannot be combined with start_elevation_deg or end_elevation_deg",
+            ));
+        }
+        (None, a, b) => {
+            let span = a.as_ref().or(b.as_ref()).map(|s| s.span()).unwrap_or(o.radius.span());
+            return Err(ctx.err(
+                span,
+                "camera.orbit: give elevation_deg, or both start_elevation_deg and end_elevation_deg",
+            ));
+        }
+    };
+    let sweep = ctx.number(
+        &o.sweep_deg,
+        "camera.orbit.sweep_deg",
+        |x| x != 0.0 && x.abs() <= 360.0,
+        "must be from -360 to 360 degrees and not 0",
+    )?;
+    let mut orbit = Orbit {
+        radius,
+        start_elevation,
+        end_elevation,
+        start_azimuth: ctx
+            .number(
+                &o.start_azimuth_deg,
+                "camera.orbit.start_azimuth_deg",
+                |_| true,
+                "must be a finite number",
+            )?
+            .to_radians(),
+        sweep: sweep.to_radians(),
+        keyframes: 0,
+    };
+    let least = if orbit.is_closed() { 3 } else { 2 };
+    orbit.keyframes = ctx.integer(&o.keyframes, "camera.orbit.keyframes", least, MAX_ORBIT_KEYFRAMES)? as usize;
+    Ok(orbit)
+}
+
+/// The most keyframes an orbit may have: far beyond where its deviation
+/// stops mattering (it falls as the fourth power of the count).
+pub const MAX_ORBIT_KEYFRAMES: i64 = 1000;
+
+fn keyframe_spec(
+    ctx: &Ctx,
+    cam: &file::CameraTable,
+    keyframes: &Spanned<Vec<KeyframeTable>>,
+) -> Result<PathSpec, SceneError> {
+    let keys = keyframes.get_ref();
+    if keys.len() < 2 {
         return Err(ctx.err(
-            cam.keyframe.span(),
+            keyframes.span(),
             format!(
-                "camera.keyframe: a path needs exactly two keyframes ([[camera.keyframe]] tables), found {}",
+                "camera.keyframe: a path needs at least two keyframes ([[camera.keyframe]] tables), found {}",
                 keys.len()
             ),
         ));
     }
-    let positions = [
-        ctx.vector(&keys[0].position, "camera.keyframe[0].position")?,
-        ctx.vector(&keys[1].position, "camera.keyframe[1].position")?,
-    ];
+    let positions = keys
+        .iter()
+        .enumerate()
+        .map(|(k, key)| ctx.vector(&key.position, &format!("camera.keyframe[{k}].position")))
+        .collect::<Result<Vec<_>, _>>()?;
+    if keys.len() > 2 {
+        for (given, name) in [
+            (cam.shape_deg.as_ref().map(|s| s.span()), "camera.shape_deg"),
+            (cam.branch.as_ref().map(|s| s.span()), "camera.branch"),
+            (cam.phi_deg.as_ref().map(|s| s.span()), "camera.phi_deg"),
+        ] {
+            if let Some(span) = given {
+                return Err(ctx.err(
+                    span,
+                    format!(
+                        "{name} applies to a path of two keyframes; with {} keyframes each segment's angles are chosen for a continuous direction of motion",
+                        keys.len()
+                    ),
+                ));
+            }
+        }
+    }
     if let Some(phi) = &cam.phi_deg {
         // The thesis' raw form: the angles fix everything, so nothing else may.
         for (k, key) in keys.iter().enumerate() {
@@ -280,8 +419,17 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
             phi: angles.map(f64::to_radians),
         }));
     }
+    let last = keys.len() - 1;
     let orientation = |k: usize, key: &KeyframeTable| -> Result<Orientation, SceneError> {
         let kind = key.orientation.as_ref().map(|o| *o.get_ref());
+        if cam.orientation == OrientationMode::Level
+            && let Some(span) = key.roll_deg.as_ref().map(|r| r.span())
+        {
+            return Err(ctx.err(
+                span,
+                format!("camera.keyframe[{k}].roll_deg: with camera.orientation = \"level\" the horizon is level in every frame"),
+            ));
+        }
         match (kind, &key.roll_deg) {
             (Some(OrientationKind::Free), Some(r)) => Err(ctx.err(
                 r.span(),
@@ -299,9 +447,27 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
                 )?
                 .to_radians(),
             )),
-            (_, None) => Ok(Orientation::LEVEL),
+            (Some(OrientationKind::Level), None) => Ok(Orientation::LEVEL),
+            // The ends of a keyframe path are level unless they say
+            // otherwise; keyframes between them let the frame run on.
+            (None, None) if k == 0 || k == last => Ok(Orientation::LEVEL),
+            (None, None) => Ok(Orientation::Free),
         }
     };
+    let orientations = keys
+        .iter()
+        .enumerate()
+        .map(|(k, key)| orientation(k, key))
+        .collect::<Result<Vec<_>, _>>()?;
+    if keys.len() > 2 {
+        return Ok(PathSpec::Chain(
+            positions
+                .into_iter()
+                .zip(orientations)
+                .map(|(position, orientation)| Keyframe { position, orientation })
+                .collect(),
+        ));
+    }
     let shape = cam
         .shape_deg
         .as_ref()
@@ -313,21 +479,29 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<PathSpec, SceneErro
     Ok(PathSpec::Keyframes(KeyframePair {
         start: positions[0],
         end: positions[1],
-        start_orientation: orientation(0, &keys[0])?,
-        end_orientation: orientation(1, &keys[1])?,
+        start_orientation: orientations[0],
+        end_orientation: orientations[1],
         shape,
-        branch: cam.branch,
+        branch: cam.branch.as_ref().map(|b| *b.get_ref()).unwrap_or_default(),
     }))
 }
 
-/// A path error placed at the keyframe it names, or at the camera table.
+/// A path error placed at the keyframe it names, or at the camera's path
+/// (the keyframe list or the orbit table).
 fn path_error(ctx: &Ctx, cam: &file::CameraTable, e: PathError) -> SceneError {
-    let keys = cam.keyframe.get_ref();
+    let whole = match (&cam.keyframe, &cam.orbit) {
+        (Some(k), _) => k.span(),
+        (None, Some(o)) => o.span(),
+        (None, None) => 0..0,
+    };
+    let keyframe = |k: usize| match &cam.keyframe {
+        Some(keys) => keys.get_ref()[k].position.span(),
+        None => whole.clone(),
+    };
     let span = match &e {
-        PathError::AtObject { keyframe } | PathError::LevelUndefined { keyframe } => keys[*keyframe].position.span(),
-        PathError::TooClose { .. } | PathError::NoBranch { .. } => cam.keyframe.span(),
-        PathError::DistanceMismatch { .. } => keys[1].position.span(),
-        _ => cam.keyframe.span(),
+        PathError::AtObject { keyframe: k } | PathError::LevelUndefined { keyframe: k } | PathError::Repeated { keyframe: k } => keyframe(*k),
+        PathError::DistanceMismatch { keyframe: k, .. } => keyframe(*k + 1),
+        _ => whole,
     };
     ctx.err(span, e.to_string())
 }

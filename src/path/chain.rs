@@ -1,0 +1,228 @@
+//! Keyframe chains: one P-curve segment per pair of consecutive keyframes,
+//! joined without a jump in position or orientation.
+//!
+//! Each segment after the first starts with the frame the previous one ended
+//! with, which fixes its `φ₀` (MATH §6: the start frame is the ERF of
+//! `solve(P₀)` rolled by `2φ₀`). That leaves `δ = φ₂ − φ₀` and the shape
+//! angle `σ = φ₁ − φ₀`. With a prescribed roll at the segment's end, `δ` is
+//! a root of the end-orientation equation and `σ` alone is free; with a free
+//! end both are. The free angles are chosen to make the direction of motion
+//! continuous at the junction: they minimise the *kink*, the angle between
+//! the previous segment's final direction of motion and this one's initial
+//! direction. Where several choices meet it equally well (to
+//! [`KINK_TIE_RAD`]), the one whose distance follows the keyframes' distances
+//! best (the deviation `E` of [`super::interpolate`]) wins, and no choice may
+//! come nearer the object than [`super::MIN_CLEARANCE_FRACTION`] allows.
+
+use super::interpolate::{Problem, minimize_periodic};
+use super::{MIN_CLEARANCE_FRACTION, Orientation, PathError, Segment, level_roll};
+use crate::math::{Frame, Quat, solve_a_i_abar};
+use glam::DVec3;
+use std::f64::consts::TAU;
+
+/// Kinks closer than this to the best one count as equally good, and the
+/// distance deviation decides: well below anything visible (2e-5°), well
+/// above the optimiser's resolution.
+pub const KINK_TIE_RAD: f64 = 4e-7;
+/// The grid over `(δ, σ)` for a free end: 5° steps, finer than any basin of
+/// the kink (it changes smoothly with the angles).
+const GRID: usize = 72;
+/// Local minima of the grid refined; the rest are far worse.
+const MAX_CANDIDATES: usize = 8;
+/// Nelder–Mead stops when the simplex is this small (radians).
+const SIMPLEX_TOL: f64 = 1e-12;
+
+/// One keyframe of a chain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Keyframe {
+    pub position: DVec3,
+    pub orientation: Orientation,
+}
+
+/// The direction of motion whose continuity matters: the velocity itself
+/// when the camera rides the P-curve, its part across the view axis when a
+/// distance profile replaces `|p|` (the profile's own radial speed is the
+/// same on both sides of a junction for constant distance, and the P-curve
+/// cannot change it otherwise).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    Velocity,
+    Tangential,
+}
+
+impl Motion {
+    pub fn direction(self, position: DVec3, velocity: DVec3) -> DVec3 {
+        match self {
+            Motion::Velocity => velocity,
+            Motion::Tangential => velocity.reject_from(position),
+        }
+    }
+}
+
+/// The angle between two directions of motion, in `[0, π]`: accurate near 0
+/// (atan2 of the cross and dot products, not acos).
+pub fn kink(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
+}
+
+/// The segment from `from` to `to` (keyframes `k` and `k + 1`) that starts
+/// with the end frame and continues the direction of motion of `previous`.
+pub fn continue_chain(
+    previous: &Segment,
+    from: &Keyframe,
+    to: &Keyframe,
+    k: usize,
+    motion: Motion,
+) -> Result<Segment, PathError> {
+    let s0 = solve_a_i_abar(from.position).ok_or(PathError::AtObject { keyframe: k })?;
+    let s1 = solve_a_i_abar(to.position).ok_or(PathError::AtObject { keyframe: k + 1 })?;
+    let phi0 = Frame::euler_rodrigues(s0).roll_to(&previous.rmdf(1.0)) / 2.0;
+    let incoming = motion.direction(from.position, previous.velocity(1.0));
+    let problem = Problem {
+        s0,
+        s1,
+        r0: from.position.length(),
+        r1: to.position.length(),
+    };
+    let a0 = s0 * Quat::u(phi0);
+    // The kink of the segment with `δ, σ`, from p′(0) = 4 vect((A₁ − A₀) i Ā₀)
+    // without building the segment.
+    let kink_of = |delta: f64, sigma: f64| {
+        let a2 = s1 * Quat::u(phi0 + delta);
+        let a1 = Segment::middle_coefficient(a0, a2, phi0 + sigma);
+        let v = ((a1 - a0) * Quat::I * a0.conj()).vect() * 4.0;
+        kink(incoming, motion.direction(from.position, v))
+    };
+
+    let pairs: Vec<(f64, f64)> = match to.orientation {
+        Orientation::Roll(r) => {
+            let target = level_roll(s1).ok_or(PathError::LevelUndefined { keyframe: k + 1 })? + r;
+            problem
+                .end_roots(phi0, target)
+                .into_iter()
+                .map(|delta| (delta, minimize_periodic(|sigma| kink_of(delta, sigma)).0))
+                .collect()
+        }
+        Orientation::Free => grid_minima(&kink_of)
+            .into_iter()
+            .map(|(d, s)| nelder_mead(|x| kink_of(x[0], x[1]), [d, s]))
+            .map(|x| (x[0], x[1]))
+            .collect(),
+    };
+
+    let reference = problem.r0.min(problem.r1);
+    let mut closest = None;
+    let mut candidates = Vec::new();
+    for (delta, sigma) in pairs {
+        let seg = Segment::from_solutions(s0, s1, [phi0, phi0 + sigma, phi0 + delta]);
+        let (t, d) = seg.closest_approach();
+        if d < MIN_CLEARANCE_FRACTION * reference {
+            if closest.is_none_or(|(_, best): (f64, f64)| d > best) {
+                closest = Some((t, d));
+            }
+            continue;
+        }
+        let e = problem.deviation(seg.phi);
+        candidates.push((kink_of(delta, sigma), e, seg));
+    }
+    let best_kink = candidates.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+    candidates
+        .into_iter()
+        .filter(|c| c.0 <= best_kink + KINK_TIE_RAD)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|c| c.2)
+        .ok_or_else(|| {
+            let (t, distance) = closest.unwrap_or((0.0, 0.0));
+            PathError::TooClose {
+                keyframe: k,
+                t,
+                distance,
+                reference,
+            }
+        })
+}
+
+/// The local minima of `f` on the periodic `GRID × GRID` grid over
+/// `[0, 2π)²`, best first, at most [`MAX_CANDIDATES`].
+fn grid_minima(f: &impl Fn(f64, f64) -> f64) -> Vec<(f64, f64)> {
+    let step = TAU / GRID as f64;
+    let values: Vec<f64> = (0..GRID * GRID)
+        .map(|i| f((i / GRID) as f64 * step, (i % GRID) as f64 * step))
+        .collect();
+    let at = |r: usize, c: usize| values[(r % GRID) * GRID + c % GRID];
+    let mut minima: Vec<(f64, usize)> = (0..GRID * GRID)
+        .filter(|&i| {
+            let (r, c) = (i / GRID + GRID, i % GRID + GRID);
+            let v = values[i];
+            (r - 1..=r + 1).all(|rr| (c - 1..=c + 1).all(|cc| (rr, cc) == (r, c) || at(rr, cc) >= v))
+        })
+        .map(|i| (values[i], i))
+        .collect();
+    minima.sort_by(|a, b| a.0.total_cmp(&b.0));
+    minima
+        .into_iter()
+        .take(MAX_CANDIDATES)
+        .map(|(_, i)| ((i / GRID) as f64 * step, (i % GRID) as f64 * step))
+        .collect()
+}
+
+/// Minimise `f` over R² from `start` by Nelder–Mead with a 5° initial
+/// simplex (the grid step), to [`SIMPLEX_TOL`].
+fn nelder_mead(f: impl Fn([f64; 2]) -> f64, start: [f64; 2]) -> [f64; 2] {
+    let h = TAU / GRID as f64;
+    let mut s: [([f64; 2], f64); 3] = [start, [start[0] + h, start[1]], [start[0], start[1] + h]].map(|x| (x, f(x)));
+    for _ in 0..2000 {
+        s.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let size = (1..3)
+            .map(|i| (s[i].0[0] - s[0].0[0]).abs().max((s[i].0[1] - s[0].0[1]).abs()))
+            .fold(0.0, f64::max);
+        if size < SIMPLEX_TOL {
+            break;
+        }
+        let centre = [(s[0].0[0] + s[1].0[0]) / 2.0, (s[0].0[1] + s[1].0[1]) / 2.0];
+        let along = |a: f64| [0, 1].map(|i| centre[i] + a * (s[2].0[i] - centre[i]));
+        let r = along(-1.0);
+        let fr = f(r);
+        if fr < s[0].1 {
+            let e = along(-2.0);
+            let fe = f(e);
+            s[2] = if fe < fr { (e, fe) } else { (r, fr) };
+        } else if fr < s[1].1 {
+            s[2] = (r, fr);
+        } else {
+            let c = if fr < s[2].1 { along(-0.5) } else { along(0.5) };
+            let fc = f(c);
+            if fc < s[2].1.min(fr) {
+                s[2] = (c, fc);
+            } else {
+                let best = s[0].0;
+                for v in &mut s[1..] {
+                    v.0 = [0, 1].map(|i| best[i] + 0.5 * (v.0[i] - best[i]));
+                    v.1 = f(v.0);
+                }
+            }
+        }
+    }
+    s.sort_by(|a, b| a.1.total_cmp(&b.1));
+    s[0].0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nelder_mead_finds_a_kinked_minimum() {
+        let x = nelder_mead(|x| (x[0] - 1.0).abs() + 3.0 * (x[1] + 0.5).abs(), [0.0, 0.0]);
+        assert!((x[0] - 1.0).abs() < 1e-9 && (x[1] + 0.5).abs() < 1e-9, "{x:?}");
+    }
+
+    #[test]
+    fn kink_is_accurate_near_zero() {
+        let a = DVec3::new(1.0, 2.0, 3.0);
+        let b = a + DVec3::new(0.0, 0.0, 1e-9).cross(a);
+        let expected = (b - a).length() / a.length();
+        assert!((kink(a, b) - expected).abs() < 1e-15);
+        assert!((kink(a, -a) - std::f64::consts::PI).abs() < 1e-15);
+    }
+}
