@@ -26,9 +26,12 @@
 //! - **Images**: pixel (0, 0) is the top-left; PNG is 8-bit sRGB, EXR is
 //!   linear.
 
+pub mod image_roll;
 pub mod math;
 pub mod output;
 pub mod path;
+pub mod pose_file;
 pub mod poses;
 pub mod render;
+pub mod roll;
 pub mod scene;

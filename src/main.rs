@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 /// Render camera fly-by frames of a 3D object along exact rotation-minimizing camera paths.
 ///
-/// Exit codes: 0 success, 2 bad input or any other error.
+/// Exit codes: 0 success, 1 a check failed (check-roll), 2 bad input or any other error.
 #[derive(Parser)]
 #[command(name = "flyby", version, about, long_about)]
 struct Cli {
@@ -21,6 +21,8 @@ enum Command {
     Render(cmd::render::RenderArgs),
     /// Write the per-frame camera poses of a scene as CSV and JSON.
     Path(cmd::path::PathArgs),
+    /// Check roll stability (spin about the view axis, horizon tilt, aim) of a scene, a pose file or rendered frames.
+    CheckRoll(cmd::check_roll::CheckRollArgs),
     /// Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense).
     Bench(cmd::bench::BenchArgs),
 }
@@ -30,6 +32,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
         Command::Path(a) => cmd::path::run(a),
+        Command::CheckRoll(a) => cmd::check_roll::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };
     match result {

@@ -1,6 +1,7 @@
 //! Subcommands.
 
 pub mod bench;
+pub mod check_roll;
 pub mod path;
 pub mod render;
 

@@ -6,13 +6,12 @@
 //! `solve(P₀)` rolled by `2φ₀`). That leaves `δ = φ₂ − φ₀` and the shape
 //! angle `σ = φ₁ − φ₀`. With a prescribed roll at the segment's end, `δ` is
 //! a root of the end-orientation equation and `σ` alone is free; with a free
-//! end both are. The free angles are chosen to make the direction of motion
-//! continuous at the junction: they minimise the *kink*, the angle between
-//! the previous segment's final direction of motion and this one's initial
-//! direction. Where several choices meet it equally well (to
-//! [`KINK_TIE_RAD`]), the one whose distance follows the keyframes' distances
-//! best (the deviation `E` of [`super::interpolate`]) wins, and no choice may
-//! come nearer the object than [`super::MIN_CLEARANCE_FRACTION`] allows.
+//! end both are. The free angles minimise `E + w·κ²`: the distance deviation
+//! `E` of [`super::interpolate`] (the segment's own best shape) plus the
+//! squared *kink* κ, the angle between the previous segment's final
+//! direction of motion and this one's initial direction, weighted by
+//! [`KINK_WEIGHT`]; no choice may come nearer the object than
+//! [`super::MIN_CLEARANCE_FRACTION`] allows.
 
 use super::interpolate::{Problem, minimize_periodic};
 use super::{MIN_CLEARANCE_FRACTION, Orientation, PathError, Segment, level_roll};
@@ -20,13 +19,18 @@ use crate::math::{Frame, Quat, solve_a_i_abar};
 use glam::DVec3;
 use std::f64::consts::TAU;
 
-/// Kinks closer than this to the best one count as equally good, and the
-/// distance deviation decides: well below anything visible (2e-5°), well
-/// above the optimiser's resolution.
-pub const KINK_TIE_RAD: f64 = 4e-7;
-/// The grid over `(δ, σ)` for a free end: 5° steps, finer than any basin of
-/// the kink (it changes smoothly with the angles).
-const GRID: usize = 72;
+/// The weight of the squared kink (radians²) against the distance
+/// deviation `E`. Exact continuity is possible with a free end (two angles
+/// match a direction), but then each segment inherits the last one's error
+/// and a chain wanders off: an 8-keyframe orbit strayed 10–90° from its
+/// circle. Weighing both keeps every segment near its own best shape: at
+/// 100 the kinks are 1/100 of the distance-only choice's (about 0.001° on
+/// an 8-keyframe orbit) and chains as stable as with `E` alone, while at
+/// 10⁴ a 16-keyframe orbit already went astray.
+pub const KINK_WEIGHT: f64 = 100.0;
+/// The grid over `(δ, σ)` for a free end: 10° steps, finer than any basin
+/// of the objective (it changes smoothly with the angles).
+const GRID: usize = 36;
 /// Local minima of the grid refined; the rest are far worse.
 const MAX_CANDIDATES: usize = 8;
 /// Nelder–Mead stops when the simplex is this small (radians).
@@ -65,10 +69,29 @@ pub fn kink(a: DVec3, b: DVec3) -> f64 {
     a.cross(b).length().atan2(a.dot(b))
 }
 
+/// How a segment of a chain begins: the frame it must start with and the
+/// direction of motion it should continue.
+#[derive(Clone, Copy, Debug)]
+pub struct Arrival {
+    pub frame: Frame,
+    /// The velocity arriving at the keyframe.
+    pub velocity: DVec3,
+}
+
+impl Arrival {
+    /// How `previous` ends.
+    pub fn after(previous: &Segment) -> Arrival {
+        Arrival {
+            frame: previous.rmdf(1.0),
+            velocity: previous.velocity(1.0),
+        }
+    }
+}
+
 /// The segment from `from` to `to` (keyframes `k` and `k + 1`) that starts
-/// with the end frame and continues the direction of motion of `previous`.
+/// with the arrival's frame and continues its direction of motion.
 pub fn continue_chain(
-    previous: &Segment,
+    arrival: Arrival,
     from: &Keyframe,
     to: &Keyframe,
     k: usize,
@@ -76,8 +99,8 @@ pub fn continue_chain(
 ) -> Result<Segment, PathError> {
     let s0 = solve_a_i_abar(from.position).ok_or(PathError::AtObject { keyframe: k })?;
     let s1 = solve_a_i_abar(to.position).ok_or(PathError::AtObject { keyframe: k + 1 })?;
-    let phi0 = Frame::euler_rodrigues(s0).roll_to(&previous.rmdf(1.0)) / 2.0;
-    let incoming = motion.direction(from.position, previous.velocity(1.0));
+    let phi0 = Frame::euler_rodrigues(s0).roll_to(&arrival.frame) / 2.0;
+    let incoming = motion.direction(from.position, arrival.velocity);
     let problem = Problem {
         s0,
         s1,
@@ -94,52 +117,53 @@ pub fn continue_chain(
         kink(incoming, motion.direction(from.position, v))
     };
 
+    // The objective: the distance deviation plus the weighted squared kink.
+    let objective = |delta: f64, sigma: f64| {
+        let k = kink_of(delta, sigma);
+        problem.deviation([phi0, phi0 + sigma, phi0 + delta]) + KINK_WEIGHT * k * k
+    };
     let pairs: Vec<(f64, f64)> = match to.orientation {
         Orientation::Roll(r) => {
             let target = level_roll(s1).ok_or(PathError::LevelUndefined { keyframe: k + 1 })? + r;
             problem
                 .end_roots(phi0, target)
                 .into_iter()
-                .map(|delta| (delta, minimize_periodic(|sigma| kink_of(delta, sigma)).0))
+                .map(|delta| (delta, minimize_periodic(|sigma| objective(delta, sigma)).0))
                 .collect()
         }
-        Orientation::Free => grid_minima(&kink_of)
+        Orientation::Free => grid_minima(&objective)
             .into_iter()
-            .map(|(d, s)| nelder_mead(|x| kink_of(x[0], x[1]), [d, s]))
+            .map(|(d, s)| nelder_mead(|x| objective(x[0], x[1]), [d, s]))
             .map(|x| (x[0], x[1]))
             .collect(),
     };
 
     let reference = problem.r0.min(problem.r1);
     let mut closest = None;
-    let mut candidates = Vec::new();
+    let mut best: Option<(f64, Segment)> = None;
     for (delta, sigma) in pairs {
         let seg = Segment::from_solutions(s0, s1, [phi0, phi0 + sigma, phi0 + delta]);
         let (t, d) = seg.closest_approach();
         if d < MIN_CLEARANCE_FRACTION * reference {
-            if closest.is_none_or(|(_, best): (f64, f64)| d > best) {
+            if closest.is_none_or(|(_, c): (f64, f64)| d > c) {
                 closest = Some((t, d));
             }
             continue;
         }
-        let e = problem.deviation(seg.phi);
-        candidates.push((kink_of(delta, sigma), e, seg));
+        let j = objective(delta, sigma);
+        if best.as_ref().is_none_or(|(b, _)| j < *b) {
+            best = Some((j, seg));
+        }
     }
-    let best_kink = candidates.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
-    candidates
-        .into_iter()
-        .filter(|c| c.0 <= best_kink + KINK_TIE_RAD)
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|c| c.2)
-        .ok_or_else(|| {
-            let (t, distance) = closest.unwrap_or((0.0, 0.0));
-            PathError::TooClose {
-                keyframe: k,
-                t,
-                distance,
-                reference,
-            }
-        })
+    best.map(|b| b.1).ok_or_else(|| {
+        let (t, distance) = closest.unwrap_or((0.0, 0.0));
+        PathError::TooClose {
+            keyframe: k,
+            t,
+            distance,
+            reference,
+        }
+    })
 }
 
 /// The local minima of `f` on the periodic `GRID × GRID` grid over

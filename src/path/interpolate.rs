@@ -14,9 +14,9 @@
 //! `E` grows without bound as the path nears the object, so the choice also
 //! stays clear of it. Branches are ranked by the same `E`.
 
-use super::segment::{end_frame_quat, golden_section_min};
+use super::segment::end_frame_quat;
 use super::{PathError, Segment};
-use crate::math::{Frame, Quat, solve_a_i_abar};
+use crate::math::{Frame, Quat, golden_section_min, solve_a_i_abar};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 

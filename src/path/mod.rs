@@ -9,7 +9,7 @@ mod pose;
 mod segment;
 mod timing;
 
-pub use chain::{KINK_TIE_RAD, Keyframe, Motion, kink};
+pub use chain::{KINK_WEIGHT, Keyframe, Motion, kink};
 pub use interpolate::{Branch, KeyframePair, Orientation, Solution, interpolate, level_frame, level_roll};
 pub use orbit::{Orbit, OrbitDeviation};
 pub use pose::CameraPose;
@@ -203,7 +203,6 @@ pub struct CameraPath {
     radii: Vec<f64>,
     /// `rmdf-closed`: the roll about the view axis added per unit `t`.
     closing_spin: f64,
-    motion: Motion,
 }
 
 impl CameraPath {
@@ -232,7 +231,9 @@ impl CameraPath {
             if (w[0] - w[1]).length() <= SAME_POSITION_REL_TOL * w[0].length() {
                 return Err(PathError::Repeated { keyframe: k });
             }
-            if distance == Distance::Constant && (radii[k] - radii[k + 1]).abs() > SAME_DISTANCE_REL_TOL * radii[k].max(radii[k + 1]) {
+            if distance == Distance::Constant
+                && (radii[k] - radii[k + 1]).abs() > SAME_DISTANCE_REL_TOL * radii[k].max(radii[k + 1])
+            {
                 return Err(PathError::DistanceMismatch {
                     keyframe: k,
                     r0: radii[k],
@@ -269,26 +270,7 @@ impl CameraPath {
                 let sol = interpolate(k, 0)?;
                 (vec![sol.segment], sol.branches)
             }
-            PathSpec::Chain(keys) => {
-                check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
-                let first = KeyframePair {
-                    start: keys[0].position,
-                    end: keys[1].position,
-                    start_orientation: keys[0].orientation,
-                    end_orientation: keys[1].orientation,
-                    shape: None,
-                    branch: Branch::Preferred,
-                };
-                let mut segments = vec![interpolate(&first, 0)?.segment];
-                check_clearance(&segments[0], 0, &radii).map_err(|e| e.at_path_parameter(0, (keys.len() - 1) as f64))?;
-                let n = (keys.len() - 1) as f64;
-                for k in 1..keys.len() - 1 {
-                    let next = chain::continue_chain(&segments[k - 1], &keys[k], &keys[k + 1], k, motion)
-                        .map_err(|e| e.at_path_parameter(k, n))?;
-                    segments.push(next);
-                }
-                (segments, 0)
-            }
+            PathSpec::Chain(keys) => (solve_chain(keys, motion, &radii)?, 0),
         };
         let n = segments.len() as f64;
         for (k, seg) in segments.iter().enumerate() {
@@ -301,7 +283,6 @@ impl CameraPath {
             branches,
             radii,
             closing_spin: 0.0,
-            motion,
         };
         match mode {
             OrientationMode::Rmdf => {}
@@ -320,7 +301,9 @@ impl CameraPath {
                         path.segments[k].position(tau).normalize().cross(DVec3::Y).length()
                     });
                     if s < LEVEL_POLE_SIN {
-                        return Err(PathError::LevelPole { t: (k as f64 + tau) / n });
+                        return Err(PathError::LevelPole {
+                            t: (k as f64 + tau) / n,
+                        });
                     }
                 }
             }
@@ -464,32 +447,22 @@ impl CameraPath {
         (self.position(1.0) - self.position(0.0)).length() <= SAME_POSITION_REL_TOL * self.radii[0]
     }
 
-    /// The kink of the direction of motion at each junction of segments.
+    /// The kink of the direction of motion at each junction of segments,
+    /// and for a closed path where its end meets its start (reported at the
+    /// last keyframe, t = 1).
     pub fn junctions(&self) -> Vec<Junction> {
         let n = self.segments.len();
+        let closing = (self.is_closed() && n > 1).then_some(n);
         (1..n)
+            .chain(closing)
             .map(|k| {
                 let before = self.local_velocity(k - 1, 1.0);
-                let after = self.local_velocity(k, 0.0);
+                let after = self.local_velocity(k % n, 0.0);
                 Junction {
                     keyframe: k,
                     t: k as f64 / n as f64,
                     kink_deg: kink(before, after).to_degrees(),
                 }
-            })
-            .collect()
-    }
-
-    /// The direction-of-motion kinks the solver minimised (tangential for
-    /// distance profiles), radians.
-    pub fn motion_kinks(&self) -> Vec<f64> {
-        (1..self.segments.len())
-            .map(|k| {
-                let (a, b) = (&self.segments[k - 1], &self.segments[k]);
-                kink(
-                    self.motion.direction(a.position(1.0), a.velocity(1.0)),
-                    self.motion.direction(b.position(0.0), b.velocity(0.0)),
-                )
             })
             .collect()
     }
@@ -544,6 +517,59 @@ impl CameraPath {
             .map(|k| ArcLength::new(move |tau| self.local_velocity(k, tau).length()).total())
             .sum()
     }
+}
+
+/// Passes over a closed chain: each re-solves the first segment to continue
+/// the direction in which the last one arrived, and the rest after it. The
+/// closing kink of an 8-keyframe orbit fell from 12.5° to below 0.001° in
+/// two.
+const CLOSING_PASSES: usize = 2;
+
+/// Solve a chain of three or more keyframes (see [`chain`](self)).
+fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> Result<Vec<Segment>, PathError> {
+    check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
+    let n = (keys.len() - 1) as f64;
+    let first = KeyframePair {
+        start: keys[0].position,
+        end: keys[1].position,
+        start_orientation: keys[0].orientation,
+        end_orientation: keys[1].orientation,
+        shape: None,
+        branch: Branch::Preferred,
+    };
+    let first = interpolate(&first, 0)?.segment;
+    check_clearance(&first, 0, radii).map_err(|e| e.at_path_parameter(0, n))?;
+    let rest = |first: Segment| -> Result<Vec<Segment>, PathError> {
+        let mut segments = vec![first];
+        for k in 1..keys.len() - 1 {
+            let next = chain::continue_chain(
+                chain::Arrival::after(&segments[k - 1]),
+                &keys[k],
+                &keys[k + 1],
+                k,
+                motion,
+            )
+            .map_err(|e| e.at_path_parameter(k, n))?;
+            segments.push(next);
+        }
+        Ok(segments)
+    };
+    let mut segments = rest(first)?;
+    let last = keys[keys.len() - 1].position;
+    let closed = (last - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
+    if closed {
+        for _ in 0..CLOSING_PASSES {
+            let arrival = chain::Arrival {
+                // The first frame stays as the first keyframe asks.
+                frame: segments[0].rmdf(0.0),
+                velocity: segments.last().expect("a chain has segments").velocity(1.0),
+            };
+            let first =
+                chain::continue_chain(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
+            segments = rest(first)?;
+        }
+    }
+    Ok(segments)
 }
 
 /// Below this `sin` of the angle between the view axis and world Y, `level`

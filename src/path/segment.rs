@@ -14,7 +14,7 @@
 //! The RMDF is the ERF of `B`, and `B/|B| = AQ/(|A₀| |A|²)` is a rational unit
 //! quaternion, so the orientation is exact at every `t`.
 
-use crate::math::{Bernstein, Frame, Quat, erf_spin, norm_sq_poly, pcurve, solve_a_i_abar};
+use crate::math::{Bernstein, Frame, Quat, erf_spin, golden_section_min, norm_sq_poly, pcurve, solve_a_i_abar};
 use glam::DVec3;
 
 /// `|b|` relative to `|A₀||A₂|` below which `b` is rounding noise of zero:
@@ -174,30 +174,4 @@ pub(crate) fn minimize_on_unit_interval(f: impl Fn(f64) -> f64) -> (f64, f64) {
     let (lo, hi) = ((best.0 - step).max(0.0), (best.0 + step).min(1.0));
     let refined = golden_section_min(&f, lo, hi, 1e-13);
     if refined.1 < best.1 { refined } else { best }
-}
-
-/// Minimum of a unimodal `f` on `[lo, hi]` by golden-section search, to an
-/// interval of width `tol`.
-pub(crate) fn golden_section_min(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64) -> (f64, f64) {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let mut x1 = hi - r * (hi - lo);
-    let mut x2 = lo + r * (hi - lo);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    while hi - lo > tol {
-        if f1 < f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - r * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + r * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    let t = 0.5 * (lo + hi);
-    (t, f(t))
 }

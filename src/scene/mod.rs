@@ -10,8 +10,8 @@ pub use error::{Place, SceneError};
 pub use file::{ImageFormat, OrientationKind};
 
 use crate::path::{
-    CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec, RawPair,
-    Spacing,
+    CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec,
+    RawPair, Spacing,
 };
 use file::{KeyframeTable, LightTable, SceneFile};
 use glam::DVec3;
@@ -218,11 +218,17 @@ impl Scene {
         let frames = ctx.integer(&cam.frames, "camera.frames", 1, MAX_FRAMES)? as usize;
         let fps = ctx.number(&cam.fps, "camera.fps", |x| x > 0.0, "must be a positive number")?;
         let (spec, orbit) = camera_spec(&ctx, cam)?;
+        let is_chain = matches!(spec, PathSpec::Chain(_));
         let camera = CameraSettings {
             spec,
-            distance: match orbit {
-                Some(_) => Distance::Constant,
-                None => cam.distance.as_ref().map(|d| *d.get_ref()).unwrap_or_default(),
+            distance: match (&orbit, &cam.distance, is_chain) {
+                (Some(_), _, _) => Distance::Constant,
+                (None, Some(d), _) => *d.get_ref(),
+                // On the P-curve's own distance a chain kinks at every
+                // keyframe (|p| cannot keep growing through one), so chains
+                // ease the distance between keyframes instead.
+                (None, None, true) => Distance::Eased,
+                (None, None, false) => Distance::Curve,
             },
             orientation: cam.orientation,
             orbit,
@@ -290,7 +296,12 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<(PathSpec, Option<O
 }
 
 fn orbit(ctx: &Ctx, o: &file::OrbitTable) -> Result<Orbit, SceneError> {
-    let radius = ctx.number(&o.radius, "camera.orbit.radius", |x| x > 0.0, "must be a positive number")?;
+    let radius = ctx.number(
+        &o.radius,
+        "camera.orbit.radius",
+        |x| x > 0.0,
+        "must be a positive number",
+    )?;
     let elevation = |v: &Spanned<f64>, field: &str| {
         ctx.number(
             v,
@@ -499,7 +510,9 @@ fn path_error(ctx: &Ctx, cam: &file::CameraTable, e: PathError) -> SceneError {
         None => whole.clone(),
     };
     let span = match &e {
-        PathError::AtObject { keyframe: k } | PathError::LevelUndefined { keyframe: k } | PathError::Repeated { keyframe: k } => keyframe(*k),
+        PathError::AtObject { keyframe: k }
+        | PathError::LevelUndefined { keyframe: k }
+        | PathError::Repeated { keyframe: k } => keyframe(*k),
         PathError::DistanceMismatch { keyframe: k, .. } => keyframe(*k + 1),
         _ => whole,
     };

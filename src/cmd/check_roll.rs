@@ -1,0 +1,206 @@
+//! `flyby check-roll`: roll stability of a scene's camera, a pose file or
+//! a rendered frame sequence.
+
+use super::load_scene;
+use anyhow::{Context, bail};
+use flyby::image_roll::{Signature, load_gray};
+use flyby::pose_file::{self, Convention};
+use flyby::poses::frame_poses;
+use flyby::roll::{self, FrameRoll, PoseSample, RollSummary, Thresholds, Violation};
+use glam::{DQuat, DVec3};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct CheckRollArgs {
+    /// A scene (.toml), a pose file (.csv or .json; layouts in the README) or
+    /// a folder of rendered PNG frames (read in file-name order).
+    input: PathBuf,
+    /// Largest spin about the view axis allowed between consecutive frames, degrees.
+    #[arg(long, default_value_t = 0.1)]
+    max_spin_deg: f64,
+    /// Largest horizon tilt allowed, degrees (not checked unless given).
+    #[arg(long)]
+    max_tilt_deg: Option<f64>,
+    /// Largest angle allowed between the view direction and the object, degrees.
+    #[arg(long, default_value_t = 0.01)]
+    max_aim_deg: f64,
+    /// Largest roll of the last frame against the first allowed for a closed path, degrees
+    /// (not checked unless given).
+    #[arg(long)]
+    max_net_roll_deg: Option<f64>,
+    /// Camera axes of a pose file from another tool.
+    #[arg(long, value_enum, default_value_t = Convention::Gl)]
+    convention: Convention,
+    /// Print one JSON document instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    input: String,
+    /// "scene", "poses" or "images".
+    source: &'static str,
+    thresholds: Thresholds,
+    ok: bool,
+    violations: &'a [Violation],
+    summary: RollSummary,
+    frames: &'a [FrameRoll],
+}
+
+pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
+    for (name, v) in [
+        ("--max-spin-deg", Some(args.max_spin_deg)),
+        ("--max-tilt-deg", args.max_tilt_deg),
+        ("--max-aim-deg", Some(args.max_aim_deg)),
+        ("--max-net-roll-deg", args.max_net_roll_deg),
+    ] {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            bail!("{name} {v}: a threshold is a number of degrees ≥ 0");
+        }
+    }
+    let (source, frames, net) = if args.input.is_dir() {
+        let frames = from_images(&args.input)?;
+        ("images", frames, None)
+    } else {
+        let (source, poses) = match args.input.extension().and_then(|e| e.to_str()) {
+            Some("toml") => {
+                let (scene, path) = load_scene(&args.input)?;
+                let poses = frame_poses(&scene, &path)
+                    .into_iter()
+                    .map(|p| PoseSample {
+                        frame: p.frame,
+                        position: DVec3::from_array(p.position),
+                        orientation: DQuat::from_xyzw(
+                            p.orientation[1],
+                            p.orientation[2],
+                            p.orientation[3],
+                            p.orientation[0],
+                        ),
+                        omega1: Some(p.omega1),
+                    })
+                    .collect::<Vec<_>>();
+                ("scene", poses)
+            }
+            _ => ("poses", pose_file::read(&args.input, args.convention)?),
+        };
+        (source, roll::from_poses(&poses), roll::net_roll(&poses))
+    };
+    let thresholds = Thresholds {
+        max_spin_deg: Some(args.max_spin_deg),
+        max_tilt_deg: args.max_tilt_deg,
+        // Images carry no aim; the check applies to poses.
+        max_aim_deg: Some(args.max_aim_deg),
+        max_net_roll_deg: args.max_net_roll_deg,
+    };
+    let summary = roll::summarize(&frames, net);
+    let violations = roll::check(&frames, &summary, &thresholds);
+    let report = Report {
+        input: args.input.display().to_string(),
+        source,
+        thresholds,
+        ok: violations.is_empty(),
+        violations: &violations,
+        summary,
+        frames: &frames,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(if report.ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// Per-frame spins estimated from the images of a folder.
+fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("{}: cannot list the folder", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+                && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'))
+        })
+        .collect();
+    files.sort();
+    if files.len() < 2 {
+        bail!(
+            "{}: needs at least two PNG frames to compare, found {}",
+            dir.display(),
+            files.len()
+        );
+    }
+    let signatures = files
+        .par_iter()
+        .map(|f| load_gray(f).map(|g| Signature::new(&g)))
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(anyhow::Error::msg)?;
+    Ok((0..files.len())
+        .map(|i| FrameRoll {
+            frame: i,
+            spin_deg: if i == 0 {
+                0.0
+            } else {
+                signatures[i - 1].rotation_to(&signatures[i])
+            },
+            omega1: None,
+            tilt_deg: None,
+            aim_error_deg: None,
+        })
+        .collect())
+}
+
+fn print_table(r: &Report) {
+    let show = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |x| format!("{x:.digits$}"));
+    println!("check-roll {} ({})", r.input, r.source);
+    println!(
+        "{:>6} {:>12} {:>14} {:>10} {:>10}",
+        "frame", "spin °", "ω₁ rad/t", "tilt °", "aim °"
+    );
+    for f in r.frames {
+        println!(
+            "{:>6} {:>12.6} {:>14} {:>10} {:>10}",
+            f.frame,
+            f.spin_deg,
+            show(f.omega1, 9),
+            show(f.tilt_deg, 4),
+            show(f.aim_error_deg, 6)
+        );
+    }
+    let s = &r.summary;
+    println!(
+        "summary: {} frames; spin per frame max {:.6}°, mean {:.6}°, total {:.4}°; tilt max {}°, mean {}°; aim error max {}°; {}",
+        s.frames,
+        s.max_abs_spin_deg,
+        s.mean_abs_spin_deg,
+        s.total_spin_deg,
+        show(s.max_abs_tilt_deg, 4),
+        show(s.mean_abs_tilt_deg, 4),
+        show(s.max_aim_error_deg, 6),
+        match s.net_roll_deg {
+            Some(n) => format!("closed path, net roll {n:.4}°"),
+            None => "not a closed path".into(),
+        }
+    );
+    if r.ok {
+        println!("ok: within the thresholds");
+    }
+    for v in r.violations {
+        println!(
+            "FAIL: {} {:.6}° exceeds {:.6}°{}",
+            v.measure,
+            v.value_deg,
+            v.limit_deg,
+            v.frame.map(|f| format!(" (worst at frame {f})")).unwrap_or_default()
+        );
+    }
+}

@@ -1,0 +1,241 @@
+//! Roll stability of a camera sequence: per frame, the spin about the view
+//! axis, the horizon tilt and the aim error, with a summary and thresholds.
+//! `flyby check-roll` prints it; the poses come from a scene, from a pose
+//! file ([`crate::pose_file`]) or, estimated, from the images
+//! ([`crate::image_roll`]).
+//!
+//! Definitions (camera axes: +X right, +Y up, looking along −Z):
+//! - **spin** of frame `i`: the twist about the view axis of the rotation
+//!   from frame `i − 1` to frame `i` (swing–twist decomposition about the
+//!   camera's Z), positive when the camera turns right-handed about +Z, i.e.
+//!   the image content turns clockwise;
+//! - **tilt**: the camera's roll from a level horizon, `atan2(right·Y, up·Y)`;
+//! - **aim error**: the angle between the view direction and the direction
+//!   to the object at the origin;
+//! - **net roll** (closed paths, where the last frame is at the first one's
+//!   position): the twist from the first frame to the last.
+
+use glam::{DQuat, DVec3};
+use serde::Serialize;
+
+/// One camera of a sequence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseSample {
+    pub frame: usize,
+    pub position: DVec3,
+    /// World-from-camera rotation.
+    pub orientation: DQuat,
+    /// The analytic spin `ω₁` (radians per unit t) and `t`, where known.
+    pub omega1: Option<f64>,
+}
+
+/// The roll measures of one frame (degrees).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FrameRoll {
+    pub frame: usize,
+    /// Twist from the previous frame (0 for the first).
+    pub spin_deg: f64,
+    /// The analytic `ω₁` where the source has it, radians per unit t.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega1: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tilt_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aim_error_deg: Option<f64>,
+}
+
+/// The whole sequence (degrees).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RollSummary {
+    pub frames: usize,
+    pub max_abs_spin_deg: f64,
+    pub mean_abs_spin_deg: f64,
+    /// The sum of the spins: the image's total turn.
+    pub total_spin_deg: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_abs_tilt_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_abs_tilt_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_aim_error_deg: Option<f64>,
+    pub closed: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub net_roll_deg: Option<f64>,
+}
+
+/// Limits a sequence must stay within (degrees); `None` is not checked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Thresholds {
+    pub max_spin_deg: Option<f64>,
+    pub max_tilt_deg: Option<f64>,
+    pub max_aim_deg: Option<f64>,
+    pub max_net_roll_deg: Option<f64>,
+}
+
+/// A threshold a sequence exceeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Violation {
+    pub measure: &'static str,
+    pub value_deg: f64,
+    pub limit_deg: f64,
+    /// The first frame where it happens (for per-frame measures).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame: Option<usize>,
+}
+
+/// Positions this close (relative to their distance from the object) make
+/// a sequence closed: pose files written with 6–7 significant digits agree
+/// to this.
+pub const CLOSED_REL_TOL: f64 = 1e-6;
+
+/// The twist about the camera's view axis (its Z) of the rotation from
+/// camera `a` to camera `b`, radians in `(−π, π]`.
+pub fn twist(a: DQuat, b: DQuat) -> f64 {
+    let rel = a.inverse() * b;
+    let angle = 2.0 * rel.z.atan2(rel.w);
+    wrap(angle)
+}
+
+/// The camera's roll from a level horizon, radians: `atan2(right·Y, up·Y)`.
+pub fn tilt(orientation: DQuat) -> f64 {
+    let (right, up) = (orientation * DVec3::X, orientation * DVec3::Y);
+    right.y.atan2(up.y)
+}
+
+/// The angle between the camera's view direction and the direction to the
+/// origin, radians.
+pub fn aim_error(position: DVec3, orientation: DQuat) -> f64 {
+    let forward = orientation * DVec3::NEG_Z;
+    let to_object = -position;
+    forward.cross(to_object).length().atan2(forward.dot(to_object))
+}
+
+/// Wrap an angle into `(−π, π]`.
+pub fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(std::f64::consts::TAU);
+    if w > std::f64::consts::PI {
+        w - std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
+/// Per-frame measures from poses.
+pub fn from_poses(poses: &[PoseSample]) -> Vec<FrameRoll> {
+    poses
+        .iter()
+        .enumerate()
+        .map(|(i, p)| FrameRoll {
+            frame: p.frame,
+            spin_deg: if i == 0 {
+                0.0
+            } else {
+                twist(poses[i - 1].orientation, p.orientation).to_degrees()
+            },
+            omega1: p.omega1,
+            tilt_deg: Some(tilt(p.orientation).to_degrees()),
+            aim_error_deg: Some(aim_error(p.position, p.orientation).to_degrees()),
+        })
+        .collect()
+}
+
+/// Whether a pose sequence ends where it starts, and if so its net roll
+/// (degrees).
+pub fn net_roll(poses: &[PoseSample]) -> Option<f64> {
+    let (first, last) = (poses.first()?, poses.last()?);
+    let closed = poses.len() > 2
+        && (first.position - last.position).length() <= CLOSED_REL_TOL * first.position.length().max(f64::MIN_POSITIVE);
+    closed.then(|| twist(first.orientation, last.orientation).to_degrees())
+}
+
+/// The summary of per-frame measures; `net_roll_deg` from [`net_roll`] (or
+/// estimated elsewhere).
+pub fn summarize(frames: &[FrameRoll], net_roll_deg: Option<f64>) -> RollSummary {
+    let spins: Vec<f64> = frames.iter().skip(1).map(|f| f.spin_deg).collect();
+    let tilts: Vec<f64> = frames.iter().filter_map(|f| f.tilt_deg).collect();
+    let aims: Vec<f64> = frames.iter().filter_map(|f| f.aim_error_deg).collect();
+    let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let mean_abs = |v: &[f64]| {
+        if v.is_empty() {
+            0.0
+        } else {
+            v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64
+        }
+    };
+    RollSummary {
+        frames: frames.len(),
+        max_abs_spin_deg: max_abs(&spins),
+        mean_abs_spin_deg: mean_abs(&spins),
+        total_spin_deg: spins.iter().sum(),
+        max_abs_tilt_deg: (!tilts.is_empty()).then(|| max_abs(&tilts)),
+        mean_abs_tilt_deg: (!tilts.is_empty()).then(|| mean_abs(&tilts)),
+        max_aim_error_deg: (!aims.is_empty()).then(|| max_abs(&aims)),
+        closed: net_roll_deg.is_some(),
+        net_roll_deg,
+    }
+}
+
+/// Every threshold the sequence exceeds.
+pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -> Vec<Violation> {
+    let mut out = Vec::new();
+    let mut per_frame = |measure: &'static str, limit: Option<f64>, value: &dyn Fn(&FrameRoll) -> Option<f64>| {
+        let Some(limit) = limit else { return };
+        let worst = frames
+            .iter()
+            .filter_map(|f| value(f).map(|v| (f.frame, v.abs())))
+            .filter(|&(_, v)| v > limit)
+            .fold(None, |w: Option<(usize, f64)>, x| match w {
+                Some(w) if w.1 >= x.1 => Some(w),
+                _ => Some(x),
+            });
+        if let Some((frame, v)) = worst {
+            out.push(Violation {
+                measure,
+                value_deg: v,
+                limit_deg: limit,
+                frame: Some(frame),
+            });
+        }
+    };
+    per_frame("spin", limits.max_spin_deg, &|f| Some(f.spin_deg));
+    per_frame("tilt", limits.max_tilt_deg, &|f| f.tilt_deg);
+    per_frame("aim error", limits.max_aim_deg, &|f| f.aim_error_deg);
+    if let (Some(limit), Some(net)) = (limits.max_net_roll_deg, summary.net_roll_deg)
+        && net.abs() > limit
+    {
+        out.push(Violation {
+            measure: "net roll",
+            value_deg: net.abs(),
+            limit_deg: limit,
+            frame: None,
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn twist_of_a_roll_is_the_roll_and_ignores_swing() {
+        let a = DQuat::from_rotation_y(0.3);
+        let b = a * DQuat::from_rotation_z(0.2);
+        assert!((twist(a, b) - 0.2).abs() < 1e-15);
+        // A pure swing (turning the view axis) has no twist.
+        let c = a * DQuat::from_rotation_x(0.1);
+        assert!(twist(a, c).abs() < 1e-15);
+    }
+
+    #[test]
+    fn tilt_and_aim_of_a_look_at_camera() {
+        let position = DVec3::new(0.0, 0.0, 5.0);
+        let level = DQuat::IDENTITY; // looks along −Z, at the origin
+        assert_eq!(tilt(level), 0.0);
+        assert_eq!(aim_error(position, level), 0.0);
+        let rolled = DQuat::from_rotation_z(0.25);
+        assert!((tilt(rolled) - 0.25).abs() < 1e-15);
+        let off = DQuat::from_rotation_y(0.01);
+        assert!((aim_error(position, off) - 0.01).abs() < 1e-15);
+    }
+}
