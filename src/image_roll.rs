@@ -20,7 +20,8 @@ use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
 use std::path::Path;
 
-/// Side of the square each frame is reduced to.
+/// Side of the square larger frames are reduced to; smaller ones are used
+/// at their own size (enlarging would only add interpolation artefacts).
 pub const SIZE: usize = 512;
 /// Angle bins over 180°: 0.35° each, refined to a fraction by the peak fit.
 const ANGLES: usize = 512;
@@ -31,8 +32,9 @@ const RADII: usize = 64;
 /// estimates of 1° down to 0.7° with the lowest radius at 4 bins); above the
 /// highest the pixel grid's aliasing dominates. With these, turns from
 /// 0.15° to 15° are measured to 0.03° (tests/image_roll.rs).
-const R_MIN: f64 = 0.09375 * SIZE as f64;
-const R_MAX: f64 = 0.45 * SIZE as f64;
+/// Both are fractions of the square's side.
+const R_MIN: f64 = 0.09375;
+const R_MAX: f64 = 0.45;
 
 /// A frame's log-polar magnitude spectrum, ready for correlation.
 pub struct Signature {
@@ -40,19 +42,34 @@ pub struct Signature {
     fft: Vec<Complex<f32>>,
 }
 
-/// The grey levels of an image file's central square, reduced to [`SIZE`]².
-pub fn load_gray(file: &Path) -> Result<Vec<f32>, String> {
+/// A square grey image, row-major.
+pub struct Gray {
+    pub side: usize,
+    pub pixels: Vec<f32>,
+}
+
+/// The grey levels of an image file's central square, at most [`SIZE`]².
+pub fn load_gray(file: &Path) -> Result<Gray, String> {
     let img = image::open(file).map_err(|e| format!("{}: cannot read the image: {e}", file.display()))?;
     Ok(square_gray(&img.to_luma32f()))
 }
 
-/// The central square of a grey image, reduced to [`SIZE`]².
-pub fn square_gray(img: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>) -> Vec<f32> {
+/// The central square of a grey image, reduced to [`SIZE`]² if larger.
+pub fn square_gray(img: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>) -> Gray {
     let (w, h) = img.dimensions();
     let side = w.min(h);
     let crop = image::imageops::crop_imm(img, (w - side) / 2, (h - side) / 2, side, side).to_image();
+    if side as usize <= SIZE {
+        return Gray {
+            side: side as usize,
+            pixels: crop.into_raw(),
+        };
+    }
     let small = image::imageops::resize(&crop, SIZE as u32, SIZE as u32, image::imageops::FilterType::Triangle);
-    small.into_raw()
+    Gray {
+        side: SIZE,
+        pixels: small.into_raw(),
+    }
 }
 
 fn hann(i: usize, n: usize) -> f32 {
@@ -63,10 +80,10 @@ fn hann(i: usize, n: usize) -> f32 {
 /// A round Hann window over the square: unlike a separable one, its own
 /// spectrum is the same in every direction, so it leaves no fixed pattern
 /// that would pull the estimate towards zero rotation.
-fn radial_window(i: usize) -> f32 {
-    let mid = (SIZE as f64 - 1.0) / 2.0;
-    let (x, y) = ((i % SIZE) as f64 - mid, (i / SIZE) as f64 - mid);
-    let r = (x * x + y * y).sqrt() / (SIZE as f64 / 2.0);
+fn radial_window(i: usize, side: usize) -> f32 {
+    let mid = (side as f64 - 1.0) / 2.0;
+    let (x, y) = ((i % side) as f64 - mid, (i / side) as f64 - mid);
+    let r = (x * x + y * y).sqrt() / (side as f64 / 2.0);
     if r >= 1.0 {
         0.0
     } else {
@@ -96,14 +113,15 @@ fn fft2(data: &mut [Complex<f32>], rows: usize, cols: usize, inverse: bool) {
 }
 
 impl Signature {
-    /// The signature of a [`SIZE`]² grey image.
-    pub fn new(gray: &[f32]) -> Signature {
-        assert_eq!(gray.len(), SIZE * SIZE);
-        let mean = gray.iter().sum::<f32>() / gray.len() as f32;
-        let mut spectrum: Vec<Complex<f32>> = (0..SIZE * SIZE)
-            .map(|i| Complex::new((gray[i] - mean) * radial_window(i), 0.0))
+    /// The signature of a square grey image.
+    pub fn new(gray: &Gray) -> Signature {
+        let (side, px) = (gray.side, &gray.pixels);
+        assert_eq!(px.len(), side * side);
+        let mean = px.iter().sum::<f32>() / px.len() as f32;
+        let mut spectrum: Vec<Complex<f32>> = (0..side * side)
+            .map(|i| Complex::new((px[i] - mean) * radial_window(i, side), 0.0))
             .collect();
-        fft2(&mut spectrum, SIZE, SIZE, false);
+        fft2(&mut spectrum, side, side, false);
         // log(1 + |F|) at the signed frequency (u, v).
         let magnitude = |u: isize, v: isize| {
             let (r, c) = (
@@ -119,14 +137,15 @@ impl Signature {
             let m = |dx, dy| magnitude(x0 + dx, y0 + dy);
             (m(0, 0) * (1.0 - fx) + m(1, 0) * fx) * (1.0 - fy) + (m(0, 1) * (1.0 - fx) + m(1, 1) * fx) * fy
         };
-        let growth = (R_MAX / R_MIN).ln() / (RADII - 1) as f64;
+        let (r_min, r_max) = (R_MIN * side as f64, R_MAX * side as f64);
+        let growth = (r_max / r_min).ln() / (RADII - 1) as f64;
         let mut polar = vec![Complex::default(); ANGLES * RADII];
         for a in 0..ANGLES {
             // Image rows grow downwards, so growing angles turn clockwise on screen.
             let theta = std::f64::consts::PI * a as f64 / ANGLES as f64;
             let (s, c) = theta.sin_cos();
             for r in 0..RADII {
-                let rho = R_MIN * (growth * r as f64).exp();
+                let rho = r_min * (growth * r as f64).exp();
                 let value = bilinear(rho * c, rho * s);
                 polar[a * RADII + r] = Complex::new(value * hann(r, RADII), 0.0);
             }
@@ -179,27 +198,4 @@ impl Signature {
         let (shift, _) = crate::math::golden_section_min(&|s| -correlation(s), peak - 1.0, peak + 1.0, 1e-6);
         shift * 180.0 / ANGLES as f64
     }
-}
-
-/// Rotate a [`SIZE`]² grey image about its centre by `degrees` (clockwise
-/// on screen for positive angles), bilinear, edges clamped: for tests and
-/// validation.
-pub fn rotate(gray: &[f32], degrees: f64) -> Vec<f32> {
-    let (s, c) = degrees.to_radians().sin_cos();
-    let mid = (SIZE as f64 - 1.0) / 2.0;
-    let at = |x: isize, y: isize| {
-        gray[(y.clamp(0, SIZE as isize - 1) as usize) * SIZE + x.clamp(0, SIZE as isize - 1) as usize]
-    };
-    (0..SIZE * SIZE)
-        .map(|i| {
-            let (x, y) = ((i % SIZE) as f64 - mid, (i / SIZE) as f64 - mid);
-            // The source of the output pixel: turned back by the angle.
-            let (sx, sy) = (c * x + s * y + mid, -s * x + c * y + mid);
-            let (x0, y0) = (sx.floor(), sy.floor());
-            let (fx, fy) = ((sx - x0) as f32, (sy - y0) as f32);
-            let (x0, y0) = (x0 as isize, y0 as isize);
-            (at(x0, y0) * (1.0 - fx) + at(x0 + 1, y0) * fx) * (1.0 - fy)
-                + (at(x0, y0 + 1) * (1.0 - fx) + at(x0 + 1, y0 + 1) * fx) * fy
-        })
-        .collect()
 }

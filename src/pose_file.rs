@@ -43,6 +43,9 @@ pub struct PoseFileError {
 /// `RᵀR − I`): 6–7 significant digits per entry.
 const ORTHONORMAL_TOL: f64 = 1e-5;
 
+/// A quaternion this close to unit length is used as it is.
+const UNIT_TOL: f64 = 1e-14;
+
 /// Read a pose file (`.csv` or `.json`).
 pub fn read(file: &Path, convention: Convention) -> Result<Vec<PoseSample>, PoseFileError> {
     let fail = |line: Option<u64>, message: String| PoseFileError {
@@ -140,13 +143,6 @@ fn read_csv(text: &str) -> Result<Vec<PoseSample>, Failure> {
 }
 
 #[derive(serde::Deserialize)]
-#[serde(untagged)]
-enum JsonPoses {
-    Document { poses: Vec<JsonPose> },
-    Bare(Vec<JsonPose>),
-}
-
-#[derive(serde::Deserialize)]
 struct JsonPose {
     frame: Option<usize>,
     position: [f64; 3],
@@ -156,17 +152,20 @@ struct JsonPose {
 }
 
 fn read_json(text: &str) -> Result<Vec<PoseSample>, Failure> {
-    let doc: JsonPoses = serde_json::from_str(text).map_err(|e| {
-        (
-            Some(e.line() as u64),
-            format!(
-                "{e}; expected a pose document ({{\"poses\": [...]}}) or an array of poses, each with position [x, y, z] and orientation [w, x, y, z] or world_from_camera"
-            ),
-        )
-    })?;
-    let poses = match doc {
-        JsonPoses::Document { poses } | JsonPoses::Bare(poses) => poses,
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| (Some(e.line() as u64), e.to_string()))?;
+    let items = match &doc {
+        serde_json::Value::Array(items) => items,
+        serde_json::Value::Object(o) => match o.get("poses") {
+            Some(serde_json::Value::Array(items)) => items,
+            _ => return Err((None, "a JSON pose file is an array of poses or an object with a \"poses\" array".into())),
+        },
+        _ => return Err((None, "a JSON pose file is an array of poses or an object with a \"poses\" array".into())),
     };
+    let poses = items
+        .iter()
+        .enumerate()
+        .map(|(i, item)| serde_json::from_value::<JsonPose>(item.clone()).map_err(|e| (None, format!("pose {i}: {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
     poses
         .into_iter()
         .enumerate()
@@ -198,7 +197,8 @@ fn unit_quaternion(q: &[f64]) -> Result<DQuat, String> {
             "orientation quaternion {q:?} has no direction (zero or not finite)"
         ));
     }
-    Ok(v / n)
+    // Unit quaternions as written (flyby's own) stay bit for bit.
+    Ok(if (n - 1.0).abs() <= UNIT_TOL { v } else { v / n })
 }
 
 fn rotation_matrix(r: &[f64]) -> Result<DQuat, String> {

@@ -78,7 +78,7 @@ pub struct Violation {
     pub measure: &'static str,
     pub value_deg: f64,
     pub limit_deg: f64,
-    /// The first frame where it happens (for per-frame measures).
+    /// The frame where it is worst (for per-frame measures).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub frame: Option<usize>,
 }
