@@ -30,6 +30,7 @@ pub mod image_roll;
 pub mod math;
 pub mod output;
 pub mod path;
+pub mod plot;
 pub mod pose_file;
 pub mod poses;
 pub mod render;

@@ -21,6 +21,8 @@ enum Command {
     Render(cmd::render::RenderArgs),
     /// Write the per-frame camera poses of a scene as CSV and JSON.
     Path(cmd::path::PathArgs),
+    /// Draw SVG plots of a scene's path: the spin of the Euler–Rodrigues frame against the camera's, the horizon tilt, and a three-view drawing with frames.
+    Plot(cmd::plot::PlotArgs),
     /// Check roll stability (spin about the view axis, horizon tilt, aim) of a scene, a pose file or rendered frames.
     CheckRoll(cmd::check_roll::CheckRollArgs),
     /// Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense).
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
         Command::Path(a) => cmd::path::run(a),
+        Command::Plot(a) => cmd::plot::run(a),
         Command::CheckRoll(a) => cmd::check_roll::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };

@@ -157,9 +157,19 @@ fn read_json(text: &str) -> Result<Vec<PoseSample>, Failure> {
         serde_json::Value::Array(items) => items,
         serde_json::Value::Object(o) => match o.get("poses") {
             Some(serde_json::Value::Array(items)) => items,
-            _ => return Err((None, "a JSON pose file is an array of poses or an object with a \"poses\" array".into())),
+            _ => {
+                return Err((
+                    None,
+                    "a JSON pose file is an array of poses or an object with a \"poses\" array".into(),
+                ));
+            }
         },
-        _ => return Err((None, "a JSON pose file is an array of poses or an object with a \"poses\" array".into())),
+        _ => {
+            return Err((
+                None,
+                "a JSON pose file is an array of poses or an object with a \"poses\" array".into(),
+            ));
+        }
     };
     let poses = items
         .iter()

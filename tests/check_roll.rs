@@ -56,7 +56,11 @@ fn json(out: &std::process::Output) -> serde_json::Value {
 fn a_planted_spin_is_found_and_fails_the_check() {
     let dir = tempfile::tempdir().unwrap();
     // Level for 10 frames, then 0.5° more roll per frame.
-    let file = write(dir.path(), "poses.csv", &planted_csv(20, |i| if i < 10 { 0.0 } else { 0.5 * (i - 9) as f64 }));
+    let file = write(
+        dir.path(),
+        "poses.csv",
+        &planted_csv(20, |i| if i < 10 { 0.0 } else { 0.5 * (i - 9) as f64 }),
+    );
     let out = flyby(&["check-roll", file.to_str().unwrap(), "--json"]);
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     let r = json(&out);
@@ -65,7 +69,10 @@ fn a_planted_spin_is_found_and_fails_the_check() {
     let frames = r["frames"].as_array().unwrap();
     for (i, f) in frames.iter().enumerate() {
         let expected = if i >= 10 { 0.5 } else { 0.0 };
-        assert!((f["spin_deg"].as_f64().unwrap() - expected).abs() < 1e-9, "frame {i}: {f}");
+        assert!(
+            (f["spin_deg"].as_f64().unwrap() - expected).abs() < 1e-9,
+            "frame {i}: {f}"
+        );
         let tilt = if i < 10 { 0.0 } else { 0.5 * (i - 9) as f64 };
         assert!((f["tilt_deg"].as_f64().unwrap() - tilt).abs() < 1e-9, "frame {i}: {f}");
         assert!(f["aim_error_deg"].as_f64().unwrap() < 1e-9);
@@ -83,10 +90,20 @@ fn a_planted_spin_is_found_and_fails_the_check() {
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(table.contains("ok: within the thresholds"), "{table}");
     // A tilt limit catches the accumulated roll.
-    let out = flyby(&["check-roll", file.to_str().unwrap(), "--max-spin-deg", "1", "--max-tilt-deg", "2"]);
+    let out = flyby(&[
+        "check-roll",
+        file.to_str().unwrap(),
+        "--max-spin-deg",
+        "1",
+        "--max-tilt-deg",
+        "2",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let table = String::from_utf8_lossy(&out.stdout);
-    assert!(table.contains("FAIL: tilt 5.000000° exceeds 2.000000° (worst at frame 19)"), "{table}");
+    assert!(
+        table.contains("FAIL: tilt 5.000000° exceeds 2.000000° (worst at frame 19)"),
+        "{table}"
+    );
 }
 
 #[test]
@@ -100,13 +117,23 @@ fn opencv_poses_are_converted() {
         let p = DQuat::from_rotation_y(azimuth) * DVec3::new(0.0, 1.0, 5.0);
         let gl = DQuat::from_rotation_y(azimuth) * DQuat::from_rotation_x(-(1.0f64 / 5.0).atan());
         let m = glam::DMat3::from_quat(gl * flip);
-        let r: Vec<String> = (0..3).flat_map(|row| (0..3).map(move |c| m.row(row)[c].to_string())).collect();
+        let r: Vec<String> = (0..3)
+            .flat_map(|row| (0..3).map(move |c| m.row(row)[c].to_string()))
+            .collect();
         csv += &format!("{},{},{},{}\n", p.x, p.y, p.z, r.join(","));
     }
     let file = write(dir.path(), "cv.csv", &csv);
     // Level cameras above the orbit's plane spin by Δλ·sin(elevation) =
     // 0.1 rad · sin(11.3°) = 1.12° per frame, which a 2° limit allows.
-    let out = flyby(&["check-roll", file.to_str().unwrap(), "--convention", "cv", "--json", "--max-spin-deg", "2"]);
+    let out = flyby(&[
+        "check-roll",
+        file.to_str().unwrap(),
+        "--convention",
+        "cv",
+        "--json",
+        "--max-spin-deg",
+        "2",
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
     let r = json(&out);
     assert!(r["summary"]["max_aim_error_deg"].as_f64().unwrap() < 1e-9);
@@ -128,7 +155,12 @@ fn scenes_and_their_exported_poses_agree() {
     let scene = write(dir.path(), "orbit.toml", &orbit_scene("rmdf", 48));
     let from_scene = flyby(&["check-roll", scene.to_str().unwrap(), "--json"]);
     assert_eq!(from_scene.status.code(), Some(0), "{}", stderr(&from_scene));
-    let out = flyby(&["path", scene.to_str().unwrap(), "--output", dir.path().to_str().unwrap()]);
+    let out = flyby(&[
+        "path",
+        scene.to_str().unwrap(),
+        "--output",
+        dir.path().to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let a = json(&from_scene);
     for file in ["poses.csv", "poses.json"] {
@@ -144,7 +176,13 @@ fn scenes_and_their_exported_poses_agree() {
     // not quite (second order in the step: each step's rotation also swings
     // the view axis), and falls as frames are added.
     let s = &a["summary"];
-    assert!(a["frames"].as_array().unwrap().iter().all(|f| f["omega1"].as_f64().unwrap().abs() < 1e-12));
+    assert!(
+        a["frames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| f["omega1"].as_f64().unwrap().abs() < 1e-12)
+    );
     assert!(s["max_abs_spin_deg"].as_f64().unwrap() < 0.02, "{s}");
     let finer = write(dir.path(), "finer.toml", &orbit_scene("rmdf", 192));
     let fine = json(&flyby(&["check-roll", finer.to_str().unwrap(), "--json"]));
@@ -153,7 +191,15 @@ fn scenes_and_their_exported_poses_agree() {
     let net = s["net_roll_deg"].as_f64().unwrap();
     assert!((net + 180.0).abs() < 0.5 || (net - 180.0).abs() < 0.5, "{s}");
     let closed = write(dir.path(), "closed.toml", &orbit_scene("rmdf-closed", 48));
-    let out = flyby(&["check-roll", closed.to_str().unwrap(), "--json", "--max-spin-deg", "5", "--max-net-roll-deg", "1e-9"]);
+    let out = flyby(&[
+        "check-roll",
+        closed.to_str().unwrap(),
+        "--json",
+        "--max-spin-deg",
+        "5",
+        "--max-net-roll-deg",
+        "1e-9",
+    ]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stdout));
     let s = &json(&out)["summary"];
     assert!(s["net_roll_deg"].as_f64().unwrap().abs() < 1e-9, "{s}");
@@ -166,13 +212,37 @@ fn scenes_and_their_exported_poses_agree() {
 fn bad_pose_files_are_errors_with_the_place() {
     let dir = tempfile::tempdir().unwrap();
     let cases = [
-        ("a.csv", "x,y,z,qw,qx,qy,qz\n1,2,3,1,0,0,0\n1,2,oops,1,0,0,0\n", "a.csv:3: column z: \"oops\" is not a finite number"),
-        ("b.csv", "x,y,z,w\n1,2,3,1\n", "b.csv:1: the header has neither qw, qx, qy, qz nor r00 … r22 (the world-from-camera rotation)"),
-        ("c.csv", "px,py,pz\n", "c.csv:1: the header has no columns x, y, z (the camera position)"),
-        ("d.csv", "x,y,z,qw,qx,qy,qz\n1,2,3,0,0,0,0\n", "d.csv:2: orientation quaternion [0.0, 0.0, 0.0, 0.0] has no direction (zero or not finite)"),
-        ("e.json", "{\"poses\": [{\"position\": [1, 2]}]}", "e.json: pose 0: invalid length 2, expected an array of length 3"),
+        (
+            "a.csv",
+            "x,y,z,qw,qx,qy,qz\n1,2,3,1,0,0,0\n1,2,oops,1,0,0,0\n",
+            "a.csv:3: column z: \"oops\" is not a finite number",
+        ),
+        (
+            "b.csv",
+            "x,y,z,w\n1,2,3,1\n",
+            "b.csv:1: the header has neither qw, qx, qy, qz nor r00 … r22 (the world-from-camera rotation)",
+        ),
+        (
+            "c.csv",
+            "px,py,pz\n",
+            "c.csv:1: the header has no columns x, y, z (the camera position)",
+        ),
+        (
+            "d.csv",
+            "x,y,z,qw,qx,qy,qz\n1,2,3,0,0,0,0\n",
+            "d.csv:2: orientation quaternion [0.0, 0.0, 0.0, 0.0] has no direction (zero or not finite)",
+        ),
+        (
+            "e.json",
+            "{\"poses\": [{\"position\": [1, 2]}]}",
+            "e.json: pose 0: invalid length 2, expected an array of length 3",
+        ),
         ("f.txt", "", "f.txt: a pose file is .csv or .json"),
-        ("h.json", "{\"poses\": [\n  {\"position\": [1, 2, 3],, }\n]}", "h.json:2: "),
+        (
+            "h.json",
+            "{\"poses\": [\n  {\"position\": [1, 2, 3],, }\n]}",
+            "h.json:2: ",
+        ),
         ("g.csv", "x,y,z,qw,qx,qy,qz\n", "g.csv: no poses in the file"),
     ];
     for (name, text, message) in cases {
@@ -180,10 +250,100 @@ fn bad_pose_files_are_errors_with_the_place() {
         let out = flyby(&["check-roll", file.to_str().unwrap()]);
         assert_eq!(out.status.code(), Some(2), "{name}");
         let err = stderr(&out);
-        assert!(err.starts_with(&format!("error: {}", dir.path().join(message).display())), "{name}: {err}");
+        assert!(
+            err.starts_with(&format!("error: {}", dir.path().join(message).display())),
+            "{name}: {err}"
+        );
         assert!(out.stdout.is_empty(), "{name}: nothing on stdout");
     }
-    let out = flyby(&["check-roll", dir.path().join("a.csv").to_str().unwrap(), "--max-spin-deg=-1"]);
+    let out = flyby(&[
+        "check-roll",
+        dir.path().join("a.csv").to_str().unwrap(),
+        "--max-spin-deg=-1",
+    ]);
     assert_eq!(out.status.code(), Some(2));
-    assert_eq!(stderr(&out), "error: --max-spin-deg -1: a threshold is a number of degrees ≥ 0\n");
+    assert_eq!(
+        stderr(&out),
+        "error: --max-spin-deg -1: a threshold is a number of degrees ≥ 0\n"
+    );
+}
+
+#[test]
+fn plots_are_written_as_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "orbit.toml", &orbit_scene("level", 24));
+    let out = flyby(&[
+        "plot",
+        scene.to_str().unwrap(),
+        "-o",
+        dir.path().join("plots").to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let read = |name: &str| std::fs::read_to_string(dir.path().join("plots").join(name)).unwrap();
+    let spin = read("spin.svg");
+    assert!(spin.starts_with("<svg ") && spin.trim_end().ends_with("</svg>"));
+    assert!(spin.contains(">Euler–Rodrigues frame<") && spin.contains(">camera frame<"));
+    let tilt = read("tilt.svg");
+    assert!(tilt.contains(">Horizon tilt<"));
+    // Three views, each with the path and 17 frames of three axes.
+    let three = read("path.svg");
+    assert_eq!(three.matches("<path ").count(), 3 * (1 + 17 * 3));
+}
+
+#[test]
+fn orbit_tables_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "elevation_deg = 30",
+            "elevation_deg = 90",
+            "camera.orbit.elevation_deg = 90: must be between -90 and 90 degrees",
+        ),
+        (
+            "keyframes = 6",
+            "keyframes = 2",
+            "camera.orbit.keyframes = 2: must be from 3 to 1000",
+        ),
+        (
+            "elevation_deg = 30",
+            "start_elevation_deg = 10",
+            "camera.orbit: give elevation_deg, or both start_elevation_deg and end_elevation_deg",
+        ),
+        (
+            "keyframes = 6",
+            "keyframes = 6\nsweep_deg = 0",
+            "camera.orbit.sweep_deg = 0: must be from -360 to 360 degrees and not 0",
+        ),
+        (
+            "orientation = \"level\"",
+            "orientation = \"level\"\ndistance = \"curve\"",
+            "camera.distance: an orbit keeps the camera at camera.orbit.radius",
+        ),
+        ("keyframes = 6", "keyframes = 6\nradii = 3", "unknown field `radii`"),
+    ];
+    for (from, to, message) in cases {
+        let scene = write(dir.path(), "s.toml", &orbit_scene("level", 10).replace(from, to));
+        let out = flyby(&["path", scene.to_str().unwrap(), "--csv", "-"]);
+        assert_eq!(out.status.code(), Some(2), "{to}");
+        let err = stderr(&out);
+        assert!(err.contains(message), "{to}: {err}");
+        assert!(err.contains("s.toml:"), "names the file: {err}");
+    }
+    // A rising half orbit is fine and reports its deviation.
+    let text = orbit_scene("rmdf", 30).replace(
+        "elevation_deg = 30",
+        "start_elevation_deg = 5\nend_elevation_deg = 40\nsweep_deg = 180",
+    );
+    let scene = write(dir.path(), "rise.toml", &text);
+    let out = flyby(&["path", scene.to_str().unwrap(), "--json", "-"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let doc = json(&out);
+    assert!(
+        doc["path"]["orbit_deviation"]["max_angle_deg"].as_f64().unwrap() < 1.0,
+        "{}",
+        doc["path"]
+    );
+    assert_eq!(doc["path"]["closed"], false);
+    // Six keyframes, both ends included: five segments, four junctions.
+    assert_eq!(doc["path"]["junctions"].as_array().unwrap().len(), 4);
 }

@@ -100,7 +100,12 @@ directory = "{mode}"
         let read = |input: &std::path::Path| {
             let out = flyby(&["check-roll", input.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
             let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-            v["frames"].as_array().unwrap().iter().map(|f| f["spin_deg"].as_f64().unwrap()).collect::<Vec<f64>>()
+            v["frames"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|f| f["spin_deg"].as_f64().unwrap())
+                .collect::<Vec<f64>>()
         };
         spins.push((read(&dir.path().join(mode)), read(&scene)));
     }
@@ -112,6 +117,9 @@ directory = "{mode}"
         eprintln!("frame {i}: images {from_images:.4}°, poses {from_poses:.4}°");
         // Level spins by Δλ·sin 30° = 1.5° a frame here.
         assert!(from_poses.abs() > 1.0, "{from_poses}");
-        assert!((from_images - from_poses).abs() < 0.1, "frame {i}: images {from_images}°, poses {from_poses}°");
+        assert!(
+            (from_images - from_poses).abs() < 0.1,
+            "frame {i}: images {from_images}°, poses {from_poses}°"
+        );
     }
 }

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check_roll;
 pub mod path;
+pub mod plot;
 pub mod render;
 
 use anyhow::Context;
