@@ -26,6 +26,7 @@
 //! - **Images**: pixel (0, 0) is the top-left; PNG is 8-bit sRGB, EXR is
 //!   linear.
 
+pub mod batch;
 pub mod image_roll;
 pub mod math;
 pub mod output;

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 /// Render camera fly-by frames of a 3D object along exact rotation-minimizing camera paths.
 ///
-/// Exit codes: 0 success, 1 a check failed (check-roll), 2 bad input or any other error.
+/// Exit codes: 0 success, 1 a check failed (check-roll, verify), 2 bad input or any other error.
 #[derive(Parser)]
 #[command(name = "flyby", version, about, long_about)]
 struct Cli {
@@ -21,6 +21,8 @@ enum Command {
     Render(cmd::render::RenderArgs),
     /// Write the per-frame camera poses of a scene as CSV and JSON.
     Path(cmd::path::PathArgs),
+    /// Check a render's output folder: every frame present, decodable, with the right fingerprint; merge shard manifests.
+    Verify(cmd::verify::VerifyArgs),
     /// Draw SVG plots of a scene's path: the spin of the Euler–Rodrigues frame against the camera's, the horizon tilt, and a three-view drawing with frames.
     Plot(cmd::plot::PlotArgs),
     /// Check roll stability (spin about the view axis, horizon tilt, aim) of a scene, a pose file or rendered frames.
@@ -34,6 +36,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
         Command::Path(a) => cmd::path::run(a),
+        Command::Verify(a) => cmd::verify::run(a),
         Command::Plot(a) => cmd::plot::run(a),
         Command::CheckRoll(a) => cmd::check_roll::run(a),
         Command::Bench(a) => cmd::bench::run(a),

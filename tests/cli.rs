@@ -17,7 +17,13 @@ fn render_writes_every_frame_atomically_with_a_manifest() {
     let frames = dir.path().join("frames");
     assert_eq!(
         files(&frames),
-        ["manifest.json", "shot_000.png", "shot_001.png", "shot_002.png"]
+        [
+            ".flyby-journal.jsonl",
+            "manifest.json",
+            "shot_000.png",
+            "shot_001.png",
+            "shot_002.png"
+        ]
     );
     let img = image::open(frames.join("shot_001.png")).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), (64, 36));
@@ -57,7 +63,15 @@ fn threads_and_frame_ranges_give_identical_files() {
         assert_eq!(a, std::fs::read(two.join(f)).unwrap(), "{f}: 1 vs 2 threads");
         assert_eq!(a, std::fs::read(part.join(f)).unwrap(), "{f}: full run vs range");
     }
-    assert_eq!(files(&part), ["frame_0002.png", "frame_0003.png", "manifest.json"]);
+    assert_eq!(
+        files(&part),
+        [
+            ".flyby-journal.jsonl",
+            "frame_0002.png",
+            "frame_0003.png",
+            "manifest.json"
+        ]
+    );
 }
 
 /// The AVX2 and the baseline (SSE2) builds of the hot loops give the same

@@ -5,6 +5,7 @@ pub mod check_roll;
 pub mod path;
 pub mod plot;
 pub mod render;
+pub mod verify;
 
 use anyhow::Context;
 use flyby::path::CameraPath;

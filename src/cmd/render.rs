@@ -2,6 +2,7 @@
 
 use super::{ensure_writable_dir, load_mesh, load_scene};
 use anyhow::{Context, bail};
+use flyby::batch::{FingerprintBase, JournalEntry, Shard, journal_append, journal_read, partial_files, shard_from_env};
 use flyby::output::{write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses, summary};
 use flyby::render::{FrameImage, RayCounts, Renderer};
@@ -34,6 +35,15 @@ pub struct RenderArgs {
     /// Image format (default: the scene's output.format).
     #[arg(long, value_enum)]
     format: Option<ImageFormat>,
+    /// Render only shard INDEX of COUNT (frames f with f mod COUNT = INDEX), within --frames.
+    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "shard_from_env")]
+    shard: Option<String>,
+    /// Take the shard from a job array's environment (FLYBY_SHARD_INDEX/COUNT, Slurm, Kubernetes; see the README).
+    #[arg(long)]
+    shard_from_env: bool,
+    /// Skip frames already in the output folder with the right fingerprint; render the missing, incomplete or stale ones.
+    #[arg(long)]
+    resume: bool,
 }
 
 /// Parse `N`, `A..B` or `A..=B` against a scene of `frames` frames.
@@ -86,6 +96,8 @@ struct MeshFacts {
 #[derive(Serialize)]
 struct ManifestFrame {
     file: String,
+    /// What produced the frame (see `flyby::batch`).
+    fingerprint: String,
     #[serde(flatten)]
     pose: FramePose,
 }
@@ -97,6 +109,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Some(f) => parse_frames(f, cam.frames)?,
         None => 0..cam.frames,
     };
+    let shard = match (&args.shard, args.shard_from_env) {
+        (Some(s), _) => Shard::parse(s).map_err(anyhow::Error::msg)?,
+        (None, true) => shard_from_env(|k| std::env::var(k).ok()).map_err(anyhow::Error::msg)?,
+        (None, false) => Shard::WHOLE,
+    };
     let mut output = scene.output.clone();
     if let Some(dir) = &args.output {
         output.directory = dir.clone();
@@ -106,6 +123,32 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     let mesh = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;
+    let mesh_bytes = std::fs::read(&scene.mesh.path).with_context(|| {
+        format!(
+            "scene {}: mesh.path {}",
+            scene.file.display(),
+            scene.mesh.path.display()
+        )
+    })?;
+    let fingerprints = FingerprintBase::new(&scene.text, &mesh_bytes, output.format.extension());
+    // Leftovers of a killed run: never complete, never under a final name.
+    for f in partial_files(&output.directory) {
+        let _ = std::fs::remove_file(f);
+    }
+    let journal = journal_read(&output.directory);
+    let mine: Vec<usize> = range.clone().filter(|&f| shard.owns(f)).collect();
+    let up_to_date = |frame: usize| {
+        let name = output.file_name(frame);
+        journal
+            .get(&frame)
+            .is_some_and(|e| e.fingerprint == fingerprints.frame(frame) && e.file == name)
+            && output.directory.join(&name).is_file()
+    };
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|&f| !(args.resume && up_to_date(f)))
+        .collect();
 
     let poses = frame_poses(&scene, &path);
     let radius = mesh.bounding_radius();
@@ -128,37 +171,52 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
 
-    let progress = Progress::new(range.len() as u64, args.quiet);
+    let progress = Progress::new(todo.len() as u64, args.quiet);
     let start = Instant::now();
     let mut rays = RayCounts::default();
     let background = scene.render.background;
     // Frames are encoded and written on their own thread, so the renderer
     // goes on with the next frame meanwhile.
-    let (send, receive) = mpsc::sync_channel::<(PathBuf, FrameImage)>(1);
+    let (send, receive) = mpsc::sync_channel::<(usize, FrameImage)>(1);
     let format = output.format;
-    let writer = std::thread::spawn(move || -> anyhow::Result<()> {
-        for (file, image) in receive {
-            write_frame(&file, format, &image, background).with_context(|| format!("writing {}", file.display()))?;
-        }
-        Ok(())
-    });
-    let mut rendered = Vec::new();
-    for frame in range.clone() {
+    let writer = {
+        let (output, fingerprints) = (output.clone(), fingerprints.clone());
+        std::thread::spawn(move || -> anyhow::Result<()> {
+            for (frame, image) in receive {
+                let name = output.file_name(frame);
+                let file = output.directory.join(&name);
+                write_frame(&file, format, &image, background)
+                    .with_context(|| format!("writing {}", file.display()))?;
+                // Recorded only once the frame is complete under its name.
+                let entry = JournalEntry {
+                    frame,
+                    file: name,
+                    fingerprint: fingerprints.frame(frame),
+                };
+                journal_append(&output.directory, &entry).context("writing the frame journal")?;
+            }
+            Ok(())
+        })
+    };
+    for &frame in &todo {
         let pose = &poses[frame];
         let (image, counts) = pool.install(|| renderer.render(frame, path.pose(pose.t)));
         rays += counts;
-        let file = output.directory.join(output.file_name(frame));
-        if send.send((file.clone(), image)).is_err() {
+        if send.send((frame, image)).is_err() {
             break; // the writer failed; its error is reported below
         }
-        rendered.push(ManifestFrame {
-            file: output.file_name(frame),
-            pose: pose.clone(),
-        });
         progress.frame_done(start.elapsed(), &rays);
     }
     drop(send);
     writer.join().expect("the writer thread does not panic")?;
+    let rendered: Vec<ManifestFrame> = mine
+        .iter()
+        .map(|&frame| ManifestFrame {
+            file: output.file_name(frame),
+            fingerprint: fingerprints.frame(frame),
+            pose: poses[frame].clone(),
+        })
+        .collect();
     let wall = start.elapsed();
     progress.finish();
 
@@ -174,22 +232,31 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         path: summary(&scene, &path),
         frames: rendered,
     };
+    let manifest_name = if shard == Shard::WHOLE {
+        "manifest.json".to_string()
+    } else {
+        format!("manifest.shard-{}-of-{}.json", shard.index, shard.count)
+    };
     write_bytes_atomically(
-        &output.directory.join("manifest.json"),
+        &output.directory.join(manifest_name),
         &serde_json::to_vec_pretty(&manifest)?,
     )?;
 
     if !args.quiet {
         let r = &scene.render;
-        let samples = range.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
+        let samples = todo.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
         let secs = wall.as_secs_f64();
         eprintln!(
-            "rendered {} frames ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
-            range.len(),
+            "rendered {} frames{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
+            todo.len(),
+            match mine.len() - todo.len() {
+                0 => String::new(),
+                kept => format!(" ({kept} up to date, kept)"),
+            },
             r.width,
             r.height,
             r.samples,
-            range.len() as f64 / secs,
+            todo.len() as f64 / secs,
             samples / secs / 1e6,
             total_rays(&rays) / secs / 1e6,
             renderer.build_time.as_secs_f64() * 1e3,
@@ -220,7 +287,7 @@ fn warn_inside_bounding_sphere(poses: &[FramePose], radius: f32) {
 }
 
 /// `[1,2,3,7]` as `"1..=3, 7"`.
-fn compress_ranges(v: &[usize]) -> String {
+pub fn compress_ranges(v: &[usize]) -> String {
     let mut parts = Vec::new();
     let mut i = 0;
     while i < v.len() {

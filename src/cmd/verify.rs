@@ -1,0 +1,172 @@
+//! `flyby verify DIR`: after a farm run, check that every frame of the scene
+//! is there, decodes and carries the right fingerprint; merge the shards'
+//! manifests into one.
+
+use super::load_scene;
+use super::render::compress_ranges;
+use anyhow::{Context, bail};
+use flyby::batch::{FingerprintBase, journal_read};
+use flyby::output::write_bytes_atomically;
+use flyby::scene::ImageFormat;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct VerifyArgs {
+    /// The output folder of a render (or of all shards of one).
+    dir: PathBuf,
+    /// The scene (default: the one the manifests name).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Print one JSON document instead of the summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    dir: String,
+    frames: usize,
+    ok: bool,
+    /// Frames with no file.
+    missing: Vec<usize>,
+    /// Frames whose recorded fingerprint is not the scene's (or none is recorded).
+    stale: Vec<usize>,
+    /// Frames whose file does not decode.
+    corrupt: Vec<usize>,
+    /// The merged manifest, when everything checked out.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    merged_manifest: Option<String>,
+}
+
+/// The manifests in `dir`: `manifest.json` and the shards'.
+fn manifests(dir: &Path) -> anyhow::Result<Vec<(PathBuf, serde_json::Value)>> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("{}: cannot list the folder", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n == "manifest.json" || (n.starts_with("manifest.shard-") && n.ends_with(".json")))
+        })
+        .collect();
+    found.sort();
+    found
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read(&p).with_context(|| format!("{}: cannot read", p.display()))?;
+            let v = serde_json::from_slice(&text).with_context(|| format!("{}: not a flyby manifest", p.display()))?;
+            Ok((p, v))
+        })
+        .collect()
+}
+
+fn decodes(file: &Path, format: ImageFormat) -> bool {
+    match format {
+        ImageFormat::Png => image::open(file).is_ok(),
+        ImageFormat::Exr => exr::prelude::read_all_data_from_file(file).is_ok(),
+    }
+}
+
+pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
+    let found = manifests(&args.dir)?;
+    let first = found.first().map(|m| &m.1);
+    let scene_file = match (&args.scene, first) {
+        (Some(s), _) => s.clone(),
+        (None, Some(m)) => PathBuf::from(m["scene_file"].as_str().context("the manifest names no scene_file")?),
+        (None, None) => bail!(
+            "{}: no manifest.json or manifest.shard-*.json; give the scene with --scene",
+            args.dir.display()
+        ),
+    };
+    let (scene, _) = load_scene(&scene_file)?;
+    let format = match first.and_then(|m| m["format"].as_str()) {
+        Some("exr") => ImageFormat::Exr,
+        Some("png") | None => scene.output.format,
+        Some(other) => bail!("the manifest's format {other:?} is not png or exr"),
+    };
+    let mut output = scene.output.clone();
+    output.format = format;
+    let mesh_bytes = std::fs::read(&scene.mesh.path).with_context(|| {
+        format!(
+            "scene {}: mesh.path {}",
+            scene.file.display(),
+            scene.mesh.path.display()
+        )
+    })?;
+    let fingerprints = FingerprintBase::new(&scene.text, &mesh_bytes, format.extension());
+    let journal = journal_read(&args.dir);
+
+    let status: Vec<(usize, &str)> = (0..scene.camera.frames)
+        .into_par_iter()
+        .map(|frame| {
+            let name = output.file_name(frame);
+            let file = args.dir.join(&name);
+            let recorded = journal.get(&frame).filter(|e| e.file == name);
+            let state = if !file.is_file() {
+                "missing"
+            } else if recorded.is_none_or(|e| e.fingerprint != fingerprints.frame(frame)) {
+                "stale"
+            } else if !decodes(&file, format) {
+                "corrupt"
+            } else {
+                "ok"
+            };
+            (frame, state)
+        })
+        .collect();
+    let of = |s: &str| status.iter().filter(|x| x.1 == s).map(|x| x.0).collect::<Vec<_>>();
+    let (missing, stale, corrupt) = (of("missing"), of("stale"), of("corrupt"));
+    let ok = missing.is_empty() && stale.is_empty() && corrupt.is_empty();
+
+    // Every frame is there: merge the manifests' frame lists into manifest.json.
+    let merged_manifest = if ok && !found.is_empty() {
+        let mut merged = found[0].1.clone();
+        let mut frames: Vec<serde_json::Value> = found
+            .iter()
+            .flat_map(|(_, m)| m["frames"].as_array().cloned().unwrap_or_default())
+            .collect();
+        frames.sort_by_key(|f| f["frame"].as_u64());
+        frames.dedup_by_key(|f| f["frame"].as_u64());
+        merged["frames"] = serde_json::Value::Array(frames);
+        let target = args.dir.join("manifest.json");
+        write_bytes_atomically(&target, &serde_json::to_vec_pretty(&merged)?)?;
+        Some(target.display().to_string())
+    } else {
+        None
+    };
+    let report = Report {
+        dir: args.dir.display().to_string(),
+        frames: scene.camera.frames,
+        ok,
+        missing,
+        stale,
+        corrupt,
+        merged_manifest,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{}: {} of {} frames ok",
+            report.dir,
+            scene.camera.frames - report.missing.len() - report.stale.len() - report.corrupt.len(),
+            scene.camera.frames
+        );
+        for (what, list) in [
+            ("missing", &report.missing),
+            ("stale", &report.stale),
+            ("corrupt", &report.corrupt),
+        ] {
+            if !list.is_empty() {
+                println!("{what}: {}", compress_ranges(list));
+            }
+        }
+        if let Some(m) = &report.merged_manifest {
+            println!("merged the manifests into {m}");
+        }
+    }
+    Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

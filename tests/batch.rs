@@ -1,0 +1,224 @@
+//! Batch runs as a farm runs them: shards, resume after SIGKILL, verify.
+
+mod common;
+use common::*;
+use std::path::Path;
+use std::process::Command;
+
+fn render(scene: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-q",
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = flyby(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
+}
+
+fn pngs(dir: &Path) -> Vec<String> {
+    files(dir).into_iter().filter(|f| f.ends_with(".png")).collect()
+}
+
+fn same_frames(a: &Path, b: &Path) {
+    assert_eq!(pngs(a), pngs(b));
+    for f in pngs(a) {
+        assert_eq!(
+            std::fs::read(a.join(&f)).unwrap(),
+            std::fs::read(b.join(&f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn shards_together_are_the_full_run_and_verify_merges_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 7, "", ""));
+    let (full, farm) = (dir.path().join("full"), dir.path().join("farm"));
+    render(&scene, &full, &[]);
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        render(&scene, &farm, &["--shard", &shard]);
+    }
+    same_frames(&full, &farm);
+    // Shard 1 of 3 owns frames 1 and 4.
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(farm.join("manifest.shard-1-of-3.json")).unwrap()).unwrap();
+    let owned: Vec<u64> = m["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(owned, [1, 4]);
+    let out = flyby(&["verify", farm.to_str().unwrap(), "--json"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        stderr(&out)
+    );
+    let merged: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(farm.join("manifest.json")).unwrap()).unwrap();
+    let all: Vec<u64> = merged["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(all, (0..7).collect::<Vec<u64>>());
+    let whole: serde_json::Value = serde_json::from_slice(&std::fs::read(full.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(
+        merged["frames"], whole["frames"],
+        "the merged manifest is the full run's"
+    );
+    // The environment of a job array picks the same shards.
+    let env_dir = dir.path().join("env");
+    for i in 0..3 {
+        let o = Command::new(env!("CARGO_BIN_EXE_flyby"))
+            .args([
+                "render",
+                scene.to_str().unwrap(),
+                "-q",
+                "--shard-from-env",
+                "--output",
+                env_dir.to_str().unwrap(),
+            ])
+            .env("SLURM_ARRAY_TASK_ID", (i + 1).to_string())
+            .env("SLURM_ARRAY_TASK_MIN", "1")
+            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    same_frames(&full, &env_dir);
+    let o = flyby(&["render", scene.to_str().unwrap(), "--shard-from-env"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("error: --shard-from-env: none of"),
+        "{}",
+        stderr(&o)
+    );
+    let o = flyby(&["render", scene.to_str().unwrap(), "--shard", "3/3"]);
+    assert_eq!(
+        stderr(&o),
+        "error: --shard 3/3: expected INDEX/COUNT with 0 ≤ INDEX < COUNT, like 0/4\n"
+    );
+}
+
+#[test]
+fn verify_lists_missing_stale_and_corrupt_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 6, "", ""));
+    let out_dir = dir.path().join("out");
+    render(&scene, &out_dir, &[]);
+    std::fs::remove_file(out_dir.join("frame_0001.png")).unwrap();
+    std::fs::write(out_dir.join("frame_0004.png"), b"not a png").unwrap();
+    let o = flyby(&["verify", out_dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        format!("{}: 4 of 6 frames ok\nmissing: 1\ncorrupt: 4\n", out_dir.display())
+    );
+    // Another scene text: every frame is stale, and --resume renders them all again.
+    let changed = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("samples = 4", "samples = 5");
+    std::fs::write(&scene, changed).unwrap();
+    let o = flyby(&["verify", out_dir.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["missing"], serde_json::json!([1]));
+    assert_eq!(r["stale"], serde_json::json!([0, 2, 3, 4, 5]));
+    let o = render(&scene, &out_dir, &["--resume"]);
+    assert_eq!(stderr(&o), "");
+    assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));
+    // Nothing left to do: a resumed run keeps every frame.
+    let before = std::fs::metadata(out_dir.join("frame_0002.png"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let o = flyby(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--resume",
+        "--output",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&o).contains("rendered 0 frames (6 up to date, kept)"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::metadata(out_dir.join("frame_0002.png"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        before
+    );
+    let o = flyby(&["verify", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "no manifest there");
+}
+
+/// Kill a render with SIGKILL in the middle of a frame, resume it, and get
+/// the uninterrupted run's files byte for byte.
+#[cfg(unix)]
+#[test]
+fn a_killed_run_resumes_to_the_same_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny_scene(&bunny(), 10, "", "").replace(
+        "width = 64\nheight = 36\nsamples = 4",
+        "width = 320\nheight = 180\nsamples = 16",
+    );
+    let scene = write(dir.path(), "s.toml", &text);
+    let (clean, killed) = (dir.path().join("clean"), dir.path().join("killed"));
+    render(&scene, &clean, &["--threads", "1"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-q",
+            "--threads",
+            "1",
+            "--output",
+            killed.to_str().unwrap(),
+        ])
+        .spawn()
+        .unwrap();
+    // Wait for some frames to be recorded, then kill while the next renders.
+    let journal = killed.join(".flyby-journal.jsonl");
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(start.elapsed().as_secs() < 120, "the render never got going");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let left = pngs(&killed);
+    assert!(left.len() < 10, "killed before the end: {left:?}");
+    for f in &left {
+        assert!(
+            image::open(killed.join(f)).is_ok(),
+            "{f} under its final name is complete"
+        );
+    }
+    let o = flyby(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--resume",
+        "--output",
+        killed.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("up to date, kept"), "{err}");
+    same_frames(&clean, &killed);
+    assert!(!files(&killed).iter().any(|f| f.ends_with(".partial")));
+    assert_eq!(flyby(&["verify", killed.to_str().unwrap()]).status.code(), Some(0));
+}
