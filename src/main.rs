@@ -7,7 +7,8 @@ use std::process::ExitCode;
 
 /// Render camera fly-by frames of a 3D object along exact rotation-minimizing camera paths.
 ///
-/// Exit codes: 0 success, 1 a check failed (check-roll, verify), 2 bad input or any other error.
+/// Exit codes: 0 success, 1 a check failed (check-roll, verify), 2 bad input or any other error,
+/// 130 a render stopped by Ctrl-C (SIGINT) after finishing the frames in flight.
 #[derive(Parser)]
 #[command(name = "flyby", version, about, long_about)]
 struct Cli {
@@ -23,6 +24,8 @@ enum Command {
     Path(cmd::path::PathArgs),
     /// Check a render's output folder: every frame present, decodable, with the right fingerprint; merge shard manifests.
     Verify(cmd::verify::VerifyArgs),
+    /// Make an animated GIF and a contact sheet of a rendered PNG sequence.
+    Preview(cmd::preview::PreviewArgs),
     /// Draw SVG plots of a scene's path: the spin of the Euler–Rodrigues frame against the camera's, the horizon tilt, and a three-view drawing with frames.
     Plot(cmd::plot::PlotArgs),
     /// Check roll stability (spin about the view axis, horizon tilt, aim) of a scene, a pose file or rendered frames.
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
         Command::Render(a) => cmd::render::run(a),
         Command::Path(a) => cmd::path::run(a),
         Command::Verify(a) => cmd::verify::run(a),
+        Command::Preview(a) => cmd::preview::run(a),
         Command::Plot(a) => cmd::plot::run(a),
         Command::CheckRoll(a) => cmd::check_roll::run(a),
         Command::Bench(a) => cmd::bench::run(a),

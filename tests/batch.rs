@@ -222,3 +222,91 @@ fn a_killed_run_resumes_to_the_same_files() {
     assert!(!files(&killed).iter().any(|f| f.ends_with(".partial")));
     assert_eq!(flyby(&["verify", killed.to_str().unwrap()]).status.code(), Some(0));
 }
+
+/// Ctrl-C finishes the frames in flight, keeps them, says so and exits 130;
+/// a resumed run completes the sequence.
+#[cfg(unix)]
+#[test]
+fn sigint_stops_after_the_frames_in_flight() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny_scene(&bunny(), 12, "", "").replace(
+        "width = 64\nheight = 36\nsamples = 4",
+        "width = 320\nheight = 180\nsamples = 16",
+    );
+    let scene = write(dir.path(), "s.toml", &text);
+    let out_dir = dir.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--json",
+            "--threads",
+            "1",
+            "--output",
+            out_dir.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = out_dir.join(".flyby-journal.jsonl");
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 1 {
+        assert!(start.elapsed().as_secs() < 120, "the render never got going");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let summary = lines.last().unwrap();
+    assert_eq!(summary["event"], "summary");
+    assert_eq!(summary["interrupted"], true);
+    let rendered = summary["rendered"].as_u64().unwrap() as usize;
+    assert!((1..12).contains(&rendered), "{summary}");
+    assert_eq!(lines.iter().filter(|l| l["event"] == "frame").count(), rendered);
+    assert!(lines[0]["eta_s"].as_f64().is_some() && lines[0]["total"] == 12);
+    // Every frame it reported is complete and in the manifest.
+    assert_eq!(pngs(&out_dir).len(), rendered);
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["frames"].as_array().unwrap().len(), rendered);
+    assert!(
+        stderr(&out).contains(&format!("interrupted: {rendered} of 12 frames rendered and kept")),
+        "{}",
+        stderr(&out)
+    );
+    render(&scene, &out_dir, &["--resume"]);
+    assert_eq!(pngs(&out_dir).len(), 12);
+    assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));
+}
+
+#[test]
+fn previews_of_a_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 5, "", ""));
+    let out_dir = dir.path().join("out");
+    render(&scene, &out_dir, &[]);
+    let o = flyby(&["preview", out_dir.to_str().unwrap(), "--width", "32", "--columns", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sheet = image::open(out_dir.join("contact_sheet.png")).unwrap();
+    // Five 64×36 thumbnails, two per row: three rows.
+    assert_eq!((sheet.width(), sheet.height()), (2 * 64, 3 * 36));
+    let gif = std::fs::read(out_dir.join("preview.gif")).unwrap();
+    assert!(gif.starts_with(b"GIF89a"));
+    let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(gif)).unwrap();
+    use image::AnimationDecoder;
+    let frames = decoder.into_frames().collect_frames().unwrap();
+    assert_eq!(frames.len(), 5);
+    assert_eq!(frames[0].buffer().dimensions(), (32, 18));
+    let o = flyby(&["preview", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o), format!("error: {}: no PNG frames\n", dir.path().display()));
+}

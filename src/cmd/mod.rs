@@ -4,6 +4,7 @@ pub mod bench;
 pub mod check_roll;
 pub mod path;
 pub mod plot;
+pub mod preview;
 pub mod render;
 pub mod verify;
 

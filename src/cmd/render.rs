@@ -13,7 +13,8 @@ use std::io::IsTerminal;
 use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
@@ -44,7 +45,13 @@ pub struct RenderArgs {
     /// Skip frames already in the output folder with the right fingerprint; render the missing, incomplete or stale ones.
     #[arg(long)]
     resume: bool,
+    /// Report progress and the summary as JSON, one object per line on standard output.
+    #[arg(long)]
+    json: bool,
 }
+
+/// Exit code of a run stopped by SIGINT (Ctrl-C) after its frames in flight: 128 + 2.
+pub const INTERRUPTED: u8 = 130;
 
 /// Parse `N`, `A..B` or `A..=B` against a scene of `frames` frames.
 pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Range<usize>> {
@@ -171,7 +178,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
 
-    let progress = Progress::new(todo.len() as u64, args.quiet);
+    // Ctrl-C (SIGINT) finishes the frames in flight and stops.
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
+    }
+    let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
     let mut rays = RayCounts::default();
     let background = scene.render.background;
@@ -198,19 +211,41 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             Ok(())
         })
     };
+    let mut done = Vec::new();
     for &frame in &todo {
+        if stop.load(Ordering::SeqCst) {
+            break;
+        }
         let pose = &poses[frame];
         let (image, counts) = pool.install(|| renderer.render(frame, path.pose(pose.t)));
         rays += counts;
         if send.send((frame, image)).is_err() {
             break; // the writer failed; its error is reported below
         }
+        done.push(frame);
         progress.frame_done(start.elapsed(), &rays);
+        if args.json {
+            let elapsed = start.elapsed().as_secs_f64();
+            json_line(&serde_json::json!({
+                "event": "frame",
+                "frame": frame,
+                "file": output.file_name(frame),
+                "done": done.len(),
+                "total": todo.len(),
+                "elapsed_s": elapsed,
+                "eta_s": elapsed / done.len() as f64 * (todo.len() - done.len()) as f64,
+                "mrays_per_s": total_rays(&rays) / elapsed.max(1e-9) / 1e6,
+            }));
+        }
     }
     drop(send);
     writer.join().expect("the writer thread does not panic")?;
+    let interrupted = done.len() < todo.len();
+    // The manifest lists what is on disk: kept frames and those just written.
+    let skipped: std::collections::HashSet<usize> = todo[done.len()..].iter().copied().collect();
     let rendered: Vec<ManifestFrame> = mine
         .iter()
+        .filter(|f| !skipped.contains(f))
         .map(|&frame| ManifestFrame {
             file: output.file_name(frame),
             fingerprint: fingerprints.frame(frame),
@@ -242,13 +277,26 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         &serde_json::to_vec_pretty(&manifest)?,
     )?;
 
-    if !args.quiet {
-        let r = &scene.render;
-        let samples = todo.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
-        let secs = wall.as_secs_f64();
+    let r = &scene.render;
+    let samples = done.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
+    let secs = wall.as_secs_f64();
+    if args.json {
+        json_line(&serde_json::json!({
+            "event": "summary",
+            "rendered": done.len(),
+            "kept": mine.len() - todo.len(),
+            "interrupted": interrupted,
+            "wall_s": secs,
+            "frames_per_s": done.len() as f64 / secs,
+            "m_camera_samples_per_s": samples / secs / 1e6,
+            "mrays_per_s": total_rays(&rays) / secs / 1e6,
+            "bvh_build_ms": renderer.build_time.as_secs_f64() * 1e3,
+            "output": output.directory.display().to_string(),
+        }));
+    } else if !args.quiet {
         eprintln!(
             "rendered {} frames{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
-            todo.len(),
+            done.len(),
             match mine.len() - todo.len() {
                 0 => String::new(),
                 kept => format!(" ({kept} up to date, kept)"),
@@ -256,14 +304,30 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             r.width,
             r.height,
             r.samples,
-            todo.len() as f64 / secs,
+            done.len() as f64 / secs,
             samples / secs / 1e6,
             total_rays(&rays) / secs / 1e6,
             renderer.build_time.as_secs_f64() * 1e3,
             output.directory.display()
         );
     }
+    if interrupted {
+        eprintln!(
+            "interrupted: {} of {} frames rendered and kept; --resume renders the rest",
+            done.len(),
+            todo.len()
+        );
+        return Ok(ExitCode::from(INTERRUPTED));
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One JSON object on its own line of standard output, flushed.
+fn json_line(v: &serde_json::Value) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{v}");
+    let _ = out.flush();
 }
 
 fn total_rays(r: &RayCounts) -> f64 {
