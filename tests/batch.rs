@@ -45,6 +45,10 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
         render(&scene, &farm, &["--shard", &shard]);
     }
     same_frames(&full, &farm);
+    // Repeated runs give the same bits too.
+    let again = dir.path().join("again");
+    render(&scene, &again, &[]);
+    same_frames(&full, &again);
     // Shard 1 of 3 owns frames 1 and 4.
     let m: serde_json::Value =
         serde_json::from_slice(&std::fs::read(farm.join("manifest.shard-1-of-3.json")).unwrap()).unwrap();
@@ -164,6 +168,15 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
     );
     let o = flyby(&["verify", dir.path().to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "no manifest there");
+    // EXR frames are decoded and fingerprinted as EXR.
+    let exr = dir.path().join("exr");
+    render(&scene, &exr, &["--format", "exr", "--shard", "0/2"]);
+    let o = flyby(&["verify", exr.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["missing"], serde_json::json!([1, 3, 5]));
+    render(&scene, &exr, &["--format", "exr", "--shard", "1/2"]);
+    assert_eq!(flyby(&["verify", exr.to_str().unwrap()]).status.code(), Some(0));
 }
 
 /// Kill a render with SIGKILL in the middle of a frame, resume it, and get
