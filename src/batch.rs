@@ -6,7 +6,9 @@
 //! - A frame's **fingerprint** is the SHA-256 of the flyby version, the scene
 //!   file's text, the mesh file's bytes, the image format and the frame
 //!   index: any change to what produces a frame changes it.
-//! - The **journal** (`.flyby-journal.jsonl` in the output folder) gets one
+//! - The **journal** (`.flyby-journal.jsonl` in the output folder, or
+//!   `.flyby-journal.shard-I-of-N.jsonl` for a shard, so that shards copied
+//!   together from separate machines never overwrite each other's) gets one
 //!   line per frame once its file has been renamed into place. A run killed
 //!   at any moment leaves only complete frames under final names, and the
 //!   journal lists those it had recorded; a torn last line is ignored.
@@ -122,8 +124,14 @@ impl FingerprintBase {
     }
 }
 
-/// The journal's file name in an output folder.
-pub const JOURNAL: &str = ".flyby-journal.jsonl";
+/// The journal's file name for a shard.
+pub fn journal_name(shard: Shard) -> String {
+    if shard == Shard::WHOLE {
+        ".flyby-journal.jsonl".into()
+    } else {
+        format!(".flyby-journal.shard-{}-of-{}.jsonl", shard.index, shard.count)
+    }
+}
 
 /// One journal line.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -133,24 +141,44 @@ pub struct JournalEntry {
     pub fingerprint: String,
 }
 
-/// Append an entry (one line, flushed to disk).
-pub fn journal_append(dir: &Path, entry: &JournalEntry) -> std::io::Result<()> {
+/// Append an entry to the shard's journal (one line, flushed to disk).
+pub fn journal_append(dir: &Path, shard: Shard, entry: &JournalEntry) -> std::io::Result<()> {
     let mut f = std::fs::OpenOptions::new()
         .create(true)
         .append(true)
-        .open(dir.join(JOURNAL))?;
+        .open(dir.join(journal_name(shard)))?;
     let mut line = serde_json::to_string(entry).expect("entries serialise");
     line.push('\n');
     f.write_all(line.as_bytes())?;
     f.sync_data()
 }
 
-/// The journal's entries, latest per frame; unreadable lines (a torn last
-/// line of a killed run) are skipped.
+/// The entries of every journal in `dir` (all shards'), latest per frame
+/// within a journal; unreadable lines (a torn last line of a killed run) are
+/// skipped.
 pub fn journal_read(dir: &Path) -> std::collections::BTreeMap<usize, JournalEntry> {
-    let text = std::fs::read_to_string(dir.join(JOURNAL)).unwrap_or_default();
-    text.lines()
-        .filter_map(|l| serde_json::from_str::<JournalEntry>(l).ok())
+    let mut journals: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    p.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| n.starts_with(".flyby-journal") && n.ends_with(".jsonl"))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    journals.sort();
+    journals
+        .iter()
+        .flat_map(|j| {
+            std::fs::read_to_string(j)
+                .unwrap_or_default()
+                .lines()
+                .map(str::to_owned)
+                .collect::<Vec<_>>()
+        })
+        .filter_map(|l| serde_json::from_str::<JournalEntry>(&l).ok())
         .map(|e| (e.frame, e))
         .collect()
 }

@@ -45,6 +45,13 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
         render(&scene, &farm, &["--shard", &shard]);
     }
     same_frames(&full, &farm);
+    // Each shard keeps its own journal, so shards from separate machines can
+    // be copied into one folder.
+    assert!(
+        files(&farm).contains(&".flyby-journal.shard-2-of-3.jsonl".to_string()),
+        "{:?}",
+        files(&farm)
+    );
     // Repeated runs give the same bits too.
     let again = dir.path().join("again");
     render(&scene, &again, &[]);

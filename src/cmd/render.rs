@@ -206,7 +206,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                     file: name,
                     fingerprint: fingerprints.frame(frame),
                 };
-                journal_append(&output.directory, &entry).context("writing the frame journal")?;
+                journal_append(&output.directory, shard, &entry).context("writing the frame journal")?;
             }
             Ok(())
         })
