@@ -1,11 +1,14 @@
 //! flyby renders camera fly-by frames of a 3D object.
 //!
-//! A scene file names an OBJ mesh placed at the origin and two camera
-//! keyframes. [`path`] turns them into a quartic P-curve `p(t) = A(t) i Ā(t)`
-//! with its rational rotation-minimizing directed frame (RMDF): the camera
-//! always looks exactly at the object and never spins about its view axis
-//! more than it must. [`render`] ray-traces each frame (obvhs BVH, rayon) and
-//! [`output`] writes PNG or EXR files.
+//! A scene file names an OBJ mesh placed at the origin and camera keyframes
+//! (or an orbit). [`path`] turns them into quartic P-curves
+//! `p(t) = A(t) i Ā(t)` with their rational rotation-minimizing directed
+//! frame (RMDF), chained with a continuous frame: the camera always looks
+//! exactly at the object and never spins about its view axis more than it
+//! must. [`render`] ray-traces each frame (obvhs BVH, rayon), [`output`]
+//! writes PNG or EXR files, [`batch`] shards, fingerprints and resumes runs,
+//! and [`roll`] (with [`pose_file`] and [`image_roll`]) checks the roll
+//! stability of poses and images.
 //!
 //! # Conventions
 //!
