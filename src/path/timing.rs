@@ -45,7 +45,7 @@ impl Ease {
 
 /// Arc length of a curve on `[0, 1]` from its speed, with its inverse.
 ///
-/// `L` is tabulated on [`PANELS`] equal panels by double-exponential
+/// `L` is tabulated on 64 (`PANELS`) equal panels by double-exponential
 /// quadrature; a value between panel ends is one more quadrature, and the
 /// inverse is Newton's method safeguarded by bisection.
 pub struct ArcLength<F: Fn(f64) -> f64> {
