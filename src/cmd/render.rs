@@ -293,6 +293,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             "bvh_build_ms": renderer.build_time.as_secs_f64() * 1e3,
             "output": output.directory.display().to_string(),
         }));
+    } else if !args.quiet && todo.is_empty() {
+        eprintln!(
+            "nothing to render: {} frames up to date -> {}",
+            mine.len(),
+            output.directory.display()
+        );
     } else if !args.quiet {
         eprintln!(
             "rendered {} frames{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
