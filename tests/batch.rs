@@ -162,7 +162,7 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
         out_dir.to_str().unwrap(),
     ]);
     assert!(
-        stderr(&o).contains("rendered 0 frames (6 up to date, kept)"),
+        stderr(&o).contains("nothing to render: 6 frames up to date -> "),
         "{}",
         stderr(&o)
     );
