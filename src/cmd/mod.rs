@@ -9,9 +9,10 @@ pub mod render;
 pub mod verify;
 
 use anyhow::Context;
+use flyby::batch::FingerprintBase;
 use flyby::path::CameraPath;
 use flyby::render::mesh::Mesh;
-use flyby::scene::Scene;
+use flyby::scene::{ImageFormat, Scene};
 use std::path::Path;
 
 /// Load and validate a scene (errors carry file, line and column).
@@ -32,6 +33,18 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
         mesh.set_color(c);
     }
     Ok(mesh)
+}
+
+/// The fingerprint base of a scene's frames in `format` (reads the mesh file).
+pub fn scene_fingerprints(scene: &Scene, format: ImageFormat) -> anyhow::Result<FingerprintBase> {
+    let mesh_bytes = std::fs::read(&scene.mesh.path).with_context(|| {
+        format!(
+            "scene {}: mesh.path {}",
+            scene.file.display(),
+            scene.mesh.path.display()
+        )
+    })?;
+    Ok(FingerprintBase::new(&scene.text, &mesh_bytes, format.extension()))
 }
 
 /// Create `dir` if needed and check that files can be created in it.

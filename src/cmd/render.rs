@@ -1,8 +1,8 @@
 //! `flyby render SCENE`: render every frame (or a range) to image files.
 
-use super::{ensure_writable_dir, load_mesh, load_scene};
+use super::{ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{FingerprintBase, JournalEntry, Shard, journal_append, journal_read, partial_files, shard_from_env};
+use flyby::batch::{JournalEntry, Shard, journal_append, journal_read, partial_files, shard_from_env};
 use flyby::output::{write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses, summary};
 use flyby::render::{FrameImage, RayCounts, Renderer};
@@ -130,14 +130,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     let mesh = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;
-    let mesh_bytes = std::fs::read(&scene.mesh.path).with_context(|| {
-        format!(
-            "scene {}: mesh.path {}",
-            scene.file.display(),
-            scene.mesh.path.display()
-        )
-    })?;
-    let fingerprints = FingerprintBase::new(&scene.text, &mesh_bytes, output.format.extension());
+    let fingerprints = scene_fingerprints(&scene, output.format)?;
     // Leftovers of a killed run: never complete, never under a final name.
     for f in partial_files(&output.directory) {
         let _ = std::fs::remove_file(f);

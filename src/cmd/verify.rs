@@ -2,10 +2,10 @@
 //! is there, decodes and carries the right fingerprint; merge the shards'
 //! manifests into one.
 
-use super::load_scene;
 use super::render::compress_ranges;
+use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{FingerprintBase, journal_read};
+use flyby::batch::journal_read;
 use flyby::output::write_bytes_atomically;
 use flyby::scene::ImageFormat;
 use rayon::prelude::*;
@@ -89,14 +89,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     };
     let mut output = scene.output.clone();
     output.format = format;
-    let mesh_bytes = std::fs::read(&scene.mesh.path).with_context(|| {
-        format!(
-            "scene {}: mesh.path {}",
-            scene.file.display(),
-            scene.mesh.path.display()
-        )
-    })?;
-    let fingerprints = FingerprintBase::new(&scene.text, &mesh_bytes, format.extension());
+    let fingerprints = scene_fingerprints(&scene, format)?;
     let journal = journal_read(&args.dir);
 
     let status: Vec<(usize, &str)> = (0..scene.camera.frames)

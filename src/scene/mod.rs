@@ -268,18 +268,7 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<(PathSpec, Option<O
             "camera: no path; give [[camera.keyframe]] tables (two or more) or a [camera.orbit] table",
         )),
         (None, Some(o)) => {
-            for (given, name) in [
-                (cam.shape_deg.as_ref().map(|s| s.span()), "camera.shape_deg"),
-                (cam.branch.as_ref().map(|s| s.span()), "camera.branch"),
-                (cam.phi_deg.as_ref().map(|s| s.span()), "camera.phi_deg"),
-            ] {
-                if let Some(span) = given {
-                    return Err(ctx.err(
-                        span,
-                        format!("{name} applies to a path of two keyframes, not to camera.orbit"),
-                    ));
-                }
-            }
+            reject_two_keyframe_keys(ctx, cam, ", not to camera.orbit")?;
             if let Some(d) = &cam.distance
                 && *d.get_ref() != Distance::Constant
             {
@@ -360,6 +349,20 @@ fn orbit(ctx: &Ctx, o: &file::OrbitTable) -> Result<Orbit, SceneError> {
     Ok(orbit)
 }
 
+/// `shape_deg`, `branch` and `phi_deg` shape a single segment; elsewhere
+/// they are an error, its message ending in `reason`.
+fn reject_two_keyframe_keys(ctx: &Ctx, cam: &file::CameraTable, reason: &str) -> Result<(), SceneError> {
+    let given = [
+        (cam.shape_deg.as_ref().map(|s| s.span()), "camera.shape_deg"),
+        (cam.branch.as_ref().map(|s| s.span()), "camera.branch"),
+        (cam.phi_deg.as_ref().map(|s| s.span()), "camera.phi_deg"),
+    ];
+    match given.into_iter().find_map(|(span, name)| span.map(|s| (s, name))) {
+        Some((span, name)) => Err(ctx.err(span, format!("{name} applies to a path of two keyframes{reason}"))),
+        None => Ok(()),
+    }
+}
+
 /// The most keyframes an orbit may have: far beyond where its deviation
 /// stops mattering (it falls as the fourth power of the count).
 pub const MAX_ORBIT_KEYFRAMES: i64 = 1000;
@@ -385,21 +388,11 @@ fn keyframe_spec(
         .map(|(k, key)| ctx.vector(&key.position, &format!("camera.keyframe[{k}].position")))
         .collect::<Result<Vec<_>, _>>()?;
     if keys.len() > 2 {
-        for (given, name) in [
-            (cam.shape_deg.as_ref().map(|s| s.span()), "camera.shape_deg"),
-            (cam.branch.as_ref().map(|s| s.span()), "camera.branch"),
-            (cam.phi_deg.as_ref().map(|s| s.span()), "camera.phi_deg"),
-        ] {
-            if let Some(span) = given {
-                return Err(ctx.err(
-                    span,
-                    format!(
-                        "{name} applies to a path of two keyframes; with {} keyframes each segment's angles are chosen for a continuous direction of motion",
-                        keys.len()
-                    ),
-                ));
-            }
-        }
+        let why = format!(
+            "; with {} keyframes each segment's angles are chosen for a continuous direction of motion",
+            keys.len()
+        );
+        reject_two_keyframe_keys(ctx, cam, &why)?;
     }
     if let Some(phi) = &cam.phi_deg {
         // The thesis' raw form: the angles fix everything, so nothing else may.
