@@ -30,6 +30,7 @@
 //!   linear.
 
 pub mod batch;
+pub mod frame_files;
 pub mod image_roll;
 pub mod math;
 pub mod output;

@@ -42,15 +42,19 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     })
 }
 
-/// Linear to sRGB-encoded 8 bit, clamped.
-pub fn srgb8(linear: f32) -> u8 {
-    let c = linear.clamp(0.0, 1.0);
-    let s = if c <= 0.0031308 {
+/// Linear to sRGB-encoded (IEC 61966-2-1), clamped to 0 ..= 1; NaN is 0.
+pub fn srgb_encode(linear: f32) -> f32 {
+    let c = if linear.is_nan() { 0.0 } else { linear.clamp(0.0, 1.0) };
+    if c <= 0.0031308 {
         12.92 * c
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0 + 0.5) as u8
+    }
+}
+
+/// Linear to sRGB-encoded 8 bit, clamped.
+pub fn srgb8(linear: f32) -> u8 {
+    (srgb_encode(linear) * 255.0 + 0.5) as u8
 }
 
 /// Encode a frame as 8-bit sRGB RGB PNG composited over `background`.

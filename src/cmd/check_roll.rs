@@ -3,7 +3,8 @@
 
 use super::load_scene;
 use anyhow::{Context, bail};
-use flyby::image_roll::{Signature, load_gray};
+use flyby::frame_files;
+use flyby::image_roll::{GrayFrame, Prepared};
 use flyby::pose_file::{self, Convention};
 use flyby::poses::frame_poses;
 use flyby::roll::{self, FrameRoll, PoseSample, RollSummary, Thresholds, Violation};
@@ -16,7 +17,7 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 pub struct CheckRollArgs {
     /// A scene (.toml), a pose file (.csv or .json; layouts in the README) or
-    /// a folder of rendered PNG frames (read in file-name order).
+    /// a folder of rendered PNG or EXR frames (read in natural file-name order).
     input: PathBuf,
     /// Largest spin about the view axis allowed between consecutive frames, degrees.
     #[arg(long, default_value_t = 0.1)]
@@ -121,37 +122,74 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
-/// Per-frame spins estimated from the images of a folder.
+/// Frames prepared at a time: enough to keep every core busy, few enough
+/// that a long sequence does not have to fit in memory at once.
+const WINDOW: usize = 32;
+
+/// Per-frame spins estimated from the images of a folder (PNG or EXR).
 fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("{}: cannot list the folder", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
-                && !p.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.'))
-        })
-        .collect();
-    files.sort();
+    let files = frame_files::list(dir, &["png", "exr"])
+        .with_context(|| format!("{}: cannot list the folder", dir.display()))?;
+    let is_exr = |p: &PathBuf| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if files.iter().any(is_exr) && !files.iter().all(is_exr) {
+        bail!(
+            "{}: holds both PNG and EXR frames; check one format at a time (move the other to another folder)",
+            dir.display()
+        );
+    }
     if files.len() < 2 {
         bail!(
-            "{}: needs at least two PNG frames to compare, found {}",
+            "{}: needs at least two PNG or EXR frames to compare, found {}",
             dir.display(),
             files.len()
         );
     }
-    let signatures = files
-        .par_iter()
-        .map(|f| load_gray(f).map(|g| Signature::new(&g)))
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(anyhow::Error::msg)?;
-    Ok((0..files.len())
-        .map(|i| FrameRoll {
+    let prepare = |f: &PathBuf| -> anyhow::Result<Prepared> {
+        let frame = GrayFrame::load(f).with_context(|| f.display().to_string())?;
+        Prepared::new(&frame).with_context(|| f.display().to_string())
+    };
+    let mut spins = vec![0.0];
+    let mut previous: Option<(usize, Prepared)> = None;
+    for start in (0..files.len()).step_by(WINDOW) {
+        let end = (start + WINDOW).min(files.len());
+        let window = files[start..end]
+            .par_iter()
+            .map(prepare)
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let (w, h) = previous.as_ref().map_or(window[0].size(), |(_, p)| p.size());
+        if let Some((k, p)) = window.iter().enumerate().find(|(_, p)| p.size() != (w, h)) {
+            let (pw, ph) = p.size();
+            bail!(
+                "{}: {pw}×{ph} differs from the first frame's {w}×{h}; all frames must have one size",
+                files[start + k].display()
+            );
+        }
+        let pairs: Vec<(usize, &Prepared, &Prepared)> = previous
+            .iter()
+            .map(|(i, p)| (*i, p, &window[0]))
+            .chain(window.windows(2).enumerate().map(|(k, w)| (start + k, &w[0], &w[1])))
+            .collect();
+        let turns = pairs
+            .par_iter()
+            .map(|(i, a, b)| {
+                a.rotation_to(b).with_context(|| {
+                    format!(
+                        "{} → {}: too little detail in common to measure a turn",
+                        files[*i].display(),
+                        files[*i + 1].display()
+                    )
+                })
+            })
+            .collect::<anyhow::Result<Vec<f64>>>()?;
+        spins.extend(turns);
+        previous = window.into_iter().next_back().map(|p| (end - 1, p));
+    }
+    Ok(spins
+        .into_iter()
+        .enumerate()
+        .map(|(i, spin_deg)| FrameRoll {
             frame: i,
-            spin_deg: if i == 0 {
-                0.0
-            } else {
-                signatures[i - 1].rotation_to(&signatures[i])
-            },
+            spin_deg,
             omega1: None,
             tilt_deg: None,
             aim_error_deg: None,

@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct PreviewArgs {
-    /// A folder of rendered PNG frames (read in file-name order).
+    /// A folder of rendered PNG frames (read in natural file-name order).
     dir: PathBuf,
     /// The animated GIF (default: DIR/preview.gif).
     #[arg(long)]
@@ -36,18 +36,8 @@ const THUMB: u32 = 240;
 const SHEET_MAX: usize = 48;
 
 fn frames(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("{}: cannot list the folder", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            let name = p
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            name.ends_with(".png") && !name.starts_with('.') && name != "contact_sheet.png"
-        })
-        .collect();
-    files.sort();
+    let files = flyby::frame_files::list(dir, &["png"])
+        .with_context(|| format!("{}: cannot list the folder", dir.display()))?;
     if files.is_empty() {
         bail!("{}: no PNG frames", dir.display());
     }

@@ -1,38 +1,32 @@
-//! Estimating the in-plane rotation between two frames from the images
-//! alone: log-polar phase correlation of windowed magnitude spectra
+//! The coarse stage: log-polar correlation of windowed magnitude spectra
 //! (Reddy & Chatterji 1996).
 //!
 //! The magnitude of an image's Fourier transform does not change when the
 //! image shifts, and turns with the image. Resampled on a log-polar grid, a
 //! turn becomes a shift along the angle axis, which phase correlation finds
 //! to a fraction of a bin (the correlation is band-limited, so it is
-//! evaluated exactly between bins). Each frame's central square is resampled
-//! to [`SIZE`]² grey levels and windowed (a round Hann window) so that its
-//! borders do not dominate the spectrum. Spectra repeat every 180°, so rotations are
-//! reported in (−90°, 90°]: between consecutive frames of a video they are
-//! far smaller.
+//! evaluated exactly between bins). Every frame's central square is
+//! resampled to [`WORK`]² grey levels, whatever its size, and windowed (a
+//! round Hann window) so that its borders do not dominate the spectrum.
+//! Spectra repeat every 180°, so turns are reported in (−90°, 90°].
 //!
-//! The sign follows [`crate::roll`]: positive when the image content turns
-//! clockwise on screen, as it does when the camera rolls right-handed about
-//! its +Z.
+//! This stage only has to land inside the fine stage's reach
+//! ([`super::align`]), which a few tenths of a degree does by far.
 
+use super::GrayFrame;
 use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
-use std::path::Path;
 
-/// Side of the square larger frames are reduced to; smaller ones are used
-/// at their own size (enlarging would only add interpolation artefacts).
-pub const SIZE: usize = 512;
+/// Side of the square every frame's centre is resampled to: one size, so
+/// that the spectrum's layout never depends on the frame's.
+pub const WORK: usize = 256;
 /// Angle bins over 180°: 0.35° each, refined to a fraction by the peak fit.
 const ANGLES: usize = 512;
 /// Log-radius bins.
 const RADII: usize = 64;
-/// The radii of the spectrum used, in frequency bins. Near the centre the
-/// frequency grid is too coarse to turn smoothly (its fixed pattern pulled
-/// estimates of 1° down to 0.7° with the lowest radius at 4 bins); above the
-/// highest the pixel grid's aliasing dominates. With these, turns from
-/// 0.15° to 15° are measured to 0.03° (tests/image_roll.rs).
-/// Both are fractions of the square's side.
+/// The radii of the spectrum used, as fractions of the square's side. Near
+/// the centre the frequency grid is too coarse to turn smoothly; above the
+/// highest the pixel grid's aliasing dominates.
 const R_MIN: f64 = 0.09375;
 const R_MAX: f64 = 0.45;
 
@@ -42,34 +36,19 @@ pub struct Signature {
     fft: Vec<Complex<f32>>,
 }
 
-/// A square grey image, row-major.
-pub struct Gray {
-    pub side: usize,
-    pub pixels: Vec<f32>,
-}
-
-/// The grey levels of an image file's central square, at most [`SIZE`]².
-pub fn load_gray(file: &Path) -> Result<Gray, String> {
-    let img = image::open(file).map_err(|e| format!("{}: cannot read the image: {e}", file.display()))?;
-    Ok(square_gray(&img.to_luma32f()))
-}
-
-/// The central square of a grey image, reduced to [`SIZE`]² if larger.
-pub fn square_gray(img: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>) -> Gray {
-    let (w, h) = img.dimensions();
-    let side = w.min(h);
-    let crop = image::imageops::crop_imm(img, (w - side) / 2, (h - side) / 2, side, side).to_image();
-    if side as usize <= SIZE {
-        return Gray {
-            side: side as usize,
-            pixels: crop.into_raw(),
-        };
-    }
-    let small = image::imageops::resize(&crop, SIZE as u32, SIZE as u32, image::imageops::FilterType::Triangle);
-    Gray {
-        side: SIZE,
-        pixels: small.into_raw(),
-    }
+/// The central square of a frame, resampled to [`WORK`]².
+fn central_square(frame: &GrayFrame) -> Vec<f32> {
+    let side = frame.width.min(frame.height) as u32;
+    let img = image::ImageBuffer::<image::Luma<f32>, _>::from_raw(
+        frame.width as u32,
+        frame.height as u32,
+        frame.pixels.clone(),
+    )
+    .expect("GrayFrame holds width × height pixels");
+    let x0 = (frame.width as u32 - side) / 2;
+    let y0 = (frame.height as u32 - side) / 2;
+    let crop = image::imageops::crop_imm(&img, x0, y0, side, side).to_image();
+    image::imageops::resize(&crop, WORK as u32, WORK as u32, image::imageops::FilterType::Triangle).into_raw()
 }
 
 fn hann(i: usize, n: usize) -> f32 {
@@ -113,10 +92,9 @@ fn fft2(data: &mut [Complex<f32>], rows: usize, cols: usize, inverse: bool) {
 }
 
 impl Signature {
-    /// The signature of a square grey image.
-    pub fn new(gray: &Gray) -> Signature {
-        let (side, px) = (gray.side, &gray.pixels);
-        assert_eq!(px.len(), side * side);
+    /// The signature of a frame.
+    pub fn new(frame: &GrayFrame) -> Signature {
+        let (side, px) = (WORK, central_square(frame));
         let mean = px.iter().sum::<f32>() / px.len() as f32;
         let mut spectrum: Vec<Complex<f32>> = (0..side * side)
             .map(|i| Complex::new((px[i] - mean) * radial_window(i, side), 0.0))
@@ -125,10 +103,10 @@ impl Signature {
         // log(1 + |F|) at the signed frequency (u, v).
         let magnitude = |u: isize, v: isize| {
             let (r, c) = (
-                v.rem_euclid(SIZE as isize) as usize,
-                u.rem_euclid(SIZE as isize) as usize,
+                v.rem_euclid(side as isize) as usize,
+                u.rem_euclid(side as isize) as usize,
             );
-            spectrum[r * SIZE + c].norm().ln_1p()
+            spectrum[r * side + c].norm().ln_1p()
         };
         let bilinear = |x: f64, y: f64| {
             let (x0, y0) = (x.floor(), y.floor());

@@ -1,0 +1,330 @@
+//! The fine stage: direct alignment of two grey frames by Gauss–Newton
+//! (Lucas & Kanade 1981, in the forward-additive form of Baker & Matthews
+//! 2004, "Lucas–Kanade 20 Years On", §2).
+//!
+//! Over `p = (θ, tₓ, t_y, a, b)` it minimises
+//!
+//! ```text
+//! E(p) = Σₓ ( J(W(x; p)) − a·I(x) − b )²,    W(x; p) = c + R(θ)(x − c) + t
+//! ```
+//!
+//! where `I` is the earlier frame and `J` the later one, both slightly
+//! blurred; `x` runs over `I`'s pixel centres, `c` is the image centre and
+//! `R(θ) = [[cos θ, −sin θ], [sin θ, cos θ]]` in pixel coordinates. Rows grow
+//! downwards, so `θ > 0` turns the content clockwise on screen. `J` is
+//! evaluated between pixels by Catmull–Rom interpolation, whose derivative
+//! gives `∇J`. Each step solves the 5×5 normal equations of the linearised
+//! residual `r`, with
+//!
+//! ```text
+//! ∂r/∂θ = ∇J(W)·R′(θ)(x − c),   ∂r/∂t = ∇J(W),   ∂r/∂a = −I(x),   ∂r/∂b = −1,
+//! ```
+//!
+//! over the pixels whose `W(x)` lies inside `J`. The shift and the
+//! brightness gain and offset are fitted with the turn, so a fly-by's
+//! moving content and changing shading do not pull the turn. It runs coarse
+//! to fine over a pyramid of halved frames, so shifts of many pixels are
+//! found too.
+
+use super::GrayFrame;
+use rayon::prelude::*;
+
+/// Frames are aligned at their own resolution up to this longer side;
+/// larger ones are first box-filtered down by a whole factor (more pixels
+/// add time, not accuracy, at this size).
+const MAX_SIDE: usize = 1024;
+/// Standard deviation of the Gaussian blur of every level, in its pixels:
+/// it makes the frames smooth enough for interpolation between pixels to be
+/// accurate; being round, it does not change under a turn.
+const BLUR_SIGMA: f64 = 1.0;
+/// Pixels this close to a level's border are not used: the blur there
+/// repeats the border instead of seeing the true neighbours, which would
+/// differ between a frame and its turned copy.
+const MARGIN: usize = (3.0 * BLUR_SIGMA) as usize + 1;
+/// The pyramid stops before a level's shorter side falls below this.
+const COARSEST_SIDE: usize = 20;
+/// Most Gauss–Newton steps per level.
+const MAX_STEPS: usize = 30;
+/// A level is done when a step moves no pixel by more than this (pixels).
+const STEP_TOL: f64 = 1e-5;
+/// Rows per block of the sum: fixed, so that the sum is taken in the same
+/// order whatever the thread count (bit-identical results).
+const ROWS_PER_BLOCK: usize = 8;
+
+/// One pyramid level: blurred grey levels.
+struct Level {
+    width: usize,
+    height: usize,
+    pixels: Vec<f32>,
+}
+
+/// A frame's alignment pyramid, finest level first.
+pub struct Pyramid {
+    levels: Vec<Level>,
+}
+
+/// The motion from one frame to the next.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    /// The turn about the image centre, radians, positive clockwise on screen.
+    pub turn: f64,
+    /// The shift in pixels of the finest level, `+x` right and `+y` down.
+    pub shift: [f64; 2],
+    /// Brightness gain and offset: `J ≈ gain·I + offset`.
+    pub gain: f64,
+    pub offset: f64,
+}
+
+fn blur(width: usize, height: usize, pixels: &[f32]) -> Vec<f32> {
+    let radius = (3.0 * BLUR_SIGMA).ceil() as isize;
+    let kernel: Vec<f32> = (-radius..=radius)
+        .map(|i| (-(i * i) as f64 / (2.0 * BLUR_SIGMA * BLUR_SIGMA)).exp())
+        .map(|w| w as f32)
+        .collect();
+    let total: f32 = kernel.iter().sum();
+    let kernel: Vec<f32> = kernel.iter().map(|w| w / total).collect();
+    // Edges repeat the border pixel.
+    let pass = |src: &[f32], len: usize, stride: usize, lines: usize, line_stride: usize| {
+        let mut dst = vec![0.0; src.len()];
+        for l in 0..lines {
+            for i in 0..len {
+                let mut acc = 0.0;
+                for (k, w) in kernel.iter().enumerate() {
+                    let j = (i as isize + k as isize - radius).clamp(0, len as isize - 1) as usize;
+                    acc += w * src[l * line_stride + j * stride];
+                }
+                dst[l * line_stride + i * stride] = acc;
+            }
+        }
+        dst
+    };
+    let rows = pass(pixels, width, 1, height, width);
+    pass(&rows, height, width, width, 1)
+}
+
+/// Average `factor × factor` blocks (the last partial row and column are dropped).
+fn box_down(width: usize, height: usize, pixels: &[f32], factor: usize) -> (usize, usize, Vec<f32>) {
+    let (w, h) = (width / factor, height / factor);
+    let scale = 1.0 / (factor * factor) as f32;
+    let mut out = vec![0.0; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let mut acc = 0.0;
+            for dy in 0..factor {
+                for dx in 0..factor {
+                    acc += pixels[(y * factor + dy) * width + x * factor + dx];
+                }
+            }
+            out[y * w + x] = acc * scale;
+        }
+    }
+    (w, h, out)
+}
+
+impl Pyramid {
+    pub fn new(frame: &GrayFrame) -> Pyramid {
+        let factor = frame.width.max(frame.height).div_ceil(MAX_SIDE).max(1);
+        let (mut w, mut h, mut base) = if factor > 1 {
+            box_down(frame.width, frame.height, &frame.pixels, factor)
+        } else {
+            (frame.width, frame.height, frame.pixels.clone())
+        };
+        let mut levels = Vec::new();
+        loop {
+            let pixels = blur(w, h, &base);
+            levels.push(Level {
+                width: w,
+                height: h,
+                pixels,
+            });
+            if w.min(h) / 2 < COARSEST_SIDE {
+                break;
+            }
+            (w, h, base) = box_down(w, h, &levels.last().unwrap().pixels, 2);
+        }
+        Pyramid { levels }
+    }
+
+    /// Size of the finest level.
+    pub fn size(&self) -> (usize, usize) {
+        (self.levels[0].width, self.levels[0].height)
+    }
+}
+
+/// Catmull–Rom weights of the four taps around a point `t ∈ [0, 1)` past
+/// the second, and their derivatives.
+fn catmull_rom(t: f32) -> ([f32; 4], [f32; 4]) {
+    let (t2, t3) = (t * t, t * t * t);
+    (
+        [
+            0.5 * (-t3 + 2.0 * t2 - t),
+            0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+            0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+            0.5 * (t3 - t2),
+        ],
+        [
+            0.5 * (-3.0 * t2 + 4.0 * t - 1.0),
+            0.5 * (9.0 * t2 - 10.0 * t),
+            0.5 * (-9.0 * t2 + 8.0 * t + 1.0),
+            0.5 * (3.0 * t2 - 2.0 * t),
+        ],
+    )
+}
+
+/// The normal equations `H Δ = −g` summed over some pixels (upper triangle of H).
+#[derive(Clone, Copy, Default)]
+struct Normal {
+    h: [[f64; 5]; 5],
+    g: [f64; 5],
+    pixels: usize,
+}
+
+impl Normal {
+    fn add(&mut self, other: &Normal) {
+        for i in 0..5 {
+            for j in i..5 {
+                self.h[i][j] += other.h[i][j];
+            }
+            self.g[i] += other.g[i];
+        }
+        self.pixels += other.pixels;
+    }
+
+    /// The step, by Gaussian elimination with partial pivoting; `None` when
+    /// the system is singular (no detail to align on).
+    fn solve(&self) -> Option<[f64; 5]> {
+        let mut m = [[0.0; 6]; 5];
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().take(5).enumerate() {
+                *v = if i <= j { self.h[i][j] } else { self.h[j][i] };
+            }
+            row[5] = -self.g[i];
+        }
+        let scale = (0..5).map(|i| m[i][i].abs()).fold(0.0, f64::max);
+        for col in 0..5 {
+            let pivot = (col..5).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+            // Relative to the largest diagonal entry, so the test does not
+            // depend on the units; NaN fails it too.
+            if m[pivot][col].abs().partial_cmp(&(1e-14 * scale)) != Some(std::cmp::Ordering::Greater) {
+                return None;
+            }
+            m.swap(col, pivot);
+            let top = m[col];
+            for row in m.iter_mut().skip(col + 1) {
+                let f = row[col] / top[col];
+                for (v, t) in row.iter_mut().zip(top).skip(col) {
+                    *v -= f * t;
+                }
+            }
+        }
+        let mut x = [0.0; 5];
+        for i in (0..5).rev() {
+            let s: f64 = (i + 1..5).map(|k| m[i][k] * x[k]).sum();
+            x[i] = (m[i][5] - s) / m[i][i];
+        }
+        x.iter().all(|v| v.is_finite()).then_some(x)
+    }
+}
+
+/// The normal equations of `E` at `p` on one level.
+fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal {
+    let (w, h) = (i.width, i.height);
+    let (cx, cy) = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
+    let (s, c) = p[0].sin_cos();
+    let blocks: Vec<Normal> = (0..h.div_ceil(ROWS_PER_BLOCK))
+        .into_par_iter()
+        .map(|block| {
+            let mut n = Normal::default();
+            for y in (block * ROWS_PER_BLOCK..((block + 1) * ROWS_PER_BLOCK).min(h))
+                .filter(|y| (MARGIN..h - MARGIN).contains(y))
+            {
+                let dy = y as f64 - cy;
+                for x in MARGIN..w - MARGIN {
+                    let dx = x as f64 - cx;
+                    let u = cx + c * dx - s * dy + p[1];
+                    let v = cy + s * dx + c * dy + p[2];
+                    // All four taps inside J, clear of its border.
+                    let (lo, hi_u, hi_v) = (
+                        (MARGIN + 1) as f64,
+                        (j.width - MARGIN - 2) as f64,
+                        (j.height - MARGIN - 2) as f64,
+                    );
+                    if !(u >= lo && v >= lo && u < hi_u && v < hi_v) {
+                        continue;
+                    }
+                    let (u0, v0) = (u.floor(), v.floor());
+                    let (wx, dwx) = catmull_rom((u - u0) as f32);
+                    let (wy, dwy) = catmull_rom((v - v0) as f32);
+                    let (u0, v0) = (u0 as usize - 1, v0 as usize - 1);
+                    let (mut val, mut gx, mut gy) = (0.0f32, 0.0f32, 0.0f32);
+                    for r in 0..4 {
+                        let row = &j.pixels[(v0 + r) * j.width + u0..][..4];
+                        let (mut a, mut b) = (0.0f32, 0.0f32);
+                        for k in 0..4 {
+                            a += wx[k] * row[k];
+                            b += dwx[k] * row[k];
+                        }
+                        val += wy[r] * a;
+                        gx += wy[r] * b;
+                        gy += dwy[r] * a;
+                    }
+                    let ix = i.pixels[y * w + x] as f64;
+                    let (gx, gy) = (gx as f64, gy as f64);
+                    let r = val as f64 - p[3] * ix - p[4];
+                    let jac = [gx * (-s * dx - c * dy) + gy * (c * dx - s * dy), gx, gy, -ix, -1.0];
+                    for a in 0..5 {
+                        for b in a..5 {
+                            n.h[a][b] += jac[a] * jac[b];
+                        }
+                        n.g[a] += jac[a] * r;
+                    }
+                    n.pixels += 1;
+                }
+            }
+            n
+        })
+        .collect();
+    let mut total = Normal::default();
+    for b in &blocks {
+        total.add(b);
+    }
+    total
+}
+
+/// Align `next` to `reference` from a first guess of the turn (radians);
+/// `None` when the frames have too little detail in common.
+pub fn refine(reference: &Pyramid, next: &Pyramid, turn: f64) -> Option<Motion> {
+    let mut p = [turn, 0.0, 0.0, 1.0, 0.0];
+    for (k, (i, j)) in reference.levels.iter().zip(&next.levels).enumerate().rev() {
+        let radius = 0.5 * ((i.width * i.width + i.height * i.height) as f64).sqrt();
+        for _ in 0..MAX_STEPS {
+            let n = normal_equations(i, j, &p);
+            // At least a quarter of the frame must overlap.
+            if n.pixels < (i.width - 2 * MARGIN) * (i.height - 2 * MARGIN) / 4 {
+                return None;
+            }
+            let step = n.solve()?;
+            for (q, d) in p.iter_mut().zip(step) {
+                *q += d;
+            }
+            // A turn past 90° (or NaN) is no fit but a runaway.
+            if p[0].abs().partial_cmp(&std::f64::consts::FRAC_PI_2) != Some(std::cmp::Ordering::Less) {
+                return None;
+            }
+            if (step[0] * radius).abs() < STEP_TOL && step[1].hypot(step[2]) < STEP_TOL {
+                break;
+            }
+        }
+        if k > 0 {
+            // Shifts double on the next finer level.
+            p[1] *= 2.0;
+            p[2] *= 2.0;
+        }
+    }
+    Some(Motion {
+        turn: p[0],
+        shift: [p[1], p[2]],
+        gain: p[3],
+        offset: p[4],
+    })
+}
