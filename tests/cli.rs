@@ -330,3 +330,30 @@ fn mtl_diffuse_colours_are_used_and_can_be_overridden() {
         "override: left {left:?}, right {right:?}"
     );
 }
+
+/// Sizes and counts that measure nothing are refused before any work
+/// (the median of no frames used to panic; a 0-pixel frame "rendered" at
+/// tens of thousands of frames per second).
+#[test]
+fn bench_refuses_empty_workloads() {
+    for args in [
+        &["--frames", "0"][..],
+        &["--width", "0"],
+        &["--height", "0"],
+        &["--samples", "0"],
+    ] {
+        let mesh = bunny();
+        let mut all = vec!["bench", "--mesh", mesh.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = flyby(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert_eq!(
+            stderr(&o),
+            "error: --frames, --width, --height and --samples must be at least 1\n",
+            "{args:?}"
+        );
+    }
+    let o = flyby(&["bench", "--mesh", bunny().to_str().unwrap(), "--threads", "2,0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o), "error: --threads: a thread count must be at least 1\n");
+}

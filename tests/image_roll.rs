@@ -214,17 +214,6 @@ fn check_roll_reads_png_and_exr_folders() {
     }
     // flyby's own contact sheet in the folder is not a frame.
     frame.save(png.join("contact_sheet.png")).unwrap();
-    let spins = |d: &Path| {
-        let o = flyby(&["check-roll", d.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
-        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        v["frames"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|f| f["spin_deg"].as_f64().unwrap())
-            .collect::<Vec<_>>()
-    };
     let (from_png, from_exr) = (spins(&png), spins(&exr));
     assert_eq!(from_png.len(), 4);
     for i in 1..4 {
@@ -249,6 +238,19 @@ fn check_roll_reads_png_and_exr_folders() {
         "{}",
         String::from_utf8_lossy(&o.stdout)
     );
+}
+
+/// Per-frame spins that `flyby check-roll INPUT --json` reports (exit 0 expected).
+fn spins(input: &Path) -> Vec<f64> {
+    let o = flyby(&["check-roll", input.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["spin_deg"].as_f64().unwrap())
+        .collect()
 }
 
 /// Run check-roll on a folder of the given PNG files and expect exit 2
@@ -337,7 +339,7 @@ fn rendered_rmdf_and_level_frames_differ_by_the_pose_spin() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/meshes/bunny.obj");
     let flyby = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_flyby")).args(args).output().unwrap();
-    let mut spins = Vec::new();
+    let mut pairs = Vec::new();
     for mode in ["rmdf", "level"] {
         let scene = dir.path().join(format!("{mode}.toml"));
         std::fs::write(
@@ -369,19 +371,9 @@ directory = "{mode}"
         .unwrap();
         let out = flyby(&["render", scene.to_str().unwrap(), "-q", "--frames", "0..6"]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let read = |input: &std::path::Path| {
-            let out = flyby(&["check-roll", input.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
-            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-            v["frames"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|f| f["spin_deg"].as_f64().unwrap())
-                .collect::<Vec<f64>>()
-        };
-        spins.push((read(&dir.path().join(mode)), read(&scene)));
+        pairs.push((spins(&dir.path().join(mode)), spins(&scene)));
     }
-    let ((rmdf_images, rmdf_poses), (level_images, level_poses)) = (&spins[0], &spins[1]);
+    let ((rmdf_images, rmdf_poses), (level_images, level_poses)) = (&pairs[0], &pairs[1]);
     assert_eq!(rmdf_images.len(), 6);
     for i in 1..6 {
         let from_images = level_images[i] - rmdf_images[i];

@@ -1,9 +1,12 @@
 //! `flyby bench`: throughput figures of the ray tracer.
 //!
-//! The reference setting: 1280×720, 16 samples per pixel, direct light with
-//! one shadow ray (no ambient occlusion, no ground), the mesh recentred and
-//! scaled to bounding radius 1, the camera at (0, 0.4, 2.5) looking at the
-//! origin, 40° vertical field of view.
+//! The reference setting is the peer renderers' workload (Mitsuba 3, Cycles
+//! and Embree in the project's shared bench): 1280×720, 16 samples per
+//! pixel, the mesh recentred and scaled to bounding radius 1, grey albedo
+//! 0.8 with flat normals, the camera at (0, 0.4, 2.5) looking at the origin
+//! with a 40° vertical field of view, one directional light of irradiance 3
+//! towards normalize(0.5, 1, 0.7), black background, direct light only (one
+//! camera ray and one shadow ray per sample).
 
 use super::load_scene;
 use flyby::path::{CameraPose, level_frame};
@@ -37,12 +40,33 @@ pub struct BenchArgs {
     threads: Vec<usize>,
 }
 
+/// The peers' albedo and light irradiance.
+const PEER_ALBEDO: f32 = 0.8;
+const PEER_IRRADIANCE: f32 = 3.0;
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
 
+/// Peak resident memory of this process so far, bytes (Linux `VmHWM`).
+fn peak_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+}
+
+/// Rows of pixels whose primary and shadow rays are made and timed
+/// together: bounds the memory of the ray-only figures.
+const ROWS_PER_CHUNK: u32 = 32;
+
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.frames == 0 || args.width == 0 || args.height == 0 || args.samples == 0 {
+        anyhow::bail!("--frames, --width, --height and --samples must be at least 1");
+    }
+    if args.threads.contains(&0) {
+        anyhow::bail!("--threads: a thread count must be at least 1");
+    }
     if cfg!(debug_assertions) {
         eprintln!("warning: this is a debug build; figures are meaningless (use cargo run --release)");
     }
@@ -53,19 +77,24 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let t = Instant::now();
     let (mut mesh, _) = Mesh::load(&mesh_path)?;
     let load = t.elapsed();
+    // The peers' workload (shared/bench/README.md): grey albedo 0.8, flat
+    // normals, one directional light of irradiance 3 towards
+    // normalize(0.5, 1, 0.7), black background, direct light only.
     mesh.place(&mesh_path, true, Some(1.0))?;
+    mesh.set_color([PEER_ALBEDO; 3]);
+    mesh.use_flat_normals();
     let settings = RenderSettings {
         width: args.width,
         height: args.height,
         samples: args.samples,
-        background: [1.0; 3],
-        sky: [0.4; 3],
+        background: [0.0; 3],
+        sky: [0.0; 3],
         ambient_occlusion: false,
         ground: false,
-        ground_color: [0.8; 3],
+        ground_color: [0.0; 3],
         lights: vec![Light {
-            direction: Vec3A::new(-0.5, 1.0, 0.6).normalize().to_array(),
-            irradiance: [2.5; 3],
+            direction: Vec3A::new(0.5, 1.0, 0.7).normalize().to_array(),
+            irradiance: [PEER_IRRADIANCE; 3],
             angular_radius: 0.0,
         }],
     };
@@ -99,64 +128,74 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .collect();
         let renderer = pool.install(|| Renderer::new(mesh.clone(), &settings, fov));
         let cam = renderer.camera(pose);
-        let accel = &renderer.world.accel;
+        let world = &renderer.world;
         let (w, h, spp) = (args.width, args.height, args.samples);
-        // Primary rays alone, traced as the renderer traces them: each
-        // pixel's samples in packets of LANES.
-        let packets: Vec<RayPacket> = (0..w * h)
-            .flat_map(|p| (0..spp.div_ceil(LANES as u32)).map(move |c| (p, c)))
-            .map(|(p, c)| {
-                let mut packet = RayPacket::default();
-                for k in 0..(spp - c * LANES as u32).min(LANES as u32) {
-                    let s = c * LANES as u32 + k;
-                    let off = (s as f32 + 0.5) / spp as f32;
-                    packet.set(
-                        k as usize,
-                        cam.origin,
-                        cam.direction((p % w) as f32 + off, (p / w) as f32 + 1.0 - off),
-                        0.0,
-                        f32::INFINITY,
-                    );
-                }
-                packet
-            })
-            .collect();
-        let primary_rays = f64::from(w * h * spp);
-        let mut prim = Vec::new();
-        let mut hits = Vec::new();
-        for _ in 0..args.frames {
-            let t = Instant::now();
-            hits = pool.install(|| packets.par_iter().map(|p| accel.closest_packet(p)).collect::<Vec<_>>());
-            prim.push(primary_rays / t.elapsed().as_secs_f64() / 1e6);
-        }
-        // Shadow rays alone, from those hit points towards the light.
+        // Primary rays alone, traced as the renderer traces them (each
+        // pixel's samples in packets of LANES), then shadow rays alone from
+        // their hits towards the light, as the renderer traces those; a
+        // band of rows at a time so that the rays need little memory.
         let light = Vec3A::from(settings.lights[0].direction);
-        let mut shadow_rays = 0usize;
-        let shadow_packets: Vec<RayPacket> = packets
-            .iter()
-            .zip(&hits)
-            .map(|(primary, hit)| {
-                let mut packet = RayPacket::default();
-                for k in 0..LANES {
-                    if hit.t[k].is_finite() {
-                        packet.set(k, primary.point(k, hit.t[k]) + light * 1e-4, light, 0.0, f32::INFINITY);
-                        shadow_rays += 1;
-                    }
-                }
-                packet
-            })
-            .collect();
+        let mut prim = Vec::new();
         let mut shadow = Vec::new();
         for _ in 0..args.frames {
-            let t = Instant::now();
-            let n: u32 = pool.install(|| {
-                shadow_packets
-                    .par_iter()
-                    .map(|p| accel.occluded_packet(p).count_ones())
-                    .sum()
-            });
-            std::hint::black_box(n);
-            shadow.push(shadow_rays as f64 / t.elapsed().as_secs_f64() / 1e6);
+            let (mut prim_s, mut shadow_s, mut shadow_rays) = (0.0, 0.0, 0usize);
+            for row0 in (0..h).step_by(ROWS_PER_CHUNK as usize) {
+                let rows = ROWS_PER_CHUNK.min(h - row0);
+                let packets: Vec<RayPacket> = pool.install(|| {
+                    (row0 * w..(row0 + rows) * w)
+                        .into_par_iter()
+                        .flat_map_iter(|p| (0..spp.div_ceil(LANES as u32)).map(move |c| (p, c)))
+                        .map(|(p, c)| {
+                            let mut packet = RayPacket::default();
+                            for k in 0..(spp - c * LANES as u32).min(LANES as u32) {
+                                let s = c * LANES as u32 + k;
+                                let off = (s as f32 + 0.5) / spp as f32;
+                                packet.set(
+                                    k as usize,
+                                    cam.origin,
+                                    cam.direction((p % w) as f32 + off, (p / w) as f32 + 1.0 - off),
+                                    0.0,
+                                    f32::INFINITY,
+                                );
+                            }
+                            packet
+                        })
+                        .collect()
+                });
+                let t = Instant::now();
+                let hits = pool.install(|| {
+                    packets
+                        .par_iter()
+                        .map(|p| world.accel.closest_packet(p))
+                        .collect::<Vec<_>>()
+                });
+                prim_s += t.elapsed().as_secs_f64();
+                let shadow_packets: Vec<RayPacket> = packets
+                    .iter()
+                    .zip(&hits)
+                    .map(|(primary, hit)| {
+                        let mut packet = RayPacket::default();
+                        for k in 0..LANES {
+                            if hit.t[k].is_finite() {
+                                packet.set(k, primary.point(k, hit.t[k]) + light * 1e-4, light, 0.0, f32::INFINITY);
+                                shadow_rays += 1;
+                            }
+                        }
+                        packet
+                    })
+                    .collect();
+                let t = Instant::now();
+                let n: u32 = pool.install(|| {
+                    shadow_packets
+                        .par_iter()
+                        .map(|p| world.accel.occluded_packet(p).count_ones())
+                        .sum()
+                });
+                std::hint::black_box(n);
+                shadow_s += t.elapsed().as_secs_f64();
+            }
+            prim.push(f64::from(w * h * spp) / prim_s / 1e6);
+            shadow.push(shadow_rays as f64 / shadow_s / 1e6);
         }
         // Whole frames, shading included.
         let mut frame_secs = Vec::new();
@@ -174,6 +213,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             f64::from(w * h * spp) / fs / 1e6,
             1.0 / fs
         );
+    }
+    if let Some(rss) = peak_rss() {
+        println!("peak RSS {:.0} MB", rss as f64 / 1e6);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -214,6 +214,12 @@ impl Mesh {
             .collect()
     }
 
+    /// Shade with each face's geometric normal ("flat" normals): a zero
+    /// vertex normal means "none" to the shader.
+    pub fn use_flat_normals(&mut self) {
+        self.normals.iter_mut().for_each(|n| *n = Vec3A::ZERO);
+    }
+
     /// Set every triangle's albedo.
     pub fn set_color(&mut self, albedo: [f32; 3]) {
         self.palette = vec![albedo];
