@@ -236,18 +236,18 @@ fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal {
         .map(|block| {
             let mut n = Normal::default();
             for y in (block * ROWS_PER_BLOCK..((block + 1) * ROWS_PER_BLOCK).min(h))
-                .filter(|y| (MARGIN..h - MARGIN).contains(y))
+                .filter(|y| (MARGIN..h.saturating_sub(MARGIN)).contains(y))
             {
                 let dy = y as f64 - cy;
-                for x in MARGIN..w - MARGIN {
+                for x in MARGIN..w.saturating_sub(MARGIN) {
                     let dx = x as f64 - cx;
                     let u = cx + c * dx - s * dy + p[1];
                     let v = cy + s * dx + c * dy + p[2];
                     // All four taps inside J, clear of its border.
                     let (lo, hi_u, hi_v) = (
                         (MARGIN + 1) as f64,
-                        (j.width - MARGIN - 2) as f64,
-                        (j.height - MARGIN - 2) as f64,
+                        j.width.saturating_sub(MARGIN + 2) as f64,
+                        j.height.saturating_sub(MARGIN + 2) as f64,
                     );
                     if !(u >= lo && v >= lo && u < hi_u && v < hi_v) {
                         continue;
@@ -300,7 +300,7 @@ pub fn refine(reference: &Pyramid, next: &Pyramid, turn: f64) -> Option<Motion> 
         for _ in 0..MAX_STEPS {
             let n = normal_equations(i, j, &p);
             // At least a quarter of the frame must overlap.
-            if n.pixels < (i.width - 2 * MARGIN) * (i.height - 2 * MARGIN) / 4 {
+            if n.pixels < i.width.saturating_sub(2 * MARGIN) * i.height.saturating_sub(2 * MARGIN) / 4 {
                 return None;
             }
             let step = n.solve()?;
@@ -327,4 +327,24 @@ pub fn refine(reference: &Pyramid, next: &Pyramid, turn: f64) -> Option<Motion> 
         gain: p[3],
         offset: p[4],
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Frames too small or too plain to align give `None`, never a panic
+    /// (check-roll refuses them earlier; the library must not rely on it).
+    #[test]
+    fn tiny_and_blank_frames_do_not_align() {
+        for (w, h) in [(1, 1), (3, 2), (9, 9), (1, 5000), (64, 64)] {
+            let frame = GrayFrame {
+                width: w,
+                height: h,
+                pixels: vec![0.5; w * h],
+            };
+            let p = Pyramid::new(&frame);
+            assert_eq!(refine(&p, &p, 0.0), None, "{w}×{h}");
+        }
+    }
 }
