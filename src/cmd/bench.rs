@@ -77,9 +77,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let t = Instant::now();
     let (mut mesh, _) = Mesh::load(&mesh_path)?;
     let load = t.elapsed();
-    // The peers' workload (shared/bench/README.md): grey albedo 0.8, flat
-    // normals, one directional light of irradiance 3 towards
-    // normalize(0.5, 1, 0.7), black background, direct light only.
+    // The peers' workload, as in the module doc.
     mesh.place(&mesh_path, true, Some(1.0))?;
     mesh.set_color([PEER_ALBEDO; 3]);
     mesh.use_flat_normals();

@@ -144,11 +144,6 @@ impl Pyramid {
         }
         Pyramid { levels }
     }
-
-    /// Size of the finest level.
-    pub fn size(&self) -> (usize, usize) {
-        (self.levels[0].width, self.levels[0].height)
-    }
 }
 
 /// Catmull–Rom weights of the four taps around a point `t ∈ [0, 1)` past

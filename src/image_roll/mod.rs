@@ -81,6 +81,8 @@ impl GrayFrame {
 /// A frame made ready for comparison: its spectrum signature and its
 /// alignment pyramid.
 pub struct Prepared {
+    /// The frame's own size (the alignment may work on a reduced copy).
+    size: (usize, usize),
     coarse: spectrum::Signature,
     fine: align::Pyramid,
 }
@@ -95,6 +97,7 @@ impl Prepared {
             });
         }
         Ok(Prepared {
+            size: (frame.width, frame.height),
             coarse: spectrum::Signature::new(frame),
             fine: align::Pyramid::new(frame),
         })
@@ -102,7 +105,7 @@ impl Prepared {
 
     /// The frame's size in pixels.
     pub fn size(&self) -> (usize, usize) {
-        self.fine.size()
+        self.size
     }
 
     /// The turn from this frame to `next` in degrees, in (−90, 90]; `None`
