@@ -13,6 +13,7 @@ use flyby::path::{CameraPose, level_frame};
 use flyby::render::Renderer;
 use flyby::render::accel::{LANES, RayPacket};
 use flyby::render::mesh::Mesh;
+use flyby::render::screen_bins::ScreenBins;
 use flyby::scene::{Light, RenderSettings};
 use glam::{DQuat, DVec3, Vec3A};
 use rayon::prelude::*;
@@ -137,9 +138,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         let mut shadow = Vec::new();
         for _ in 0..args.frames {
             let (mut prim_s, mut shadow_s, mut shadow_rays) = (0.0, 0.0, 0usize);
+            // The frame's screen bins are part of what camera rays cost.
+            let t = Instant::now();
+            let bins = pool.install(|| ScreenBins::build(&world.accel, &cam, world.bounding_radius(), None));
+            prim_s += t.elapsed().as_secs_f64();
             for row0 in (0..h).step_by(ROWS_PER_CHUNK as usize) {
                 let rows = ROWS_PER_CHUNK.min(h - row0);
-                let packets: Vec<RayPacket> = pool.install(|| {
+                let mut packets: Vec<RayPacket> = pool.install(|| {
                     (row0 * w..(row0 + rows) * w)
                         .into_par_iter()
                         .flat_map_iter(|p| (0..spp.div_ceil(LANES as u32)).map(move |c| (p, c)))
@@ -161,10 +166,18 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
                         .collect()
                 });
                 let t = Instant::now();
+                let per_pixel = spp.div_ceil(LANES as u32);
                 let hits = pool.install(|| {
                     packets
-                        .par_iter()
-                        .map(|p| world.accel.closest_packet(p))
+                        .par_iter_mut()
+                        .enumerate()
+                        .map(|(i, p)| {
+                            let pixel = row0 * w + i as u32 / per_pixel;
+                            match &bins {
+                                Some(b) => b.closest_packet(&world.accel, pixel % w, pixel / w, p),
+                                None => world.accel.closest_packet(p),
+                            }
+                        })
                         .collect::<Vec<_>>()
                 });
                 prim_s += t.elapsed().as_secs_f64();
@@ -186,7 +199,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
                 let n: u32 = pool.install(|| {
                     shadow_packets
                         .par_iter()
-                        .map(|p| world.accel.occluded_packet(p).count_ones())
+                        .map(|p| world.occluded_towards_light(0, p).count_ones())
                         .sum()
                 });
                 std::hint::black_box(n);

@@ -59,6 +59,17 @@ impl Accel {
         })
     }
 
+    /// The triangles in BVH order, as the triangle tests read them.
+    pub(crate) fn triangles(&self) -> &[RtTriangle] {
+        &self.tris
+    }
+
+    /// The mesh's index of triangle `local` (BVH order).
+    #[inline(always)]
+    pub(crate) fn mesh_index(&self, local: u32) -> u32 {
+        self.bvh.primitive_indices[local as usize]
+    }
+
     /// Whether anything lies along `origin + t·dir` for `t ∈ (tmin, tmax)`.
     pub fn occluded(&self, origin: Vec3A, dir: Vec3A, tmin: f32, tmax: f32) -> bool {
         let ray = Ray::new(origin, dir, tmin, tmax);
@@ -124,6 +135,17 @@ impl RayPacket {
         }
     }
 
+    /// Lane `k`'s origin, direction and `[tmin, tmax]` (`tmax = −∞`: unused).
+    #[inline(always)]
+    pub(crate) fn lane(&self, k: usize) -> (Vec3A, Vec3A, f32, f32) {
+        (
+            Vec3A::new(self.o[0][k], self.o[1][k], self.o[2][k]),
+            Vec3A::new(self.d[0][k], self.d[1][k], self.d[2][k]),
+            self.tmin[k],
+            self.tmax[k],
+        )
+    }
+
     /// The point at distance `t` along lane `lane`'s ray.
     pub fn point(&self, lane: usize, t: f32) -> Vec3A {
         let at = |a: usize| self.o[a][lane] + self.d[a][lane] * t;
@@ -159,7 +181,7 @@ impl RayPacket {
     /// `RtTriangle` layout (`e1 = v0 − v1`, `e2 = v2 − v0`, `ng = e1 × e2`):
     /// `(t, u, v)` per lane, `t = ∞` where the lane misses.
     #[inline(always)]
-    fn intersect(&self, tri: &RtTriangle, t: &mut [f32; LANES], u: &mut [f32; LANES], v: &mut [f32; LANES]) {
+    pub(crate) fn intersect(&self, tri: &RtTriangle, t: &mut [f32; LANES], u: &mut [f32; LANES], v: &mut [f32; LANES]) {
         let [o, d] = [&self.o, &self.d];
         for k in 0..LANES {
             let c = [tri.v0.x - o[0][k], tri.v0.y - o[1][k], tri.v0.z - o[2][k]];
@@ -411,19 +433,29 @@ struct NearestLeaf<'a> {
 impl Leaf for NearestLeaf<'_> {
     #[inline(always)]
     fn visit(&mut self, range: std::ops::Range<usize>, live: &mut RayPacket) -> bool {
-        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
         for local in range {
-            live.intersect(&self.tris[local], &mut t, &mut u, &mut v);
-            for k in 0..LANES {
-                if t[k] < live.tmax[k] {
-                    live.tmax[k] = t[k];
-                    self.hits.t[k] = t[k];
-                    self.hits.triangle[k] = local as u32;
-                    self.hits.uv[k] = Vec2::new(u[k], v[k]);
-                }
-            }
+            keep_nearest(live, &mut self.hits, local as u32, &self.tris[local]);
         }
         true
+    }
+}
+
+/// Test triangle `local` (BVH order) against every lane and keep it where
+/// it is the nearest hit so far, shortening the lane's `tmax`. Of two hits
+/// at the same `t` the smaller index wins, so the result does not depend on
+/// the order triangles are tested in (the BVH's and the screen bins' agree).
+#[inline(always)]
+pub(crate) fn keep_nearest(live: &mut RayPacket, hits: &mut PacketHits, local: u32, tri: &RtTriangle) {
+    let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    live.intersect(tri, &mut t, &mut u, &mut v);
+    for k in 0..LANES {
+        let tie = t[k] == live.tmax[k] && t[k] < f32::INFINITY && local < hits.triangle[k];
+        if t[k] < live.tmax[k] || tie {
+            live.tmax[k] = t[k];
+            hits.t[k] = t[k];
+            hits.triangle[k] = local;
+            hits.uv[k] = Vec2::new(u[k], v[k]);
+        }
     }
 }
 

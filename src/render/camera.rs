@@ -44,6 +44,21 @@ impl PinholeCamera {
         (self.forward + self.right * sx + self.up * sy).normalize()
     }
 
+    /// Image size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width as u32, self.height as u32)
+    }
+
+    /// Eye, image right, image up and view axis (unit), as rays use them.
+    pub fn axes(&self) -> (Vec3A, Vec3A, Vec3A, Vec3A) {
+        (self.origin, self.right, self.up, self.forward)
+    }
+
+    /// Half-extents of the image plane at distance 1.
+    pub fn half_extents(&self) -> (f32, f32) {
+        (self.half_w, self.half_h)
+    }
+
     /// The view axis.
     pub fn forward(&self) -> Vec3A {
         self.forward

@@ -3,8 +3,10 @@
 
 pub mod accel;
 pub mod camera;
+pub mod light_grid;
 pub mod mesh;
 pub mod sampler;
+pub mod screen_bins;
 pub mod shade;
 
 use crate::path::CameraPose;
@@ -14,6 +16,7 @@ use camera::PinholeCamera;
 use glam::Vec3A;
 use mesh::Mesh;
 use rayon::prelude::*;
+use screen_bins::ScreenBins;
 use shade::PacketDims;
 pub use shade::{RayCounts, World};
 use std::time::Duration;
@@ -32,6 +35,14 @@ pub(crate) fn use_avx2() -> bool {
 /// Tile side in pixels: small enough to balance two cores on small frames,
 /// large enough that scheduling costs nothing.
 const TILE: u32 = 16;
+
+/// What a frame's camera rays need: the camera, and the frame's screen
+/// bins when the frame has them (else the BVH answers).
+#[derive(Clone, Copy)]
+pub struct FrameView<'a> {
+    pub cam: &'a PinholeCamera,
+    pub bins: Option<&'a ScreenBins>,
+}
 
 /// A rendered tile: `(premultiplied RGBA, depth)` per pixel, and its rays.
 type Tile = (Vec<([f32; 4], f32)>, RayCounts);
@@ -62,6 +73,8 @@ pub struct Renderer {
     /// How long the BVH build took.
     pub build_time: Duration,
     pattern: sampler::Cmj,
+    /// The last frame's screen bins, whose buffers the next frame reuses.
+    recycled_bins: std::sync::Mutex<Option<ScreenBins>>,
 }
 
 impl Renderer {
@@ -73,6 +86,7 @@ impl Renderer {
             fov_y,
             build_time,
             pattern: sampler::Cmj::new(settings.samples),
+            recycled_bins: std::sync::Mutex::new(None),
         }
     }
 
@@ -90,12 +104,24 @@ impl Renderer {
     pub fn render(&self, frame: usize, pose: CameraPose) -> (FrameImage, RayCounts) {
         let (w, h) = (self.world.settings().width, self.world.settings().height);
         let cam = self.camera(pose);
+        let recycled = self.recycled_bins.lock().ok().and_then(|mut b| b.take());
+        let bins = ScreenBins::build(&self.world.accel, &cam, self.world.bounding_radius(), recycled);
         let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
             .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
             .collect();
         let done: Vec<_> = tiles
             .par_iter()
-            .map(|&(x0, y0)| self.tile(frame as u64, &cam, x0, y0))
+            .map(|&(x0, y0)| {
+                self.tile(
+                    frame as u64,
+                    FrameView {
+                        cam: &cam,
+                        bins: bins.as_ref(),
+                    },
+                    x0,
+                    y0,
+                )
+            })
             .collect();
 
         let mut image = FrameImage {
@@ -104,6 +130,9 @@ impl Renderer {
             rgba: vec![[0.0; 4]; (w * h) as usize],
             depth: vec![f32::INFINITY; (w * h) as usize],
         };
+        if let Ok(mut slot) = self.recycled_bins.lock() {
+            *slot = bins;
+        }
         let mut rays = RayCounts::default();
         for ((x0, y0), (pixels, counts)) in tiles.iter().zip(done) {
             rays += counts;
@@ -119,13 +148,13 @@ impl Renderer {
     }
 
     /// One tile's pixels, row-major within the tile.
-    fn tile(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
+    fn tile(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
         #[cfg(target_arch = "x86_64")]
         if crate::render::use_avx2() {
             // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.tile_avx2(frame, cam, x0, y0) };
+            return unsafe { self.tile_avx2(frame, view, x0, y0) };
         }
-        self.tile_any(frame, cam, x0, y0)
+        self.tile_any(frame, view, x0, y0)
     }
 
     /// The same code compiled for AVX2: the sampling and shading loops are
@@ -133,12 +162,12 @@ impl Renderer {
     /// multiply-add; every operation exactly rounded either way).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn tile_avx2(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
-        self.tile_any(frame, cam, x0, y0)
+    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
+        self.tile_any(frame, view, x0, y0)
     }
 
     #[inline(always)]
-    fn tile_any(&self, frame: u64, cam: &PinholeCamera, x0: u32, y0: u32) -> Tile {
+    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
         let (w, h) = (self.world.settings().width, self.world.settings().height);
         let mut rays = RayCounts::default();
         let mut out = Vec::with_capacity((TILE * TILE) as usize);
@@ -146,7 +175,7 @@ impl Renderer {
         let mut light_u = vec![[[0.0; 2]; LANES]; self.world.settings().lights.len()];
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                out.push(self.pixel(frame, cam, x, y, &mut light_u, &mut rays));
+                out.push(self.pixel(frame, view, x, y, &mut light_u, &mut rays));
             }
         }
         (out, rays)
@@ -156,7 +185,7 @@ impl Renderer {
     fn pixel(
         &self,
         frame: u64,
-        cam: &PinholeCamera,
+        view: FrameView,
         x: u32,
         y: u32,
         light_u: &mut [[[f32; 2]; LANES]],
@@ -174,7 +203,8 @@ impl Renderer {
             let offsets = pattern.samples(first, pos_seed);
             let dirs = std::array::from_fn(|k| {
                 let [ux, uy] = offsets[k];
-                cam.direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
+                view.cam
+                    .direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
             });
             for (i, (u, light)) in light_u.iter_mut().zip(&self.world.settings().lights).enumerate() {
                 // A point light direction needs no random numbers.
@@ -188,10 +218,7 @@ impl Renderer {
                 [[0.0; 2]; LANES]
             };
             let dims = PacketDims { sky, lights: light_u };
-            for sample in &self
-                .world
-                .sample_packet(cam.origin, &dirs, lanes, cam.forward(), &dims, rays)[..lanes]
-            {
+            for sample in &self.world.sample_packet(view, (x, y), &dirs, lanes, &dims, rays)[..lanes] {
                 color += sample.color;
                 alpha += sample.alpha;
                 depth = depth.min(sample.depth);

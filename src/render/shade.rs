@@ -6,7 +6,9 @@
 //! shadow ray per light towards a point on the light's disc, and (with
 //! ambient occlusion) one cosine-distributed sky ray.
 
+use super::FrameView;
 use super::accel::{Accel, LANES, PacketHits, RayPacket};
+use super::light_grid::LightGrid;
 use super::mesh::Mesh;
 use crate::scene::RenderSettings;
 use glam::Vec3A;
@@ -35,6 +37,9 @@ pub struct World {
     settings: RenderSettings,
     /// Radiance of the ground as seen by sky rays from the mesh (lit, unshadowed).
     ground_radiance: Vec3A,
+    /// Per light, the grid that answers its shadow rays when they all share
+    /// one direction (a light without extent); else the BVH does.
+    light_grids: Vec<Option<LightGrid>>,
 }
 
 /// One camera sample's result.
@@ -94,7 +99,13 @@ impl World {
             .iter()
             .map(|l| Vec3A::from(l.irradiance) * l.direction[1].max(0.0) / PI)
             .sum();
+        let light_grids = settings
+            .lights
+            .iter()
+            .map(|l| (l.angular_radius == 0.0).then(|| LightGrid::build(&accel, Vec3A::from(l.direction))))
+            .collect();
         World {
+            light_grids,
             ground_radiance: Vec3A::from(settings.ground_color) * (sky + sun),
             mesh,
             accel,
@@ -112,24 +123,29 @@ impl World {
         self.radius
     }
 
-    /// Trace the first `lanes` camera samples from `origin` along the unit
-    /// `dirs`; `forward` is the camera's view axis (for depth).
+    /// Trace the first `lanes` camera samples of pixel `(x, y)` from the
+    /// camera of `view` along the unit `dirs`; the frame's screen bins, when
+    /// it has them, answer the camera rays (with the BVH's answer).
     #[inline(always)]
     pub fn sample_packet(
         &self,
-        origin: Vec3A,
+        view: FrameView,
+        (x, y): (u32, u32),
         dirs: &[Vec3A; LANES],
         lanes: usize,
-        forward: Vec3A,
         dims: &PacketDims,
         rays: &mut RayCounts,
     ) -> [Sample; LANES] {
+        let (origin, forward) = (view.cam.origin, view.cam.forward());
         let mut primary = RayPacket::default();
         for (k, d) in dirs.iter().enumerate().take(lanes) {
             primary.set(k, origin, *d, 0.0, f32::INFINITY);
         }
         rays.primary += lanes as u64;
-        let hits = self.accel.closest_packet(&primary);
+        let hits = match view.bins {
+            Some(bins) => bins.closest_packet(&self.accel, x, y, &mut primary),
+            None => self.accel.closest_packet(&primary),
+        };
         // Loops rather than `array::from_fn`: closures do not inherit the
         // caller's `#[target_feature]`.
         let mut surfaces: [Option<Surface>; LANES] = [None; LANES];
@@ -138,7 +154,7 @@ impl World {
         }
 
         let mut irradiance = [Vec3A::ZERO; LANES];
-        for (light, u) in self.settings.lights.iter().zip(dims.lights) {
+        for (i, (light, u)) in self.settings.lights.iter().zip(dims.lights).enumerate() {
             let mut shadow = RayPacket::default();
             let mut cosines = [0.0f32; LANES];
             for (k, s) in surfaces.iter().enumerate() {
@@ -154,7 +170,7 @@ impl World {
                     rays.shadow += 1;
                 }
             }
-            let occluded = self.accel.occluded_packet(&shadow);
+            let occluded = self.occluded_towards_light(i, &shadow);
             for k in 0..LANES {
                 if cosines[k] > 0.0 && occluded & (1 << k) == 0 {
                     irradiance[k] += Vec3A::from(light.irradiance) * cosines[k];
@@ -179,6 +195,17 @@ impl World {
             }
         }
         out
+    }
+
+    /// Per lane, whether the shadow ray towards light `light` is blocked:
+    /// by its grid where it has one (the same answer as the BVH's), else by
+    /// the BVH.
+    #[inline(always)]
+    pub fn occluded_towards_light(&self, light: usize, packet: &RayPacket) -> u32 {
+        match &self.light_grids[light] {
+            Some(grid) => grid.occluded_packet(&self.accel, packet),
+            None => self.accel.occluded_packet(packet),
+        }
     }
 
     /// Where a secondary ray from `s` starts: off the surface, on the viewer's side.

@@ -1,0 +1,234 @@
+//! Shadow rays towards a directional light without extent, answered by a
+//! grid on the plane perpendicular to the light instead of the BVH.
+//!
+//! All such rays share the direction `L`, so the points `o + tL` of a ray
+//! from `o` all project along `L` to one point `(o·a, o·b)` of the plane
+//! spanned by `a, b ⟂ L`. A triangle can block the ray only if its own
+//! projection contains that point. The grid bins each triangle's projected
+//! bounding box (widened by [`MARGIN_REL`] for rounding) once per run; a ray
+//! tests only the triangles of its cell, with the BVH's own triangle test,
+//! so it gets the BVH's answer: every triangle it can hit is in its cell,
+//! and a hit is the same computation either way. Within a cell, triangles
+//! are sorted by how far they reach towards the light (`v·L`), so a ray
+//! stops at the first one that lies wholly behind its origin.
+
+use super::accel::{Accel, LANES, RayPacket};
+use glam::Vec3A;
+use obvhs::rt_triangle::RtTriangle;
+use rayon::prelude::*;
+
+/// How much each projected box and height is widened, relative to the
+/// mesh's extent: far above f32 rounding of the projections (1e-7
+/// relative), far below a triangle's size.
+const MARGIN_REL: f32 = 1e-4;
+/// Cells per triangle. Few and large, so that the 16 shadow rays of a
+/// pixel mostly share one cell and are tested together (with 2 per
+/// triangle they spread over 5 cells on the 871k dragon); 0.03–3 measured
+/// alike within this machine's noise, 0.3 best on the 871k dragon.
+const CELLS_PER_TRIANGLE: f32 = 0.3;
+/// The most cells along one side of the grid.
+const MAX_SIDE: usize = 4096;
+
+pub struct LightGrid {
+    dir: Vec3A,
+    a: Vec3A,
+    b: Vec3A,
+    /// Lower corner of the grid on the plane, and cells per unit length.
+    lo: [f32; 2],
+    inv_cell: f32,
+    nx: usize,
+    ny: usize,
+    margin: f32,
+    /// Cell `c` holds `entries[start[c]..start[c + 1]]`.
+    start: Vec<u32>,
+    /// Triangle indices (BVH order) and how far each reaches towards the light.
+    entries: Vec<(u32, f32)>,
+}
+
+/// An orthonormal pair perpendicular to the unit `n` (Duff et al. 2017).
+fn perpendicular(n: Vec3A) -> (Vec3A, Vec3A) {
+    let sign = 1f32.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    (
+        Vec3A::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+        Vec3A::new(b, sign + n.y * n.y * a, -n.y),
+    )
+}
+
+impl LightGrid {
+    /// Bin the triangles of `accel` for rays along the unit `dir`.
+    pub fn build(accel: &Accel, dir: Vec3A) -> LightGrid {
+        let tris = accel.triangles();
+        let (a, b) = perpendicular(dir);
+        // RtTriangle keeps v0, e1 = v0 − v1 and e2 = v2 − v0.
+        let corners = |t: &RtTriangle| [t.v0, t.v0 - t.e1, t.v0 + t.e2];
+        let boxes: Vec<([f32; 4], f32)> = tris
+            .par_iter()
+            .map(|t| {
+                let mut bx = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+                let mut top = f32::NEG_INFINITY;
+                for v in corners(t) {
+                    let (x, y) = (v.dot(a), v.dot(b));
+                    bx = [bx[0].min(x), bx[1].min(y), bx[2].max(x), bx[3].max(y)];
+                    top = top.max(v.dot(dir));
+                }
+                (bx, top)
+            })
+            .collect();
+        let mut lo = [f32::INFINITY; 2];
+        let mut hi = [f32::NEG_INFINITY; 2];
+        for (bx, _) in &boxes {
+            lo = [lo[0].min(bx[0]), lo[1].min(bx[1])];
+            hi = [hi[0].max(bx[2]), hi[1].max(bx[3])];
+        }
+        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f32::MIN_POSITIVE);
+        let margin = MARGIN_REL * extent;
+        let lo = [lo[0] - margin, lo[1] - margin];
+        let (w, h) = (hi[0] - lo[0] + margin, hi[1] - lo[1] + margin);
+        let cells = (tris.len() as f32 * CELLS_PER_TRIANGLE).max(1.0);
+        let inv_cell = (cells / (w * h).max(f32::MIN_POSITIVE)).sqrt();
+        let inv_cell = inv_cell.min(MAX_SIDE as f32 / w).min(MAX_SIDE as f32 / h);
+        let nx = ((w * inv_cell).ceil() as usize).clamp(1, MAX_SIDE);
+        let ny = ((h * inv_cell).ceil() as usize).clamp(1, MAX_SIDE);
+        let span = |bx: &[f32; 4]| {
+            let cell = |v: f32, o: f32, n: usize| (((v - o) * inv_cell).floor().max(0.0) as usize).min(n - 1);
+            (
+                cell(bx[0] - margin, lo[0], nx),
+                cell(bx[2] + margin, lo[0], nx),
+                cell(bx[1] - margin, lo[1], ny),
+                cell(bx[3] + margin, lo[1], ny),
+            )
+        };
+        let mut start = vec![0u32; nx * ny + 1];
+        for (bx, _) in &boxes {
+            let (x0, x1, y0, y1) = span(bx);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    start[y * nx + x + 1] += 1;
+                }
+            }
+        }
+        for c in 0..nx * ny {
+            start[c + 1] += start[c];
+        }
+        let mut fill: Vec<u32> = start[..nx * ny].to_vec();
+        let mut entries = vec![(0u32, 0f32); start[nx * ny] as usize];
+        for (i, (bx, top)) in boxes.iter().enumerate() {
+            let (x0, x1, y0, y1) = span(bx);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = y * nx + x;
+                    entries[fill[c] as usize] = (i as u32, *top + margin);
+                    fill[c] += 1;
+                }
+            }
+        }
+        // Sort each cell by reach towards the light, farthest first.
+        let mut cells: Vec<&mut [(u32, f32)]> = Vec::with_capacity(nx * ny);
+        let mut rest = entries.as_mut_slice();
+        for c in 0..nx * ny {
+            let (cell, tail) = rest.split_at_mut((start[c + 1] - start[c]) as usize);
+            cells.push(cell);
+            rest = tail;
+        }
+        cells
+            .par_iter_mut()
+            .for_each(|cell| cell.sort_unstable_by(|p, q| q.1.total_cmp(&p.1).then(p.0.cmp(&q.0))));
+        LightGrid {
+            dir,
+            a,
+            b,
+            lo,
+            inv_cell,
+            nx,
+            ny,
+            margin,
+            start,
+            entries,
+        }
+    }
+
+    /// The cell of a point's projection, if it is on the grid.
+    #[inline(always)]
+    fn cell(&self, o: Vec3A) -> Option<usize> {
+        let x = (o.dot(self.a) - self.lo[0]) * self.inv_cell;
+        let y = (o.dot(self.b) - self.lo[1]) * self.inv_cell;
+        // NaN fails too.
+        if x >= 0.0 && y >= 0.0 && x < self.nx as f32 && y < self.ny as f32 {
+            Some((y as usize).min(self.ny - 1) * self.nx + (x as usize).min(self.nx - 1))
+        } else {
+            None
+        }
+    }
+
+    /// Per lane, whether anything lies along its ray (bit k set: occluded).
+    /// Every live lane's direction must be the grid's.
+    /// The same answer as [`Accel::occluded_packet`].
+    pub fn occluded_packet(&self, accel: &Accel, packet: &RayPacket) -> u32 {
+        let tris = accel.triangles();
+        #[cfg(target_arch = "x86_64")]
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
+            return unsafe { self.occluded_packet_avx2(tris, packet) };
+        }
+        self.occluded_packet_any(tris, packet)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn occluded_packet_avx2(&self, tris: &[RtTriangle], packet: &RayPacket) -> u32 {
+        self.occluded_packet_any(tris, packet)
+    }
+
+    #[inline(always)]
+    fn occluded_packet_any(&self, tris: &[RtTriangle], packet: &RayPacket) -> u32 {
+        let mut cell = [usize::MAX; LANES];
+        let mut height = [0f32; LANES];
+        let mut todo = 0u32;
+        for k in 0..LANES {
+            let (o, d, tmin, tmax) = packet.lane(k);
+            // Unused lanes have tmax = −∞ (NaN would fail too).
+            if tmax.partial_cmp(&tmin).is_none_or(|o| o.is_lt()) {
+                continue;
+            }
+            debug_assert_eq!(d, self.dir);
+            if let Some(c) = self.cell(o) {
+                cell[k] = c;
+                height[k] = o.dot(self.dir) + tmin - self.margin;
+                todo |= 1 << k;
+            }
+        }
+        let mut occluded = 0u32;
+        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        while todo != 0 {
+            let c = cell[todo.trailing_zeros() as usize];
+            let mut group = 0u32;
+            let mut lowest = f32::INFINITY;
+            for k in 0..LANES {
+                if todo >> k & 1 == 1 && cell[k] == c {
+                    group |= 1 << k;
+                    lowest = lowest.min(height[k]);
+                }
+            }
+            todo &= !group;
+            for &(tri, top) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize] {
+                // This and every later triangle lies wholly behind every origin.
+                if top < lowest {
+                    break;
+                }
+                packet.intersect(&tris[tri as usize], &mut t, &mut u, &mut v);
+                let mut hit = 0u32;
+                for (k, &tk) in t.iter().enumerate() {
+                    hit |= u32::from(tk < f32::INFINITY) << k;
+                }
+                occluded |= hit & group;
+                group &= !hit;
+                if group == 0 {
+                    break;
+                }
+            }
+        }
+        occluded
+    }
+}

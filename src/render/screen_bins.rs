@@ -1,0 +1,237 @@
+//! Camera rays answered by binning the triangles on the image instead of
+//! walking the BVH.
+//!
+//! Every camera ray of a pinhole starts at the eye, so the points it can
+//! hit all project to the one image point its direction was made from. A
+//! triangle wholly in front of the eye projects to the triangle of its
+//! vertices' projections, so only rays whose image point lies in that
+//! triangle's bounding box can hit it. Each frame, every triangle's
+//! projected box, widened by [`MARGIN_PX`] for rounding and by the reach of
+//! a pixel's samples (the tent filter spreads them over `[x − ½, x + 1½)`),
+//! is binned to the pixels it touches; a pixel's rays test only its bin,
+//! with the BVH's own triangle test and the BVH's rule for ties (the
+//! smaller triangle index wins), so they find the BVH's nearest hit.
+//! Triangles that reach behind the eye are tested by every pixel. Bins are
+//! sorted near to far by the triangles' nearest depth, so a packet stops
+//! once every ray has a hit nearer than the next triangle can be.
+
+use super::accel::{Accel, LANES, PacketHits, RayPacket, keep_nearest};
+use super::camera::PinholeCamera;
+use glam::{Vec2, Vec3A};
+use rayon::prelude::*;
+
+/// How far (pixels) each projected box is widened: far above the rounding
+/// of the f32 projection (about 1e-4 px at 4k), far below a pixel.
+const MARGIN_PX: f32 = 0.01;
+/// How far a pixel's samples reach past its own square, in pixels.
+const SAMPLE_REACH: f32 = 0.5;
+/// Depths are compared with this relative slack (f32 rounding of `t·(d·f)`
+/// and of the vertices' depths is about 1e-7 relative).
+const DEPTH_SLACK: f32 = 1e-5;
+/// Triangles reaching within this depth of the eye (relative to the
+/// mesh's extent) are tested by every pixel rather than projected.
+const NEAR_REL: f32 = 1e-4;
+/// Beyond this many bin entries per pixel, or this many triangles tested
+/// everywhere, binning would cost more than it saves: the BVH traces the
+/// frame instead.
+const MAX_ENTRIES_PER_PIXEL: usize = 64;
+const MAX_EVERYWHERE: usize = 64;
+
+/// One frame's bins.
+pub struct ScreenBins {
+    width: u32,
+    forward: Vec3A,
+    /// Pixel `p` holds `entries[start[p]..start[p + 1]]`.
+    start: Vec<u32>,
+    /// BVH-order triangle index and nearest depth (minus slack).
+    entries: Vec<(u32, f32)>,
+    /// Triangles every pixel tests (they reach behind the eye).
+    everywhere: Vec<u32>,
+    /// Scratch: every triangle's place this frame, kept for its buffer.
+    placed: Vec<Placed>,
+}
+
+/// One triangle's place on the image: its pixel range `[x0, x1] × [y0, y1]`
+/// and nearest depth (minus slack); `x0 = u32::MAX` marks one that reaches
+/// behind the eye and is tested everywhere.
+#[derive(Clone, Copy)]
+struct Placed {
+    z: f32,
+    triangle: u32,
+    pixels: [u32; 4],
+}
+
+const EVERYWHERE: u32 = u32::MAX;
+
+impl ScreenBins {
+    /// Bin the triangles of `accel` for `cam`; `None` when the BVH is the
+    /// better engine for this frame (see [`MAX_ENTRIES_PER_PIXEL`]).
+    /// `recycled` (the previous frame's bins) lends its buffers, so that a
+    /// sequence does not allocate and fault in fresh memory every frame.
+    pub fn build(accel: &Accel, cam: &PinholeCamera, extent: f32, recycled: Option<ScreenBins>) -> Option<ScreenBins> {
+        let tris = accel.triangles();
+        let (w, h) = cam.size();
+        let (origin, right, up, forward) = cam.axes();
+        let (half_w, half_h) = cam.half_extents();
+        let (sx, sy) = (w as f32 / (2.0 * half_w), h as f32 / (2.0 * half_h));
+        let near = NEAR_REL * extent;
+        let mut bins = recycled.unwrap_or(ScreenBins {
+            width: w,
+            forward,
+            start: Vec::new(),
+            entries: Vec::new(),
+            everywhere: Vec::new(),
+            placed: Vec::new(),
+        });
+        bins.width = w;
+        bins.forward = forward;
+        let place = |(i, t): (usize, &obvhs::rt_triangle::RtTriangle)| -> Option<Placed> {
+            let vs = [t.v0, t.v0 - t.e1, t.v0 + t.e2];
+            let mut z_min = f32::INFINITY;
+            let mut z_max = f32::NEG_INFINITY;
+            let mut b = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
+            for v in vs {
+                let d = v - origin;
+                let z = d.dot(forward);
+                z_min = z_min.min(z);
+                z_max = z_max.max(z);
+                let px = (d.dot(right) / z + half_w) * sx;
+                let py = (half_h - d.dot(up) / z) * sy;
+                b = [b[0].min(px), b[1].min(py), b[2].max(px), b[3].max(py)];
+            }
+            // Wholly behind the eye (NaN counts as off too).
+            if z_max.partial_cmp(&-near).is_none_or(|o| o.is_le()) {
+                return None;
+            }
+            if z_min.partial_cmp(&near).is_none_or(|o| o.is_le()) || !b.iter().all(|v| v.is_finite()) {
+                return Some(Placed {
+                    z: f32::NEG_INFINITY,
+                    triangle: i as u32,
+                    pixels: [EVERYWHERE; 4],
+                });
+            }
+            // Pixels x whose samples [x − ½, x + 1½) meet [b0, b2].
+            let lo_x = (b[0] - MARGIN_PX - 1.0 - SAMPLE_REACH).ceil();
+            let hi_x = (b[2] + MARGIN_PX + SAMPLE_REACH).floor();
+            let lo_y = (b[1] - MARGIN_PX - 1.0 - SAMPLE_REACH).ceil();
+            let hi_y = (b[3] + MARGIN_PX + SAMPLE_REACH).floor();
+            if hi_x < 0.0 || hi_y < 0.0 || lo_x > (w - 1) as f32 || lo_y > (h - 1) as f32 {
+                return None;
+            }
+            let clamp = |v: f32, n: u32| v.clamp(0.0, (n - 1) as f32) as u32;
+            Some(Placed {
+                z: z_min * (1.0 - DEPTH_SLACK),
+                triangle: i as u32,
+                pixels: [clamp(lo_x, w), clamp(hi_x, w), clamp(lo_y, h), clamp(hi_y, h)],
+            })
+        };
+        bins.placed.clear();
+        bins.placed.par_extend(tris.par_iter().enumerate().filter_map(place));
+        // Near to far, so that each bin is filled in depth order; those
+        // tested everywhere (depth −∞) come first.
+        bins.placed
+            .par_sort_unstable_by(|a, b| a.z.total_cmp(&b.z).then(a.triangle.cmp(&b.triangle)));
+        let everywhere = bins.placed.partition_point(|p| p.pixels[0] == EVERYWHERE);
+        if everywhere > MAX_EVERYWHERE {
+            return None;
+        }
+        bins.everywhere.clear();
+        bins.everywhere
+            .extend(bins.placed[..everywhere].iter().map(|p| p.triangle));
+        let placed = &bins.placed[everywhere..];
+        let pixels = (w * h) as usize;
+        bins.start.clear();
+        bins.start.resize(pixels + 1, 0);
+        let mut total = 0usize;
+        for p in placed {
+            let [x0, x1, y0, y1] = p.pixels;
+            for y in y0..=y1 {
+                for c in &mut bins.start[(y * w + x0) as usize + 1..=(y * w + x1) as usize + 1] {
+                    *c += 1;
+                }
+            }
+            total += ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize;
+            if total > MAX_ENTRIES_PER_PIXEL * pixels {
+                return None;
+            }
+        }
+        for p in 0..pixels {
+            bins.start[p + 1] += bins.start[p];
+        }
+        // Each bin is filled from its start; `start[p]` walks forward and
+        // ends at the next bin's start, so shifting it back restores it.
+        bins.entries.resize(total, (0, 0.0));
+        for p in placed {
+            let [x0, x1, y0, y1] = p.pixels;
+            for y in y0..=y1 {
+                for q in (y * w + x0) as usize..=(y * w + x1) as usize {
+                    let at = &mut bins.start[q];
+                    bins.entries[*at as usize] = (p.triangle, p.z);
+                    *at += 1;
+                }
+            }
+        }
+        bins.start.copy_within(0..pixels, 1);
+        bins.start[0] = 0;
+        Some(bins)
+    }
+
+    /// The nearest hits of a packet of camera rays of pixel `(x, y)`: the
+    /// same as [`Accel::closest_packet`]'s. The packet's rays are shortened
+    /// to their hits (taking it by reference saves copying it).
+    pub fn closest_packet(&self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket) -> PacketHits {
+        #[cfg(target_arch = "x86_64")]
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
+            return unsafe { self.closest_packet_avx2(accel, x, y, packet) };
+        }
+        self.closest_packet_any(accel, x, y, packet)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn closest_packet_avx2(&self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket) -> PacketHits {
+        self.closest_packet_any(accel, x, y, packet)
+    }
+
+    #[inline(always)]
+    fn closest_packet_any(&self, accel: &Accel, x: u32, y: u32, live: &mut RayPacket) -> PacketHits {
+        let tris = accel.triangles();
+        let mut hits = PacketHits {
+            t: [f32::INFINITY; LANES],
+            triangle: [u32::MAX; LANES],
+            uv: [Vec2::ZERO; LANES],
+        };
+        // Per lane, the depth along the view axis per unit of t; unused
+        // lanes count as done.
+        let mut cos = [0f32; LANES];
+        let mut unused = [false; LANES];
+        for k in 0..LANES {
+            let (_, d, tmin, tmax) = live.lane(k);
+            unused[k] = tmax.partial_cmp(&tmin).is_none_or(|o| o.is_lt());
+            cos[k] = d.dot(self.forward);
+        }
+        for &local in &self.everywhere {
+            keep_nearest(live, &mut hits, local, &tris[local as usize]);
+        }
+        let p = (y * self.width + x) as usize;
+        for &(local, z) in &self.entries[self.start[p] as usize..self.start[p + 1] as usize] {
+            // Stop when every lane has a hit nearer than this triangle (and
+            // every later one) reaches.
+            let mut done = true;
+            for k in 0..LANES {
+                done &= unused[k] | (hits.t[k] * cos[k] < z);
+            }
+            if done {
+                break;
+            }
+            keep_nearest(live, &mut hits, local, &tris[local as usize]);
+        }
+        for k in 0..LANES {
+            if hits.t[k].is_finite() {
+                hits.triangle[k] = accel.mesh_index(hits.triangle[k]);
+            }
+        }
+        hits
+    }
+}
