@@ -136,11 +136,13 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         let light = Vec3A::from(settings.lights[0].direction);
         let mut prim = Vec::new();
         let mut shadow = Vec::new();
+        // As the renderer does, each frame's bins reuse the last one's buffers.
+        let mut recycled = None;
         for _ in 0..args.frames {
             let (mut prim_s, mut shadow_s, mut shadow_rays) = (0.0, 0.0, 0usize);
             // The frame's screen bins are part of what camera rays cost.
             let t = Instant::now();
-            let bins = pool.install(|| ScreenBins::build(&world.accel, &cam, world.bounding_radius(), None));
+            let bins = pool.install(|| ScreenBins::build(&world.accel, &cam, world.bounding_radius(), recycled.take()));
             prim_s += t.elapsed().as_secs_f64();
             for row0 in (0..h).step_by(ROWS_PER_CHUNK as usize) {
                 let rows = ROWS_PER_CHUNK.min(h - row0);
@@ -207,6 +209,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             }
             prim.push(f64::from(w * h * spp) / prim_s / 1e6);
             shadow.push(shadow_rays as f64 / shadow_s / 1e6);
+            recycled = bins;
         }
         // Whole frames, shading included.
         let mut frame_secs = Vec::new();
