@@ -13,6 +13,7 @@
 //! stops at the first one that lies wholly behind its origin.
 
 use super::accel::{Accel, LANES, RayPacket};
+use super::shade::basis;
 use glam::Vec3A;
 use obvhs::rt_triangle::RtTriangle;
 use rayon::prelude::*;
@@ -45,22 +46,11 @@ pub struct LightGrid {
     entries: Vec<(u32, f32)>,
 }
 
-/// An orthonormal pair perpendicular to the unit `n` (Duff et al. 2017).
-fn perpendicular(n: Vec3A) -> (Vec3A, Vec3A) {
-    let sign = 1f32.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    (
-        Vec3A::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
-        Vec3A::new(b, sign + n.y * n.y * a, -n.y),
-    )
-}
-
 impl LightGrid {
     /// Bin the triangles of `accel` for rays along the unit `dir`.
     pub fn build(accel: &Accel, dir: Vec3A) -> LightGrid {
         let tris = accel.triangles();
-        let (a, b) = perpendicular(dir);
+        let (a, b) = basis(dir);
         // RtTriangle keeps v0, e1 = v0 − v1 and e2 = v2 − v0.
         let corners = |t: &RtTriangle| [t.v0, t.v0 - t.e1, t.v0 + t.e2];
         let boxes: Vec<([f32; 4], f32)> = tris

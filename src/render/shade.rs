@@ -297,7 +297,7 @@ impl World {
 
 /// An orthonormal basis `(t, b)` with `n` (Duff et al. 2017, branchless).
 #[inline(always)]
-fn basis(n: Vec3A) -> (Vec3A, Vec3A) {
+pub(crate) fn basis(n: Vec3A) -> (Vec3A, Vec3A) {
     let sign = 1f32.copysign(n.z);
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
