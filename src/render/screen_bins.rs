@@ -31,10 +31,11 @@ const DEPTH_SLACK: f32 = 1e-5;
 /// Triangles reaching within this depth of the eye (relative to the
 /// mesh's extent) are tested by every pixel rather than projected.
 const NEAR_REL: f32 = 1e-4;
-/// Beyond this many bin entries per pixel, or this many triangles tested
-/// everywhere, binning would cost more than it saves: the BVH traces the
-/// frame instead.
-const MAX_ENTRIES_PER_PIXEL: usize = 64;
+/// Beyond this many bin entries per pixel (8 bytes each: at most 192 bytes
+/// a pixel, beside the frame's own 20; the 871k dragon at 1280×720 needs
+/// 10), or this many triangles tested everywhere, binning would cost more
+/// than it saves: the BVH traces the frame instead.
+const MAX_ENTRIES_PER_PIXEL: usize = 24;
 const MAX_EVERYWHERE: usize = 64;
 
 /// One frame's bins.
