@@ -44,11 +44,13 @@ fn camera(position: DVec3, width: u32, height: u32) -> PinholeCamera {
 }
 
 /// Camera rays: every `step`-th pixel, 16 samples spread over the reach of
-/// the tent filter, bins against the BVH. Returns the hits compared.
-fn check_camera_rays(accel: &Accel, cam: &PinholeCamera, step: u32, rng: &mut Rng) -> usize {
+/// the tent filter, bins against the BVH; where the bins say a pixel sees
+/// nothing (the renderer then skips it), every BVH ray misses. Returns the
+/// hits compared and the pixels that see nothing.
+fn check_camera_rays(accel: &Accel, cam: &PinholeCamera, step: u32, rng: &mut Rng) -> (usize, usize) {
     let bins = ScreenBins::build(accel, cam, 1.0, None).expect("the frame is binned");
     let (w, h) = cam.size();
-    let mut hits = 0;
+    let (mut hits, mut empty) = (0, 0);
     for y in (0..h).step_by(step as usize) {
         for x in (0..w).step_by(step as usize) {
             let mut p = RayPacket::default();
@@ -60,6 +62,13 @@ fn check_camera_rays(accel: &Accel, cam: &PinholeCamera, step: u32, rng: &mut Rn
                 accel.closest_packet(&p),
                 bins.closest_packet(accel, x, y, &mut p.clone()),
             );
+            if bins.sees_nothing(x, y) {
+                assert!(
+                    a.t.iter().all(|t| t.is_infinite()),
+                    "pixel ({x}, {y}) sees nothing, yet the BVH hits"
+                );
+                empty += 1;
+            }
             for k in 0..LANES {
                 assert_eq!(a.t[k].to_bits(), b.t[k].to_bits(), "pixel ({x}, {y}) lane {k}");
                 if a.t[k].is_finite() {
@@ -70,7 +79,7 @@ fn check_camera_rays(accel: &Accel, cam: &PinholeCamera, step: u32, rng: &mut Rn
             }
         }
     }
-    hits
+    (hits, empty)
 }
 
 /// Shadow rays along `dir`: from points on the mesh (as the renderer
@@ -114,8 +123,16 @@ fn check_mesh(path: &Path, step: u32, scale: u32) {
         (DVec3::new(-1.3, 0.2, 0.9), 200, 200),
         (DVec3::new(0.05, 0.1, 0.6), 160, 90),
     ] {
-        let hits = check_camera_rays(&accel, &camera(position, w * scale, h * scale), step, &mut rng);
+        let (hits, empty) = check_camera_rays(&accel, &camera(position, w * scale, h * scale), step, &mut rng);
         assert!(hits > 1000, "{}: {hits} hits from {position}", path.display());
+        // Seen from afar, most of the frame is empty.
+        if position.length() > 2.0 {
+            assert!(
+                empty * 2 > (w * h / step / step) as usize,
+                "{}: {empty} empty pixels",
+                path.display()
+            );
+        }
     }
     for dir in [
         Vec3A::new(0.5, 1.0, 0.7),

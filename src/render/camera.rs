@@ -1,7 +1,13 @@
 //! The pinhole camera: where f64 camera math meets f32 ray tracing.
 
+use super::sampler::SAMPLE_REACH;
 use crate::path::CameraPose;
 use glam::{DVec3, Vec3A};
+
+/// How far above zero a pixel's least unnormalised direction `y` must be
+/// for [`PinholeCamera::pixel_rays_rise`]: the f32 directions' rounding is
+/// about 1e-7 of their length (≤ 3 for any field of view under 140°).
+const RISE_MARGIN: f64 = 1e-5;
 
 /// A pinhole camera for a `width × height` image with vertical field of view
 /// `fov_y`. Pixel `(x, y)` covers `[x, x+1) × [y, y+1)` with `y` downwards.
@@ -59,6 +65,27 @@ impl PinholeCamera {
         (self.half_w, self.half_h)
     }
 
+    /// Whether every camera ray of pixel `(x, y)` climbs (direction `y >
+    /// 0`), wherever in the pixel's reach ([`SAMPLE_REACH`]) its sample
+    /// falls. A direction's unnormalised `y` is affine in the image point,
+    /// so its least value over the reach is at a corner; it is computed in
+    /// f64 and must clear [`RISE_MARGIN`], far above the f32 rounding of the
+    /// rays' own directions.
+    pub fn pixel_rays_rise(&self, x: u32, y: u32) -> bool {
+        let (f, r, u) = (f64::from(self.forward.y), f64::from(self.right.y), f64::from(self.up.y));
+        let (w, h) = (f64::from(self.width), f64::from(self.height));
+        let reach = f64::from(SAMPLE_REACH);
+        let corners_x = [f64::from(x) - reach, f64::from(x) + 1.0 + reach];
+        let corners_y = [f64::from(y) - reach, f64::from(y) + 1.0 + reach];
+        corners_x.iter().all(|&px| {
+            corners_y.iter().all(|&py| {
+                let sx = (2.0 * px / w - 1.0) * f64::from(self.half_w);
+                let sy = (1.0 - 2.0 * py / h) * f64::from(self.half_h);
+                f + r * sx + u * sy > RISE_MARGIN
+            })
+        })
+    }
+
     /// The view axis.
     pub fn forward(&self) -> Vec3A {
         self.forward
@@ -78,5 +105,44 @@ impl PinholeCamera {
             (sx + 1.0) * 0.5 * f64::from(self.width),
             (1.0 - sy) * 0.5 * f64::from(self.height),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::level_frame;
+    use glam::DQuat;
+
+    #[test]
+    fn rising_pixels_have_only_rising_rays() {
+        // Looking down at the origin from above: the horizon crosses the frame.
+        let position = DVec3::new(0.0, 0.3, 2.0);
+        let frame = level_frame(position.normalize()).unwrap();
+        let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
+        let cam = PinholeCamera::new(pose, 60f64.to_radians(), 64, 48);
+        let mut rising = 0;
+        for y in 0..48 {
+            for x in 0..64 {
+                let rises = cam.pixel_rays_rise(x, y);
+                rising += usize::from(rises);
+                // The extreme sample positions and a grid between them.
+                let lowest = (0..=8)
+                    .flat_map(|i| (0..=8).map(move |j| (i as f32 / 8.0, j as f32 / 8.0)))
+                    .map(|(i, j)| {
+                        let (px, py) = (x as f32 - SAMPLE_REACH + 2.0 * i, y as f32 - SAMPLE_REACH + 2.0 * j);
+                        cam.direction(px, py).y
+                    })
+                    .fold(f32::INFINITY, f32::min);
+                if rises {
+                    assert!(lowest > 0.0, "pixel ({x}, {y})");
+                }
+                // Only pixels within a sample's reach of the horizon are in doubt.
+                if lowest > 0.01 {
+                    assert!(rises, "pixel ({x}, {y})");
+                }
+            }
+        }
+        assert!(rising > 200 && rising < 64 * 48 - 200, "{rising}");
     }
 }

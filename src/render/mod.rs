@@ -192,6 +192,15 @@ impl Renderer {
         rays: &mut RayCounts,
     ) -> ([f32; 4], f32) {
         let n = self.world.settings().samples;
+        // Every sample of such a pixel misses the mesh and (when there is a
+        // ground, which only falling rays reach) the ground: nothing to
+        // sample or shade.
+        if view.bins.is_some_and(|b| b.sees_nothing(x, y))
+            && (!self.world.settings().ground || view.cam.pixel_rays_rise(x, y))
+        {
+            rays.primary += u64::from(n);
+            return ([0.0; 4], f32::INFINITY);
+        }
         let pixel = u64::from(y) * u64::from(self.world.settings().width) + u64::from(x);
         let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));

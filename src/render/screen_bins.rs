@@ -17,14 +17,13 @@
 
 use super::accel::{Accel, LANES, PacketHits, RayPacket, keep_nearest};
 use super::camera::PinholeCamera;
+use super::sampler::SAMPLE_REACH;
 use glam::{Vec2, Vec3A};
 use rayon::prelude::*;
 
 /// How far (pixels) each projected box is widened: far above the rounding
 /// of the f32 projection (about 1e-4 px at 4k), far below a pixel.
 const MARGIN_PX: f32 = 0.01;
-/// How far a pixel's samples reach past its own square, in pixels.
-const SAMPLE_REACH: f32 = 0.5;
 /// Depths are compared with this relative slack (f32 rounding of `t·(d·f)`
 /// and of the vertices' depths is about 1e-7 relative).
 const DEPTH_SLACK: f32 = 1e-5;
@@ -175,6 +174,14 @@ impl ScreenBins {
         bins.start.copy_within(0..pixels, 1);
         bins.start[0] = 0;
         Some(bins)
+    }
+
+    /// Whether no camera ray of pixel `(x, y)` can hit the mesh: its bin is
+    /// empty and no triangle is tested everywhere.
+    #[inline(always)]
+    pub fn sees_nothing(&self, x: u32, y: u32) -> bool {
+        let p = (y * self.width + x) as usize;
+        self.everywhere.is_empty() && self.start[p] == self.start[p + 1]
     }
 
     /// The nearest hits of a packet of camera rays of pixel `(x, y)`: the
