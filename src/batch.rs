@@ -48,13 +48,16 @@ impl Shard {
     }
 }
 
-/// The shard from the environment of a job array, in this order:
-/// `FLYBY_SHARD_INDEX` + `FLYBY_SHARD_COUNT` (a CI matrix or anything else);
-/// Slurm's `SLURM_ARRAY_TASK_ID` with `SLURM_ARRAY_TASK_COUNT` (and
-/// `SLURM_ARRAY_TASK_MIN`, so `--array=1-8` works too); Kubernetes Indexed
-/// Jobs' `JOB_COMPLETION_INDEX` with `FLYBY_SHARD_COUNT` (set it to the
-/// Job's `completions`).
-pub fn shard_from_env(var: impl Fn(&str) -> Option<String>) -> Result<Shard, String> {
+/// The shard from the environment of a job array. The index comes from,
+/// in this order, `FLYBY_SHARD_INDEX` (a CI matrix or anything else),
+/// Slurm's `SLURM_ARRAY_TASK_ID`, or a Kubernetes Indexed Job's
+/// `JOB_COMPLETION_INDEX`. The count is a property of the whole sequence,
+/// not of one submission, so it is always given explicitly: `count` (the
+/// `--shard-count` flag) or else `FLYBY_SHARD_COUNT`. (Slurm's own
+/// `SLURM_ARRAY_TASK_COUNT` counts only the current submission's tasks: a
+/// stepped array or a resubmitted subset would get it wrong.) A Slurm task
+/// id is the shard index itself, so `--array=1,3` resubmits shards 1 and 3.
+pub fn shard_from_env(var: impl Fn(&str) -> Option<String>, count: Option<usize>) -> Result<Shard, String> {
     let number = |name: &str| -> Result<Option<usize>, String> {
         match var(name) {
             None => Ok(None),
@@ -65,34 +68,26 @@ pub fn shard_from_env(var: impl Fn(&str) -> Option<String>) -> Result<Shard, Str
                 .map_err(|_| format!("--shard-from-env: {name}={v:?} is not a whole number")),
         }
     };
-    let make = |index: usize, count: usize, names: &str| {
-        Shard::new(index, count).ok_or(format!(
-            "--shard-from-env: {names} give shard {index} of {count}; the index must be below the count"
-        ))
-    };
-    if let Some(index) = number("FLYBY_SHARD_INDEX")? {
-        let count = number("FLYBY_SHARD_COUNT")?
-            .ok_or("--shard-from-env: FLYBY_SHARD_INDEX is set but FLYBY_SHARD_COUNT is not")?;
-        return make(index, count, "FLYBY_SHARD_INDEX and FLYBY_SHARD_COUNT");
-    }
-    if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
-        let count = number("SLURM_ARRAY_TASK_COUNT")?
-            .ok_or("--shard-from-env: SLURM_ARRAY_TASK_ID is set but SLURM_ARRAY_TASK_COUNT is not")?;
-        let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let index = id
-            .checked_sub(min)
-            .ok_or("--shard-from-env: SLURM_ARRAY_TASK_ID is below SLURM_ARRAY_TASK_MIN")?;
-        return make(
-            index,
-            count,
-            "SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT",
+    let Some((name, index)) = ["FLYBY_SHARD_INDEX", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+        .into_iter()
+        .map(|name| number(name).map(|v| v.map(|v| (name, v))))
+        .find_map(Result::transpose)
+        .transpose()?
+    else {
+        return Err(
+            "--shard-from-env: none of FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX is set".into(),
         );
-    }
-    if let Some(index) = number("JOB_COMPLETION_INDEX")? {
-        let count = number("FLYBY_SHARD_COUNT")?.ok_or("--shard-from-env: JOB_COMPLETION_INDEX is set but FLYBY_SHARD_COUNT is not (set it to the Job's completions)")?;
-        return make(index, count, "JOB_COMPLETION_INDEX and FLYBY_SHARD_COUNT");
-    }
-    Err("--shard-from-env: none of FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX is set".into())
+    };
+    let count = match count {
+        Some(c) => c,
+        None => number("FLYBY_SHARD_COUNT")?.ok_or(format!(
+            "--shard-from-env: {name} gives the shard index but nothing gives the shard count: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
+        ))?,
+    };
+    Shard::new(index, count).ok_or(format!(
+        "--shard-from-env: {name}={index} with a shard count of {count}: shard indices run from 0 to {}",
+        count.saturating_sub(1)
+    ))
 }
 
 /// What every frame of one scene's run shares in its fingerprint.
@@ -183,17 +178,6 @@ pub fn journal_read(dir: &Path) -> std::collections::BTreeMap<usize, JournalEntr
         .collect()
 }
 
-/// The files of `dir` that an earlier, killed run left half-written.
-pub fn partial_files(dir: &Path) -> Vec<PathBuf> {
-    std::fs::read_dir(dir)
-        .map(|r| {
-            r.filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.file_name().is_some_and(|n| n.to_string_lossy().ends_with(".partial")))
-                .collect()
-        })
-        .unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,33 +204,50 @@ mod tests {
 
     #[test]
     fn job_array_environments() {
-        let env = |pairs: &[(&str, &str)]| {
+        let env = |pairs: &[(&str, &str)], count: Option<usize>| {
             let map: std::collections::HashMap<String, String> =
                 pairs.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
-            shard_from_env(move |k| map.get(k).cloned())
+            shard_from_env(move |k| map.get(k).cloned(), count)
         };
         assert_eq!(
-            env(&[("FLYBY_SHARD_INDEX", "1"), ("FLYBY_SHARD_COUNT", "3")]),
+            env(&[("FLYBY_SHARD_INDEX", "1"), ("FLYBY_SHARD_COUNT", "3")], None),
             Ok(Shard { index: 1, count: 3 })
         );
+        // Slurm's own task count and minimum are ignored: a stepped array
+        // (--array=0-6:2 has 4 tasks) and a resubmitted subset keep their ids.
+        let stepped = [
+            ("SLURM_ARRAY_TASK_ID", "6"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
+        assert_eq!(env(&stepped, Some(7)), Ok(Shard { index: 6, count: 7 }));
+        let subset = [
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ("FLYBY_SHARD_COUNT", "4"),
+        ];
+        assert_eq!(env(&subset, None), Ok(Shard { index: 3, count: 4 }));
+        // The flag wins over the variable.
+        assert_eq!(env(&subset, Some(5)), Ok(Shard { index: 3, count: 5 }));
         assert_eq!(
-            env(&[
-                ("SLURM_ARRAY_TASK_ID", "5"),
-                ("SLURM_ARRAY_TASK_MIN", "1"),
-                ("SLURM_ARRAY_TASK_COUNT", "8")
-            ]),
-            Ok(Shard { index: 4, count: 8 })
+            env(&stepped, None).unwrap_err(),
+            "--shard-from-env: SLURM_ARRAY_TASK_ID gives the shard index but nothing gives the shard count: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
         );
         assert_eq!(
-            env(&[("JOB_COMPLETION_INDEX", "0"), ("FLYBY_SHARD_COUNT", "2")]),
+            env(&stepped, Some(6)).unwrap_err(),
+            "--shard-from-env: SLURM_ARRAY_TASK_ID=6 with a shard count of 6: shard indices run from 0 to 5"
+        );
+        assert_eq!(
+            env(&[("JOB_COMPLETION_INDEX", "0"), ("FLYBY_SHARD_COUNT", "2")], None),
             Ok(Shard { index: 0, count: 2 })
         );
         assert_eq!(
-            env(&[("JOB_COMPLETION_INDEX", "0")]).unwrap_err(),
-            "--shard-from-env: JOB_COMPLETION_INDEX is set but FLYBY_SHARD_COUNT is not (set it to the Job's completions)"
+            env(&[("SLURM_ARRAY_TASK_ID", "x")], Some(2)).unwrap_err(),
+            "--shard-from-env: SLURM_ARRAY_TASK_ID=\"x\" is not a whole number"
         );
-        assert!(env(&[]).unwrap_err().starts_with("--shard-from-env: none of"));
-        assert!(env(&[("FLYBY_SHARD_INDEX", "3"), ("FLYBY_SHARD_COUNT", "3")]).is_err());
+        assert!(env(&[], Some(3)).unwrap_err().starts_with("--shard-from-env: none of"));
+        assert!(env(&[("FLYBY_SHARD_INDEX", "0")], Some(0)).is_err());
     }
 
     #[test]

@@ -2,19 +2,87 @@
 //! RGBA, premultiplied, coverage alpha, plus depth `Z`). Every file is
 //! written to a temporary name in the same folder and renamed, so a reader
 //! never sees a truncated frame under the final name.
+//!
+//! A temporary name says who writes it: `.NAME.PID@HOST.partial`. Several
+//! renders (shards on a farm) may share a folder, so a run removes only
+//! leftovers that no live process will finish: those of a process of this
+//! host that has ended, and any older than [`STALE_TEMPORARY_AGE`].
 
 use crate::render::FrameImage;
 use crate::scene::ImageFormat;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// A temporary file this old is a leftover whoever wrote it: writing one
+/// frame (or manifest) takes seconds, even on a slow network file system.
+pub const STALE_TEMPORARY_AGE: std::time::Duration = std::time::Duration::from_secs(3600);
+
+/// This host's name as it goes into temporary names: characters other than
+/// ASCII letters, digits, `-` and `_` become `_`.
+fn host() -> &'static str {
+    static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HOST.get_or_init(|| {
+        gethostname::gethostname()
+            .to_string_lossy()
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .collect()
+    })
+}
+
 /// The temporary name a file is written under before its rename.
 pub fn temporary_name(path: &Path) -> PathBuf {
+    temporary_name_of(path, std::process::id())
+}
+
+/// The temporary name process `pid` of this host writes `path` under.
+pub fn temporary_name_of(path: &Path, pid: u32) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial"))
+    path.with_file_name(format!(".{name}.{pid}@{}.partial", host()))
+}
+
+/// Whether process `pid` of this host may still run: false only where
+/// `/proc` shows that it does not.
+fn may_run(pid: u32) -> bool {
+    !Path::new("/proc/self").exists() || Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// The temporary files in `dir` that no live process will finish: written
+/// by a process of this host that has ended, or older than
+/// [`STALE_TEMPORARY_AGE`] (whoever wrote them, including those of older
+/// flyby versions, named `.NAME.partial`).
+pub fn stale_temporary_files(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let Some(stem) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".partial")) else {
+                return false;
+            };
+            let owner = stem
+                .rsplit_once('.')
+                .and_then(|(_, tag)| tag.split_once('@'))
+                .and_then(|(pid, h)| Some((pid.parse::<u32>().ok()?, h)));
+            if let Some((pid, h)) = owner
+                && h == host()
+                && !may_run(pid)
+            {
+                return true;
+            }
+            e.metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age > STALE_TEMPORARY_AGE)
+        })
+        .map(|e| e.path())
+        .collect()
 }
 
 /// Write `path` atomically: `write` fills a temporary file, which is synced

@@ -97,12 +97,12 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
                 scene.to_str().unwrap(),
                 "-q",
                 "--shard-from-env",
+                "--shard-count",
+                "3",
                 "--output",
                 env_dir.to_str().unwrap(),
             ])
-            .env("SLURM_ARRAY_TASK_ID", (i + 1).to_string())
-            .env("SLURM_ARRAY_TASK_MIN", "1")
-            .env("SLURM_ARRAY_TASK_COUNT", "3")
+            .env("SLURM_ARRAY_TASK_ID", i.to_string())
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
@@ -248,6 +248,19 @@ fn a_killed_run_resumes_to_the_same_files() {
 #[cfg(unix)]
 #[test]
 fn sigint_stops_after_the_frames_in_flight() {
+    signal_stops_after_the_frames_in_flight("INT", 130);
+}
+
+/// SIGTERM (`kill`, Slurm's `scancel` and time limit, Kubernetes' pod
+/// termination) does the same as Ctrl-C and exits 143.
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_after_the_frames_in_flight() {
+    signal_stops_after_the_frames_in_flight("TERM", 143);
+}
+
+#[cfg(unix)]
+fn signal_stops_after_the_frames_in_flight(signal: &str, code: i32) {
     let dir = tempfile::tempdir().unwrap();
     let text = tiny_scene(&bunny(), 12, "", "").replace(
         "width = 64\nheight = 36\nsamples = 4",
@@ -276,12 +289,12 @@ fn sigint_stops_after_the_frames_in_flight() {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     let kill = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(kill.success());
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(code), "{}", stderr(&out));
     let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
@@ -299,13 +312,131 @@ fn sigint_stops_after_the_frames_in_flight() {
         serde_json::from_slice(&std::fs::read(out_dir.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["frames"].as_array().unwrap().len(), rendered);
     assert!(
-        stderr(&out).contains(&format!("interrupted: {rendered} of 12 frames rendered and kept")),
+        stderr(&out).contains(&format!(
+            "interrupted by SIG{signal}: {rendered} of 12 frames rendered and kept; --resume renders the rest"
+        )),
         "{}",
         stderr(&out)
     );
     render(&scene, &out_dir, &["--resume"]);
     assert_eq!(pngs(&out_dir).len(), 12);
     assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));
+}
+
+/// Renders sharing a folder (shards on a farm) leave each other's
+/// temporary files alone: a run removes those of ended processes of this
+/// host and old ones, never a live writer's.
+#[cfg(unix)]
+#[test]
+fn a_render_removes_only_leftovers_no_live_process_will_finish() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2, "", ""));
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let mut live = Command::new("sleep").arg("60").spawn().unwrap();
+    let mut ended = Command::new("true").spawn().unwrap();
+    ended.wait().unwrap();
+    let frame = out.join("frame_0009.png");
+    let name = |pid: u32| flyby::output::temporary_name_of(&frame, pid);
+    let (theirs, dead, legacy) = (name(live.id()), name(ended.id()), out.join(".frame_0008.png.partial"));
+    let old = out.join(".manifest.json.77@elsewhere.partial");
+    for f in [&theirs, &dead, &legacy, &old] {
+        std::fs::write(f, b"half a frame").unwrap();
+    }
+    let hours_ago = std::time::SystemTime::now() - std::time::Duration::from_secs(2 * 3600);
+    std::fs::File::options()
+        .write(true)
+        .open(&old)
+        .unwrap()
+        .set_modified(hours_ago)
+        .unwrap();
+    render(&scene, &out, &[]);
+    live.kill().unwrap();
+    live.wait().unwrap();
+    assert!(theirs.exists(), "a live process's temporary file was removed");
+    assert!(legacy.exists(), "a recent file of unknown owner was removed");
+    assert!(!dead.exists() && !old.exists(), "{:?}", files(&out));
+}
+
+/// Two shards rendering into one folder at the same time both finish, and
+/// their frames are the single run's.
+#[test]
+fn concurrent_shards_in_one_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 16, "", ""));
+    let (single, shared) = (dir.path().join("single"), dir.path().join("shared"));
+    render(&scene, &single, &[]);
+    let spawn = |shard: &str| {
+        Command::new(env!("CARGO_BIN_EXE_flyby"))
+            .args([
+                "render",
+                scene.to_str().unwrap(),
+                "-q",
+                "--threads",
+                "1",
+                "--shard",
+                shard,
+            ])
+            .args(["--output", shared.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    std::fs::create_dir(&shared).unwrap();
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| spawn("0/2"));
+        let b = s.spawn(|| spawn("1/2"));
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    assert!(a.status.success() && b.status.success(), "{}{}", stderr(&a), stderr(&b));
+    same_frames(&single, &shared);
+}
+
+/// A Slurm array task renders the shard its task id names, whatever the
+/// submission's own task count: a resubmitted subset (`--array=1,3`) or a
+/// stepped array renders exactly its shards; without a shard count it
+/// refuses.
+#[test]
+fn slurm_task_ids_are_shard_indices() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 8, "", ""));
+    let out = dir.path().join("out");
+    let task = |id: &str, extra: &[&str], count: Option<&str>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_flyby"));
+        c.args(["render", scene.to_str().unwrap(), "-q", "--shard-from-env"])
+            .args(["--output", out.to_str().unwrap()])
+            .args(extra)
+            .env("SLURM_ARRAY_TASK_ID", id)
+            .env("SLURM_ARRAY_TASK_MIN", "1")
+            .env("SLURM_ARRAY_TASK_COUNT", "2")
+            .env_remove("FLYBY_SHARD_INDEX")
+            .env_remove("FLYBY_SHARD_COUNT");
+        if let Some(n) = count {
+            c.env("FLYBY_SHARD_COUNT", n);
+        }
+        c.output().unwrap()
+    };
+    let refused = task("1", &[], None);
+    assert_eq!(refused.status.code(), Some(2));
+    assert_eq!(
+        stderr(&refused).trim(),
+        "error: --shard-from-env: SLURM_ARRAY_TASK_ID gives the shard index but nothing gives the shard count: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
+    );
+    assert!(!out.exists() || pngs(&out).is_empty());
+    for (id, extra, count) in [("1", &["--shard-count", "4"][..], None), ("3", &[][..], Some("4"))] {
+        let o = task(id, extra, count);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(
+        pngs(&out),
+        ["frame_0001.png", "frame_0003.png", "frame_0005.png", "frame_0007.png"]
+    );
+    assert!(out.join("manifest.shard-1-of-4.json").is_file() && out.join("manifest.shard-3-of-4.json").is_file());
+    let past = task("4", &["--shard-count", "4"], None);
+    assert_eq!(past.status.code(), Some(2));
+    assert_eq!(
+        stderr(&past).trim(),
+        "error: --shard-from-env: SLURM_ARRAY_TASK_ID=4 with a shard count of 4: shard indices run from 0 to 3"
+    );
 }
 
 #[test]

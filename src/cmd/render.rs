@@ -2,8 +2,8 @@
 
 use super::{ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{JournalEntry, Shard, journal_append, journal_read, partial_files, shard_from_env};
-use flyby::output::{write_bytes_atomically, write_frame};
+use flyby::batch::{JournalEntry, Shard, journal_append, journal_read, shard_from_env};
+use flyby::output::{stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses, summary};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::ImageFormat;
@@ -13,7 +13,7 @@ use std::io::IsTerminal;
 use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
@@ -39,9 +39,12 @@ pub struct RenderArgs {
     /// Render only shard INDEX of COUNT (frames f with f mod COUNT = INDEX), within --frames.
     #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "shard_from_env")]
     shard: Option<String>,
-    /// Take the shard from a job array's environment (FLYBY_SHARD_INDEX/COUNT, Slurm, Kubernetes; see the README).
+    /// Take the shard index from a job array's environment (FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX; see the README).
     #[arg(long)]
     shard_from_env: bool,
+    /// With --shard-from-env: the number of shards of the whole sequence (else FLYBY_SHARD_COUNT).
+    #[arg(long, value_name = "N", requires = "shard_from_env", value_parser = clap::value_parser!(u64).range(1..))]
+    shard_count: Option<u64>,
     /// Skip frames already in the output folder with the right fingerprint; render the missing, incomplete or stale ones.
     #[arg(long)]
     resume: bool,
@@ -50,8 +53,30 @@ pub struct RenderArgs {
     json: bool,
 }
 
-/// Exit code of a run stopped by SIGINT (Ctrl-C) after its frames in flight: 128 + 2.
-pub const INTERRUPTED: u8 = 130;
+/// The signals that stop a render after its frames in flight: SIGINT
+/// (Ctrl-C) and SIGTERM (`kill`, Slurm's `scancel` and time limit,
+/// Kubernetes' pod termination). The run then exits with 128 + the signal's
+/// number (130, 143), as a shell reports a process killed by it. A second
+/// such signal ends the process at once, with the same code.
+const STOP_SIGNALS: [(i32, &str); 2] = [
+    (signal_hook::consts::SIGINT, "SIGINT"),
+    (signal_hook::consts::SIGTERM, "SIGTERM"),
+];
+
+/// Watch for [`STOP_SIGNALS`]; the returned cell holds the number of the
+/// first one that arrived (0 while none has).
+fn watch_stop_signals() -> anyhow::Result<Arc<AtomicUsize>> {
+    let stop = Arc::new(AtomicUsize::new(0));
+    let seen = Arc::new(AtomicBool::new(false));
+    for (signal, name) in STOP_SIGNALS {
+        // In this order: the first signal finds `seen` false and sets it.
+        signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, seen.clone())
+            .and_then(|_| signal_hook::flag::register(signal, seen.clone()))
+            .and_then(|_| signal_hook::flag::register_usize(signal, stop.clone(), signal as usize))
+            .with_context(|| format!("installing the {name} handler"))?;
+    }
+    Ok(stop)
+}
 
 /// Parse `N`, `A..B` or `A..=B` against a scene of `frames` frames.
 pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Range<usize>> {
@@ -118,7 +143,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let shard = match (&args.shard, args.shard_from_env) {
         (Some(s), _) => Shard::parse(s).map_err(anyhow::Error::msg)?,
-        (None, true) => shard_from_env(|k| std::env::var(k).ok()).map_err(anyhow::Error::msg)?,
+        (None, true) => shard_from_env(
+            |k| std::env::var(k).ok(),
+            args.shard_count.map(|n| usize::try_from(n).unwrap_or(usize::MAX)),
+        )
+        .map_err(anyhow::Error::msg)?,
         (None, false) => Shard::WHOLE,
     };
     let mut output = scene.output.clone();
@@ -131,8 +160,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let mesh = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;
     let fingerprints = scene_fingerprints(&scene, output.format)?;
-    // Leftovers of a killed run: never complete, never under a final name.
-    for f in partial_files(&output.directory) {
+    // Leftovers of killed runs: never complete, never under a final name.
+    // Another render may be writing into this folder: keep what is its.
+    for f in stale_temporary_files(&output.directory) {
         let _ = std::fs::remove_file(f);
     }
     let journal = journal_read(&output.directory);
@@ -171,12 +201,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
 
-    // Ctrl-C (SIGINT) finishes the frames in flight and stops.
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst)).context("installing the Ctrl-C handler")?;
-    }
+    let stop = watch_stop_signals()?;
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
     let mut rays = RayCounts::default();
@@ -206,7 +231,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let mut done = Vec::new();
     for &frame in &todo {
-        if stop.load(Ordering::SeqCst) {
+        if stop.load(Ordering::SeqCst) != 0 {
             break;
         }
         let pose = &poses[frame];
@@ -311,12 +336,17 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if interrupted {
+        let signal = stop.load(Ordering::SeqCst) as i32;
+        let name = STOP_SIGNALS
+            .iter()
+            .find(|(s, _)| *s == signal)
+            .map_or("a signal", |(_, n)| n);
         eprintln!(
-            "interrupted: {} of {} frames rendered and kept; --resume renders the rest",
+            "interrupted by {name}: {} of {} frames rendered and kept; --resume renders the rest",
             done.len(),
             todo.len()
         );
-        return Ok(ExitCode::from(INTERRUPTED));
+        return Ok(ExitCode::from(u8::try_from(128 + signal).unwrap_or(1)));
     }
     Ok(ExitCode::SUCCESS)
 }
