@@ -275,7 +275,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
     let manifest = Manifest {
         flyby_version: env!("CARGO_PKG_VERSION"),
-        scene_file: scene.file.display().to_string(),
+        // Absolute, so that `verify` finds it from any folder.
+        scene_file: std::fs::canonicalize(&scene.file)
+            .unwrap_or_else(|_| scene.file.clone())
+            .display()
+            .to_string(),
         scene_text: &scene.text,
         conventions: flyby::poses::CONVENTIONS,
         mesh: facts,
