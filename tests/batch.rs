@@ -439,6 +439,37 @@ fn slurm_task_ids_are_shard_indices() {
     );
 }
 
+/// The manifest names the scene by its absolute path, so `verify` from
+/// another folder checks against the scene that rendered, not a file of the
+/// same relative name there.
+#[test]
+fn verify_finds_the_scene_from_any_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for d in [&a, &b] {
+        std::fs::create_dir_all(d.join("scenes")).unwrap();
+    }
+    write(
+        &a.join("scenes"),
+        "s.toml",
+        &tiny_scene(&bunny(), 3, "", "directory = \"../out\""),
+    );
+    // Same relative name in b, another scene.
+    write(&b.join("scenes"), "s.toml", &tiny_scene(&bunny(), 5, "", ""));
+    let o = Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args(["render", "scenes/s.toml", "-q"])
+        .current_dir(&a)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args(["verify", a.join("out").to_str().unwrap()])
+        .current_dir(&b)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
 #[test]
 fn previews_of_a_sequence() {
     let dir = tempfile::tempdir().unwrap();

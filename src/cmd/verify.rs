@@ -82,18 +82,6 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         ),
     };
     let (scene, _) = load_scene(&scene_file)?;
-    // A scene found through the manifest must be the one that rendered it
-    // (a relative path from an older manifest may name another file here).
-    if args.scene.is_none()
-        && let Some(text) = first.and_then(|m| m["scene_text"].as_str())
-        && text != scene.text
-    {
-        bail!(
-            "{}: the scene file the manifest names, {}, is not the one that rendered this folder (its text differs); give the scene with --scene",
-            args.dir.display(),
-            scene_file.display()
-        );
-    }
     let format = match first.and_then(|m| m["format"].as_str()) {
         Some("exr") => ImageFormat::Exr,
         Some("png") | None => scene.output.format,
