@@ -108,6 +108,22 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
         assert!(o.status.success(), "{}", stderr(&o));
     }
     same_frames(&full, &env_dir);
+    // The README's Kubernetes Indexed Job command, as the Job runs it.
+    let k8s = dir.path().join("k8s");
+    for i in 0..3 {
+        let o = Command::new(env!("CARGO_BIN_EXE_flyby"))
+            .args(["render", scene.to_str().unwrap(), "--shard-from-env", "--resume"])
+            .args(["--output", k8s.to_str().unwrap()])
+            .env("JOB_COMPLETION_INDEX", i.to_string())
+            .env("FLYBY_SHARD_COUNT", "3")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    same_frames(&full, &k8s);
+    // The README's GitHub Actions verify step names the scene.
+    let o = flyby(&["verify", k8s.to_str().unwrap(), "--scene", scene.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
     let o = flyby(&["render", scene.to_str().unwrap(), "--shard-from-env"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
