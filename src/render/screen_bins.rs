@@ -36,6 +36,10 @@ const NEAR_REL: f32 = 1e-4;
 /// than it saves: the BVH traces the frame instead.
 const MAX_ENTRIES_PER_PIXEL: usize = 24;
 const MAX_EVERYWHERE: usize = 64;
+/// Rows per band of the parallel count and fill: a band's bins (under 1 MB
+/// on the 871k dragon at 1280×720) stay in cache while it is filled, and
+/// there are enough bands to share among the threads.
+const BAND_ROWS: u32 = 8;
 
 /// One frame's bins.
 pub struct ScreenBins {
@@ -47,8 +51,12 @@ pub struct ScreenBins {
     entries: Vec<(u32, f32)>,
     /// Triangles every pixel tests (they reach behind the eye).
     everywhere: Vec<u32>,
-    /// Scratch: every triangle's place this frame, kept for its buffer.
+    /// Scratch, kept for the buffers: every triangle's place this frame,
+    /// and per band of rows the places of the triangles that touch it, band
+    /// `b` at `band_items[band_start[b]..band_start[b + 1]]`.
     placed: Vec<Placed>,
+    band_start: Vec<u32>,
+    band_items: Vec<Placed>,
 }
 
 /// One triangle's place on the image: its pixel range `[x0, x1] × [y0, y1]`
@@ -82,6 +90,8 @@ impl ScreenBins {
             entries: Vec::new(),
             everywhere: Vec::new(),
             placed: Vec::new(),
+            band_start: Vec::new(),
+            band_items: Vec::new(),
         });
         bins.width = w;
         bins.forward = forward;
@@ -127,50 +137,122 @@ impl ScreenBins {
         };
         bins.placed.clear();
         bins.placed.par_extend(tris.par_iter().enumerate().filter_map(place));
-        // Near to far, so that each bin is filled in depth order; those
-        // tested everywhere (depth −∞) come first.
-        bins.placed
-            .par_sort_unstable_by(|a, b| a.z.total_cmp(&b.z).then(a.triangle.cmp(&b.triangle)));
-        let everywhere = bins.placed.partition_point(|p| p.pixels[0] == EVERYWHERE);
-        if everywhere > MAX_EVERYWHERE {
+        // In triangle order (as placed).
+        bins.everywhere.clear();
+        bins.everywhere.extend(
+            bins.placed
+                .iter()
+                .filter(|p| p.pixels[0] == EVERYWHERE)
+                .map(|p| p.triangle),
+        );
+        if bins.everywhere.len() > MAX_EVERYWHERE {
             return None;
         }
-        bins.everywhere.clear();
-        bins.everywhere
-            .extend(bins.placed[..everywhere].iter().map(|p| p.triangle));
-        let placed = &bins.placed[everywhere..];
         let pixels = (w * h) as usize;
-        bins.start.clear();
-        bins.start.resize(pixels + 1, 0);
-        let mut total = 0usize;
-        for p in placed {
-            let [x0, x1, y0, y1] = p.pixels;
-            for y in y0..=y1 {
-                for c in &mut bins.start[(y * w + x0) as usize + 1..=(y * w + x1) as usize + 1] {
-                    *c += 1;
-                }
-            }
-            total += ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize;
-            if total > MAX_ENTRIES_PER_PIXEL * pixels {
-                return None;
+        let binned = || bins.placed.iter().filter(|p| p.pixels[0] != EVERYWHERE);
+        let total: usize = binned()
+            .map(|p| {
+                let [x0, x1, y0, y1] = p.pixels;
+                ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize
+            })
+            .sum();
+        if total > MAX_ENTRIES_PER_PIXEL * pixels {
+            return None;
+        }
+        // Bins are counted and filled band by band of rows, in parallel: each
+        // band gets a copy of the places of the triangles that touch its rows
+        // (copies, so that a band reads them in order from one block), sorts
+        // them near to far, and writes only its own bins.
+        let bands = h.div_ceil(BAND_ROWS) as usize;
+        let band_of = |y: u32| (y / BAND_ROWS) as usize;
+        bins.band_start.clear();
+        bins.band_start.resize(bands + 1, 0);
+        for p in binned() {
+            for b in band_of(p.pixels[2])..=band_of(p.pixels[3]) {
+                bins.band_start[b + 1] += 1;
             }
         }
+        for b in 0..bands {
+            bins.band_start[b + 1] += bins.band_start[b];
+        }
+        let unused = Placed {
+            z: 0.0,
+            triangle: 0,
+            pixels: [0; 4],
+        };
+        bins.band_items.clear();
+        bins.band_items.resize(bins.band_start[bands] as usize, unused);
+        let mut cursor = bins.band_start[..bands].to_vec();
+        for p in bins.placed.iter().filter(|p| p.pixels[0] != EVERYWHERE) {
+            for c in &mut cursor[band_of(p.pixels[2])..=band_of(p.pixels[3])] {
+                bins.band_items[*c as usize] = *p;
+                *c += 1;
+            }
+        }
+        let mut band_lists: Vec<&mut [Placed]> = Vec::with_capacity(bands);
+        let mut rest = bins.band_items.as_mut_slice();
+        for b in 0..bands {
+            let (list, tail) = rest.split_at_mut((bins.band_start[b + 1] - bins.band_start[b]) as usize);
+            band_lists.push(list);
+            rest = tail;
+        }
+        // A triangle's rows clipped to band `b`, relative to its first row.
+        let rows = |b: usize, p: &Placed| {
+            let (row0, row1) = (b as u32 * BAND_ROWS, ((b as u32 + 1) * BAND_ROWS).min(h) - 1);
+            (p.pixels[2].max(row0) - row0)..=(p.pixels[3].min(row1) - row0)
+        };
+        let band_px = (BAND_ROWS * w) as usize;
+        bins.start.clear();
+        bins.start.resize(pixels + 1, 0);
+        bins.start[1..]
+            .par_chunks_mut(band_px)
+            .zip(band_lists.par_iter_mut())
+            .enumerate()
+            .for_each(|(b, (counts, list))| {
+                // Near to far, so that each bin is filled in depth order.
+                list.sort_unstable_by(|a, b| a.z.total_cmp(&b.z).then(a.triangle.cmp(&b.triangle)));
+                for p in list.iter() {
+                    let (x0, x1) = (p.pixels[0] as usize, p.pixels[1] as usize);
+                    for y in rows(b, p) {
+                        let row = (y * w) as usize;
+                        for c in &mut counts[row + x0..=row + x1] {
+                            *c += 1;
+                        }
+                    }
+                }
+            });
         for p in 0..pixels {
             bins.start[p + 1] += bins.start[p];
         }
         // Each bin is filled from its start; `start[p]` walks forward and
         // ends at the next bin's start, so shifting it back restores it.
         bins.entries.resize(total, (0, 0.0));
-        for p in placed {
-            let [x0, x1, y0, y1] = p.pixels;
-            for y in y0..=y1 {
-                for q in (y * w + x0) as usize..=(y * w + x1) as usize {
-                    let at = &mut bins.start[q];
-                    bins.entries[*at as usize] = (p.triangle, p.z);
-                    *at += 1;
-                }
-            }
+        let mut outs = Vec::with_capacity(bands);
+        let mut rest = bins.entries.as_mut_slice();
+        for b in 0..bands {
+            let (lo, hi) = (b * band_px, ((b + 1) * band_px).min(pixels));
+            let (out, tail) = rest.split_at_mut((bins.start[hi] - bins.start[lo]) as usize);
+            outs.push(out);
+            rest = tail;
         }
+        bins.start[..pixels]
+            .par_chunks_mut(band_px)
+            .zip(outs)
+            .zip(band_lists)
+            .enumerate()
+            .for_each(|(b, ((at, out), list))| {
+                let base = at[0];
+                for p in list.iter() {
+                    let (x0, x1) = (p.pixels[0] as usize, p.pixels[1] as usize);
+                    for y in rows(b, p) {
+                        let row = (y * w) as usize;
+                        for a in &mut at[row + x0..=row + x1] {
+                            out[(*a - base) as usize] = (p.triangle, p.z);
+                            *a += 1;
+                        }
+                    }
+                }
+            });
         bins.start.copy_within(0..pixels, 1);
         bins.start[0] = 0;
         Some(bins)
