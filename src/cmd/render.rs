@@ -135,6 +135,9 @@ struct ManifestFrame {
 }
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    // From the start: a signal during the mesh load or the BVH build stops
+    // the run before its first frame, with a manifest.
+    let stop = watch_stop_signals()?;
     let (scene, path) = load_scene(&args.scene)?;
     let cam = &scene.camera;
     let range = match &args.frames {
@@ -201,7 +204,6 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
 
-    let stop = watch_stop_signals()?;
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
     let mut rays = RayCounts::default();
