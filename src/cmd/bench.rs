@@ -211,6 +211,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             shadow.push(shadow_rays as f64 / shadow_s / 1e6);
             recycled = bins;
         }
+        // The renderer keeps bins of its own: two sets at once would
+        // double their share of the peak memory.
+        drop(recycled);
         // Whole frames, shading included.
         let mut frame_secs = Vec::new();
         for f in 0..args.frames {
