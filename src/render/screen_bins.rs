@@ -51,8 +51,8 @@ pub struct ScreenBins {
     entries: Vec<(u32, f32)>,
     /// Triangles every pixel tests (they reach behind the eye).
     everywhere: Vec<u32>,
-    /// Scratch, kept for the buffers: every triangle's place this frame,
-    /// and per band of rows the places of the triangles that touch it, band
+    /// Scratch, kept for the buffers: every binned triangle's place this
+    /// frame, and per band of rows the places of the triangles that touch it, band
     /// `b` at `band_items[band_start[b]..band_start[b + 1]]`.
     placed: Vec<Placed>,
     band_start: Vec<u32>,
@@ -137,7 +137,7 @@ impl ScreenBins {
         };
         bins.placed.clear();
         bins.placed.par_extend(tris.par_iter().enumerate().filter_map(place));
-        // In triangle order (as placed).
+        // In triangle order (as placed); the rest are binned.
         bins.everywhere.clear();
         bins.everywhere.extend(
             bins.placed
@@ -148,9 +148,11 @@ impl ScreenBins {
         if bins.everywhere.len() > MAX_EVERYWHERE {
             return None;
         }
+        bins.placed.retain(|p| p.pixels[0] != EVERYWHERE);
         let pixels = (w * h) as usize;
-        let binned = || bins.placed.iter().filter(|p| p.pixels[0] != EVERYWHERE);
-        let total: usize = binned()
+        let total: usize = bins
+            .placed
+            .iter()
             .map(|p| {
                 let [x0, x1, y0, y1] = p.pixels;
                 ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize
@@ -167,7 +169,7 @@ impl ScreenBins {
         let band_of = |y: u32| (y / BAND_ROWS) as usize;
         bins.band_start.clear();
         bins.band_start.resize(bands + 1, 0);
-        for p in binned() {
+        for p in &bins.placed {
             for b in band_of(p.pixels[2])..=band_of(p.pixels[3]) {
                 bins.band_start[b + 1] += 1;
             }
@@ -183,7 +185,7 @@ impl ScreenBins {
         bins.band_items.clear();
         bins.band_items.resize(bins.band_start[bands] as usize, unused);
         let mut cursor = bins.band_start[..bands].to_vec();
-        for p in bins.placed.iter().filter(|p| p.pixels[0] != EVERYWHERE) {
+        for p in &bins.placed {
             for c in &mut cursor[band_of(p.pixels[2])..=band_of(p.pixels[3])] {
                 bins.band_items[*c as usize] = *p;
                 *c += 1;
