@@ -162,11 +162,11 @@ fn min_below_one(x: f32) -> f32 {
 /// The largest f32 below 1.
 const ONE_BELOW: f32 = 1.0 - f32::EPSILON / 2.0;
 
-/// Map `u ∈ [0, 1)` to an offset in (−1, 1) distributed as the tent filter
 /// How far (pixels) a pixel's samples reach past its own square: the tent
 /// filter puts them in `[x − ½, x + 1½)` for pixel `x`.
 pub const SAMPLE_REACH: f32 = 0.5;
 
+/// Map `u ∈ [0, 1)` to an offset in (−1, 1) distributed as the tent filter
 /// `1 − |x|`: sampling the pixel filter by importance, so every sample
 /// weighs the same.
 #[inline(always)]
