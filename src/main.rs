@@ -35,6 +35,18 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so a closed pipe (`flyby path S --csv - | head`)
+    // would turn every later write into an error or a panic. The default
+    // action ends the process quietly, as it does every Unix tool; a render
+    // ended so keeps its finished frames, as after any kill. A file-size
+    // limit (`ulimit -f`) is the opposite case: ignoring SIGXFSZ makes the
+    // write that passes it fail like a full disk, with a message, instead
+    // of killing the process.
+    // SAFETY: called before any other thread exists; both are valid actions.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),

@@ -54,10 +54,21 @@ pub fn read(file: &Path, convention: Convention) -> Result<Vec<PoseSample>, Pose
         message,
     };
     let text = std::fs::read_to_string(file).map_err(|e| fail(None, format!("cannot read the pose file: {e}")))?;
+    parse(file, &text, convention)
+}
+
+/// Parse pose-file text; `file` names it in errors, and its extension
+/// (`.csv` or `.json`) says which layout the text is.
+pub fn parse(file: &Path, text: &str, convention: Convention) -> Result<Vec<PoseSample>, PoseFileError> {
+    let fail = |line: Option<u64>, message: String| PoseFileError {
+        file: file.to_path_buf(),
+        line,
+        message,
+    };
     let ext = file.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let poses = match ext.as_deref() {
-        Some("csv") => read_csv(&text).map_err(|(l, m)| fail(l, m))?,
-        Some("json") => read_json(&text).map_err(|(l, m)| fail(l, m))?,
+        Some("csv") => read_csv(text).map_err(|(l, m)| fail(l, m))?,
+        Some("json") => read_json(text).map_err(|(l, m)| fail(l, m))?,
         _ => return Err(fail(None, "a pose file is .csv or .json".into())),
     };
     if poses.is_empty() {

@@ -72,11 +72,16 @@ pub struct Approach {
 
 /// The poses of every frame of the scene.
 pub fn frame_poses(scene: &Scene, path: &CameraPath) -> Vec<FramePose> {
+    frame_poses_of(scene, path, 0..scene.camera.frames)
+}
+
+/// The poses of the frames in `range`, at a cost that follows the range.
+pub fn frame_poses_of(scene: &Scene, path: &CameraPath, range: std::ops::Range<usize>) -> Vec<FramePose> {
     let cam = &scene.camera;
-    let ts = path.frame_params(cam.frames, cam.spacing, cam.ease);
-    ts.iter()
-        .enumerate()
-        .map(|(frame, &t)| {
+    let ts = path.frame_params_of(cam.frames, range.clone(), cam.spacing, cam.ease);
+    range
+        .zip(ts)
+        .map(|(frame, t)| {
             let pose = path.pose(t);
             let m = pose.world_from_camera();
             let q = pose.orientation;

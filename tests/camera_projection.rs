@@ -103,7 +103,7 @@ fn settings() -> RenderSettings {
 /// Alpha-weighted centroid and area-equivalent radius of the coverage.
 fn silhouette(mesh_obj: &str, pose: CameraPose, fov: f64) -> ((f64, f64), f64, Renderer) {
     let (mesh, _) = Mesh::from_obj_text(Path::new("sphere.obj"), mesh_obj, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
+        Err(std::io::ErrorKind::NotFound.into())
     })
     .unwrap();
     let s = settings();
@@ -179,7 +179,7 @@ fn positive_roll_turns_the_image_clockwise() {
     };
     let path = CameraPath::new(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
     let (mesh, _) = Mesh::from_obj_text(Path::new("s.obj"), &icosphere(DVec3::ZERO, 0.1, 1), |_| {
-        Err(tobj::LoadError::OpenFileFailed)
+        Err(std::io::ErrorKind::NotFound.into())
     })
     .unwrap();
     let cam = Renderer::new(mesh, &settings(), 40f64.to_radians()).camera(path.pose(0.0));

@@ -14,7 +14,9 @@ use flyby::render::Renderer;
 use flyby::render::accel::{LANES, RayPacket};
 use flyby::render::mesh::Mesh;
 use flyby::render::screen_bins::ScreenBins;
-use flyby::scene::{Light, RenderSettings};
+use flyby::scene::{
+    BYTES_PER_PIXEL_IN_FLIGHT, GIB, Light, MAX_IMAGE_SIDE, MAX_SAMPLES, RenderSettings, available_memory,
+};
 use glam::{DQuat, DVec3, Vec3A};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -26,19 +28,19 @@ pub struct BenchArgs {
     /// The OBJ mesh (.obj or .obj.gz). Default: the mesh of scenes/bunny.toml.
     #[arg(long)]
     mesh: Option<PathBuf>,
-    #[arg(long, default_value_t = 1280)]
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     width: u32,
-    #[arg(long, default_value_t = 720)]
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(1..=MAX_IMAGE_SIDE))]
     height: u32,
     /// Samples per pixel.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES))]
     samples: u32,
     /// Frames rendered per thread count (the median is reported).
-    #[arg(long, default_value_t = 3)]
-    frames: usize,
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    frames: u32,
     /// Thread counts to measure, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,2")]
-    threads: Vec<usize>,
+    #[arg(long, value_delimiter = ',', default_value = "1,2", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Vec<u32>,
 }
 
 /// The peers' albedo and light irradiance.
@@ -62,11 +64,17 @@ fn peak_rss() -> Option<u64> {
 const ROWS_PER_CHUNK: u32 = 32;
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
-    if args.frames == 0 || args.width == 0 || args.height == 0 || args.samples == 0 {
-        anyhow::bail!("--frames, --width, --height and --samples must be at least 1");
-    }
-    if args.threads.contains(&0) {
-        anyhow::bail!("--threads: a thread count must be at least 1");
+    let need = u64::from(args.width) * u64::from(args.height) * BYTES_PER_PIXEL_IN_FLIGHT;
+    if let Some(available) = available_memory()
+        && need > available
+    {
+        anyhow::bail!(
+            "--width × --height = {} × {} needs {:.1} GiB of frame buffers, more than the {:.1} GiB of memory available",
+            args.width,
+            args.height,
+            need as f64 / GIB,
+            available as f64 / GIB
+        );
     }
     if cfg!(debug_assertions) {
         eprintln!("warning: this is a debug build; figures are meaningless (use cargo run --release)");
@@ -117,7 +125,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         "threads", "BVH ms", "primary Mray/s", "shadow Mray/s", "M camera samp/s", "frames/s"
     );
     for &threads in &args.threads {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads as usize).build()?;
         let builds: Vec<f64> = (0..3)
             .map(|_| {
                 pool.install(|| Renderer::new(mesh.clone(), &settings, fov))
@@ -216,7 +224,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         drop(recycled);
         // Whole frames, shading included.
         let mut frame_secs = Vec::new();
-        for f in 0..args.frames {
+        for f in 0..args.frames as usize {
             let t = Instant::now();
             std::hint::black_box(pool.install(|| renderer.render(f, pose)));
             frame_secs.push(t.elapsed().as_secs_f64());

@@ -73,7 +73,24 @@ impl GrayFrame {
 
     /// Read a PNG or EXR frame (any format the `image` crate decodes).
     pub fn load(file: &Path) -> Result<GrayFrame, ImageRollError> {
-        let img = image::open(file).map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
+        let bytes = std::fs::read(file).map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
+        GrayFrame::decode(&bytes, image::ImageFormat::from_path(file).ok())
+    }
+
+    /// Decode a frame's bytes, in `format` (else the one its first bytes
+    /// say), within the `image` crate's default memory limits, so that a
+    /// header claiming a huge image is refused.
+    pub fn decode(bytes: &[u8], format: Option<image::ImageFormat>) -> Result<GrayFrame, ImageRollError> {
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
+        match format {
+            Some(f) => reader.set_format(f),
+            None => {
+                reader = reader
+                    .with_guessed_format()
+                    .map_err(|e| ImageRollError::Unreadable(e.to_string()))?
+            }
+        }
+        let img = reader.decode().map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
         Ok(GrayFrame::from_image(&img))
     }
 }

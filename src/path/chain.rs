@@ -17,6 +17,7 @@ use super::interpolate::{Problem, minimize_periodic};
 use super::{MIN_CLEARANCE_FRACTION, Orientation, PathError, Segment, level_roll};
 use crate::math::{Frame, Quat, solve_a_i_abar};
 use glam::DVec3;
+use rayon::prelude::*;
 use std::f64::consts::TAU;
 
 /// The weight of the squared kink (radians²) against the distance
@@ -168,9 +169,11 @@ pub fn continue_chain(
 
 /// The local minima of `f` on the periodic `GRID × GRID` grid over
 /// `[0, 2π)²`, best first, at most [`MAX_CANDIDATES`].
-fn grid_minima(f: &impl Fn(f64, f64) -> f64) -> Vec<(f64, f64)> {
+fn grid_minima(f: &(impl Fn(f64, f64) -> f64 + Sync)) -> Vec<(f64, f64)> {
     let step = TAU / GRID as f64;
+    // In parallel: each long chain solves one such grid per keyframe.
     let values: Vec<f64> = (0..GRID * GRID)
+        .into_par_iter()
         .map(|i| f((i / GRID) as f64 * step, (i % GRID) as f64 * step))
         .collect();
     let at = |r: usize, c: usize| values[(r % GRID) * GRID + c % GRID];

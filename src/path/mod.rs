@@ -475,6 +475,19 @@ impl CameraPath {
 
     /// The curve parameter of each frame.
     pub fn frame_params(&self, frames: usize, spacing: Spacing, ease: Ease) -> Vec<f64> {
+        self.frame_params_of(frames, 0..frames, spacing, ease)
+    }
+
+    /// The curve parameters of the frames in `range` of a sequence of
+    /// `frames`: the same values [`Self::frame_params`] gives them, at a cost
+    /// that follows the range, not the sequence.
+    pub fn frame_params_of(
+        &self,
+        frames: usize,
+        range: std::ops::Range<usize>,
+        spacing: Spacing,
+        ease: Ease,
+    ) -> Vec<f64> {
         let u = |i: usize| {
             if frames > 1 {
                 i as f64 / (frames - 1) as f64
@@ -483,7 +496,7 @@ impl CameraPath {
             }
         };
         match spacing {
-            Spacing::Uniform => (0..frames).map(|i| ease.apply(u(i))).collect(),
+            Spacing::Uniform => range.map(|i| ease.apply(u(i))).collect(),
             Spacing::ConstantSpeed => {
                 // One arc-length table per segment: the speed may jump at
                 // junctions, which quadrature across them would not resolve.
@@ -496,7 +509,7 @@ impl CameraPath {
                 }
                 let total = *ends.last().unwrap();
                 let n = arcs.len() as f64;
-                (0..frames)
+                range
                     .map(|i| match i {
                         0 => 0.0,
                         _ if i + 1 == frames => 1.0,

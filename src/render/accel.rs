@@ -621,7 +621,7 @@ mod tests {
     fn packets_agree_with_single_rays() {
         let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/meshes/bunny.obj")).unwrap();
         let (mesh, _) = crate::render::mesh::Mesh::from_obj_text(std::path::Path::new("b.obj"), &text, |_| {
-            Err(tobj::LoadError::OpenFileFailed)
+            Err(std::io::ErrorKind::NotFound.into())
         })
         .unwrap();
         let (accel, _) = Accel::build(&mesh.triangles());

@@ -1,6 +1,8 @@
 //! Triangle meshes from OBJ files (plain or gzip), placed at the origin.
 
-use glam::Vec3A;
+use super::SIZE_LIMITS;
+use glam::{DVec3, Vec3A};
+use std::cell::RefCell;
 use std::io::{BufReader, Cursor, Read};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -42,10 +44,21 @@ pub enum MeshError {
     },
     #[error("mesh {}: it has no triangles", path.display())]
     Empty { path: PathBuf },
-    #[error("mesh {}: a vertex has a coordinate that is not a finite number{}", path.display(), at.as_ref().map(|(n, l)| format!(" (line {n}: `{l}`)")).unwrap_or_default())]
+    #[error("mesh {}: a vertex has a coordinate that is not a finite number within f32's range (±3.4e38){}", path.display(), at.as_ref().map(|(n, l)| format!(" (line {n}: `{l}`)")).unwrap_or_default())]
     NonFinite { path: PathBuf, at: Option<(usize, String)> },
     #[error("mesh {}: all vertices are at one point, so the mesh has no size", path.display())]
     NoExtent { path: PathBuf },
+    #[error("mesh {}: its bounding radius is {radius:.3e}, outside the {:e} to {:e} that f32 ray tracing handles", path.display(), SIZE_LIMITS.0, SIZE_LIMITS.1)]
+    OutOfScale { path: PathBuf, radius: f64 },
+    #[error("mesh {}: material library {}, line {line}: {what}", path.display(), library.display())]
+    Material {
+        path: PathBuf,
+        library: PathBuf,
+        line: usize,
+        what: String,
+    },
+    #[error("mesh {}: every triangle has zero area ({triangles} of them)", path.display())]
+    NoArea { path: PathBuf, triangles: usize },
 }
 
 impl Mesh {
@@ -70,32 +83,69 @@ impl Mesh {
         };
         let text = String::from_utf8(bytes).map_err(|_| MeshError::NotText { path: path.into() })?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-        Mesh::from_obj_text(path, &text, |mtl| tobj::load_mtl(base.join(mtl)))
+        Mesh::from_obj_text(path, &text, |mtl| std::fs::read(base.join(mtl)))
     }
 
-    /// Parse OBJ text; `path` names it in errors, `load_mtl` resolves `mtllib`.
+    /// Parse OBJ text; `path` names it in errors, `read_mtl` reads the
+    /// `mtllib` files it names. A material library that cannot be read is a
+    /// warning (the faces get [`DEFAULT_ALBEDO`]); one that is not valid MTL
+    /// is an error naming its line.
     pub fn from_obj_text(
         path: &Path,
         text: &str,
-        load_mtl: impl Fn(&Path) -> tobj::MTLLoadResult,
+        read_mtl: impl Fn(&Path) -> std::io::Result<Vec<u8>>,
     ) -> Result<(Mesh, Vec<String>), MeshError> {
-        let mut warnings = Vec::new();
-        let (models, materials) =
-            tobj::load_obj_buf(&mut BufReader::new(Cursor::new(text)), &tobj::GPU_LOAD_OPTIONS, |p| {
-                load_mtl(p)
-            })
-            .map_err(|e| MeshError::Parse {
-                path: path.into(),
-                what: e.to_string(),
-                at: first_bad_line(text),
+        let warnings = RefCell::new(Vec::new());
+        let mtl_error = RefCell::new(None);
+        let base = path.parent().unwrap_or(Path::new("."));
+        let load_mtl = |name: &Path| {
+            let file = base.join(name);
+            let bytes = read_mtl(name).map_err(|e| {
+                warnings.borrow_mut().push(format!(
+                    "mesh {}: material library {} not read ({e}); using the default colour",
+                    path.display(),
+                    file.display()
+                ));
+                tobj::LoadError::OpenFileFailed
             })?;
-        let materials = materials.unwrap_or_else(|e| {
-            warnings.push(format!(
-                "mesh {}: materials not loaded ({e}); using the default colour",
-                path.display()
-            ));
-            Vec::new()
-        });
+            let checked = String::from_utf8(bytes)
+                .map_err(|_| (1, "not valid UTF-8 text, so not an MTL file".to_string()))
+                .and_then(|t| check_mtl(&t).map(|()| t));
+            match checked {
+                Ok(t) => tobj::load_mtl_buf(&mut BufReader::new(Cursor::new(t))),
+                Err((line, what)) => {
+                    *mtl_error.borrow_mut() = Some(MeshError::Material {
+                        path: path.into(),
+                        library: file,
+                        line,
+                        what,
+                    });
+                    Err(tobj::LoadError::MaterialParseError)
+                }
+            }
+        };
+        if let Some((line, what)) = unresolved_reference(text) {
+            return Err(MeshError::Parse {
+                path: path.into(),
+                what,
+                at: Some(line),
+            });
+        }
+        let (models, materials) = tobj::load_obj_buf(
+            &mut BufReader::new(Cursor::new(text)),
+            &tobj::GPU_LOAD_OPTIONS,
+            load_mtl,
+        )
+        .map_err(|e| MeshError::Parse {
+            path: path.into(),
+            what: e.to_string(),
+            at: first_bad_line(text),
+        })?;
+        if let Some(e) = mtl_error.into_inner() {
+            return Err(e);
+        }
+        let mut warnings = warnings.into_inner();
+        let materials = materials.unwrap_or_default();
         let mut palette: Vec<[f32; 3]> = materials.iter().map(|m| m.diffuse.unwrap_or(DEFAULT_ALBEDO)).collect();
         let default_slot = palette.len() as u32;
         palette.push(DEFAULT_ALBEDO);
@@ -140,6 +190,20 @@ impl Mesh {
                 at: first_non_finite_vertex(text),
             });
         }
+        let triangles = mesh.indices.len();
+        let (degenerate, duplicate) = mesh.drop_invisible_triangles();
+        if degenerate == triangles {
+            return Err(MeshError::NoArea {
+                path: path.into(),
+                triangles,
+            });
+        }
+        if degenerate + duplicate > 0 {
+            warnings.push(format!(
+                "mesh {}: dropped the triangles that add nothing to an image: {degenerate} of zero area, {duplicate} repeating another",
+                path.display()
+            ));
+        }
         if !mesh.file_normals || mesh.normals.iter().any(|n| !n.is_finite() || n.length_squared() == 0.0) {
             mesh.compute_normals();
         } else {
@@ -148,6 +212,37 @@ impl Mesh {
             }
         }
         Ok((mesh, warnings))
+    }
+
+    /// Drop the triangles that add nothing to an image: those of zero area
+    /// (collinear corners; no ray hits them) and repeats of a triangle with
+    /// the same three corners, of which the first is kept. Both would
+    /// otherwise make the BVH build quadratic: its agglomerative clustering
+    /// merges one pair of equal boxes per pass. Returns the two counts.
+    fn drop_invisible_triangles(&mut self) -> (usize, usize) {
+        let mut seen = std::collections::HashSet::with_capacity(self.indices.len());
+        let (mut degenerate, mut duplicate) = (0, 0);
+        let positions = &self.positions;
+        let mut keep = self.indices.iter().map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize].as_dvec3());
+            if (b - a).cross(c - a) == DVec3::ZERO {
+                degenerate += 1;
+                return false;
+            }
+            let mut corners = t.map(|i| positions[i as usize].to_array().map(f32::to_bits));
+            corners.sort_unstable();
+            let fresh = seen.insert(corners);
+            duplicate += usize::from(!fresh);
+            fresh
+        });
+        let keep: Vec<bool> = keep.by_ref().collect();
+        if degenerate + duplicate > 0 {
+            let mut k = keep.iter();
+            self.indices.retain(|_| *k.next().expect("one flag per triangle"));
+            let mut k = keep.iter();
+            self.material.retain(|_| *k.next().expect("one flag per triangle"));
+        }
+        (degenerate, duplicate)
     }
 
     /// Area-weighted vertex normals (a face's cross product is twice its area).
@@ -166,23 +261,38 @@ impl Mesh {
 
     /// Move the bounding-box centre to the origin (if `recenter`) and scale
     /// the bounding radius to `radius` (if given).
+    /// Computed in f64, so that coordinates near f32's limit neither
+    /// overflow nor lose the mesh; the placed bounding radius must lie within
+    /// [`SIZE_LIMITS`].
     pub fn place(&mut self, path: &Path, recenter: bool, radius: Option<f64>) -> Result<(), MeshError> {
-        if recenter {
-            let (lo, hi) = self.bounds();
-            let centre = 0.5 * (lo + hi);
-            for p in &mut self.positions {
-                *p -= centre;
-            }
-        }
-        let r = self.bounding_radius();
-        if r == 0.0 || !r.is_finite() {
+        let used = || {
+            self.indices
+                .iter()
+                .flatten()
+                .map(|&i| self.positions[i as usize].as_dvec3())
+        };
+        let centre = if recenter {
+            let (lo, hi) = used().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p), hi.max(p))
+            });
+            0.5 * lo + 0.5 * hi
+        } else {
+            DVec3::ZERO
+        };
+        let r = used().map(|p| (p - centre).length()).fold(0.0, f64::max);
+        if r == 0.0 {
             return Err(MeshError::NoExtent { path: path.into() });
         }
-        if let Some(target) = radius {
-            let s = (target / f64::from(r)) as f32;
-            for p in &mut self.positions {
-                *p *= s;
-            }
+        let scale = radius.map_or(1.0, |target| target / r);
+        let placed = r * scale;
+        if !(SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&placed) {
+            return Err(MeshError::OutOfScale {
+                path: path.into(),
+                radius: placed,
+            });
+        }
+        for p in &mut self.positions {
+            *p = ((p.as_dvec3() - centre) * scale).as_vec3a();
         }
         Ok(())
     }
@@ -247,7 +357,7 @@ fn first_bad_line(text: &str) -> Option<(usize, String)> {
                     || fields[1..]
                         .iter()
                         .any(|f| match f.split('/').next().unwrap_or("").parse::<i64>() {
-                            Ok(k) => k == 0 || k > vertices || -k > vertices,
+                            Ok(k) => k == 0 || k.unsigned_abs() > vertices.unsigned_abs(),
                             Err(_) => true,
                         })
             }
@@ -263,9 +373,103 @@ fn first_bad_line(text: &str) -> Option<(usize, String)> {
 fn first_non_finite_vertex(text: &str) -> Option<(usize, String)> {
     text.lines().enumerate().find_map(|(i, line)| {
         let mut f = line.split_whitespace();
-        (f.next() == Some("v") && f.take(3).any(|x| x.parse::<f32>().is_ok_and(|v| !v.is_finite())))
+        (f.next() == Some("v") && f.any(|x| x.parse::<f32>().is_ok_and(|v| !v.is_finite())))
             .then(|| (i + 1, line.trim().to_string()))
     })
+}
+
+/// The first face corner whose texture coordinate or normal index points at
+/// nothing: 0, beyond the file's count, or counted back (negative) past the
+/// ones before it. Returns its line and what is wrong. tobj ignores such a
+/// reference when the file has none of that kind, and its own bounds check
+/// overflows on huge ones; vertex indices are tobj's to check.
+fn unresolved_reference(text: &str) -> Option<((usize, String), String)> {
+    let (mut texcoords, mut normals) = (0u64, 0u64);
+    for line in text.lines() {
+        match line.split_whitespace().next() {
+            Some("vt") => texcoords += 1,
+            Some("vn") => normals += 1,
+            _ => {}
+        }
+    }
+    let totals = [("texture coordinate", "vt", texcoords), ("normal", "vn", normals)];
+    let mut before = [0u64; 2];
+    text.lines().enumerate().find_map(|(i, line)| {
+        let mut fields = line.split_whitespace();
+        match fields.next() {
+            Some("vt") => before[0] += 1,
+            Some("vn") => before[1] += 1,
+            Some("f") => {}
+            _ => return None,
+        }
+        let what = fields.find_map(|corner| {
+            corner
+                .split('/')
+                .skip(1)
+                .take(2)
+                .zip(totals.iter().zip(before))
+                .find_map(|(index, ((kind, key, total), seen))| {
+                    let k: i64 = index.parse().ok()?;
+                    let wrong = if *total == 0 {
+                        format!("the file has no {key} lines")
+                    } else if k == 0 {
+                        "OBJ indices count from 1".to_string()
+                    } else if k > 0 && k.unsigned_abs() > *total {
+                        format!("the file has {total}")
+                    } else if k < 0 && k.unsigned_abs() > seen {
+                        format!("only {seen} come before it")
+                    } else {
+                        return None;
+                    };
+                    Some(format!("face corner {corner} refers to {kind} {k}, but {wrong}"))
+                })
+        })?;
+        Some(((i + 1, line.trim().chars().take(80).collect()), what))
+    })
+}
+
+/// Check MTL text against the rules tobj parses it by (some of which it
+/// enforces by panicking): colours are three numbers, `Kd` finite and ≥ 0
+/// (it is the albedo), scalars are numbers, `illum` a whole number, and
+/// names are not empty. Returns the first bad line's number and what is wrong.
+fn check_mtl(text: &str) -> Result<(), (usize, String)> {
+    for (i, line) in text.lines().enumerate() {
+        let mut fields = line.split_whitespace();
+        let Some(key) = fields.next() else { continue };
+        let args: Vec<&str> = fields.collect();
+        let wrong = match key {
+            "Ka" | "Kd" | "Ks" | "Ke" => {
+                let numbers: Vec<f32> = args.iter().filter_map(|a| a.parse().ok()).collect();
+                if args.len() != 3 || numbers.len() != 3 {
+                    Some(format!("{key} needs three numbers (r g b), found `{}`", args.join(" ")))
+                } else if key == "Kd" && numbers.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                    Some(format!(
+                        "Kd {}: a diffuse colour is three finite numbers ≥ 0 (linear RGB)",
+                        args.join(" ")
+                    ))
+                } else {
+                    None
+                }
+            }
+            "Ns" | "Ni" | "d" if args.first().and_then(|a| a.parse::<f32>().ok()).is_none() => {
+                Some(format!("{key} needs a number"))
+            }
+            "illum" if args.first().and_then(|a| a.parse::<u8>().ok()).is_none() => {
+                Some("illum needs a whole number (an illumination model)".into())
+            }
+            "newmtl" | "map_Ka" | "map_Kd" | "map_Ks" | "map_Bump" | "map_bump" | "map_Ns" | "map_ns" | "map_NS"
+            | "bump" | "map_d"
+                if args.is_empty() =>
+            {
+                Some(format!("{key} needs a name"))
+            }
+            _ => None,
+        };
+        if let Some(what) = wrong {
+            return Err((i + 1, what));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -273,7 +477,7 @@ mod tests {
     use super::*;
 
     fn parse(text: &str) -> Result<Mesh, MeshError> {
-        Mesh::from_obj_text(Path::new("t.obj"), text, |_| Err(tobj::LoadError::OpenFileFailed)).map(|m| m.0)
+        Mesh::from_obj_text(Path::new("t.obj"), text, |_| Err(std::io::ErrorKind::NotFound.into())).map(|m| m.0)
     }
 
     #[test]
@@ -299,12 +503,96 @@ mod tests {
         let e = parse("v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n").unwrap_err().to_string();
         assert_eq!(
             e,
-            "mesh t.obj: a vertex has a coordinate that is not a finite number (line 2: `v 1 nan 0`)"
+            "mesh t.obj: a vertex has a coordinate that is not a finite number within f32's range (±3.4e38) (line 2: `v 1 nan 0`)"
         );
         assert_eq!(
             parse("# nothing\nv 0 0 0\n").unwrap_err().to_string(),
             "mesh t.obj: it has no triangles"
         );
+    }
+
+    #[test]
+    fn zero_area_and_repeated_triangles_are_dropped_and_counted() {
+        let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 2 3 1\nf 3 2 1\nf 1 2 4\nf 1 2 3\n";
+        let (m, warnings) =
+            Mesh::from_obj_text(Path::new("t.obj"), text, |_| Err(std::io::ErrorKind::NotFound.into())).unwrap();
+        // Corners in any order are the same triangle; the first is kept.
+        assert_eq!(m.indices.len(), 1);
+        assert_eq!(
+            warnings,
+            ["mesh t.obj: dropped the triangles that add nothing to an image: 1 of zero area, 3 repeating another"]
+        );
+    }
+
+    #[test]
+    fn texture_and_normal_references_must_resolve() {
+        let base = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
+        for (face, what) in [
+            (
+                "f 1/1/1 2/2/1 3/1/1",
+                "face corner 2/2/1 refers to texture coordinate 2, but the file has 1",
+            ),
+            (
+                "f 1//1 2//-2 3//1",
+                "face corner 2//-2 refers to normal -2, but only 1 come before it",
+            ),
+            (
+                "f 1/0 2/1 3/1",
+                "face corner 1/0 refers to texture coordinate 0, but OBJ indices count from 1",
+            ),
+            (
+                "f 1//7000000000000000000 2//1 3//1",
+                "face corner 1//7000000000000000000 refers to normal 7000000000000000000, but the file has 1",
+            ),
+        ] {
+            assert_eq!(
+                parse(&format!("{base}{face}\n")).unwrap_err().to_string(),
+                format!("mesh t.obj: not a valid OBJ file: {what} (line 6: `{face}`)")
+            );
+        }
+        assert!(parse(&format!("{base}f 1/-1/-1 2/1/1 3/1/1\n")).is_ok());
+    }
+
+    #[test]
+    fn materials_are_checked_line_by_line() {
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n";
+        let load = |mtl: &'static str| {
+            Mesh::from_obj_text(Path::new("t.obj"), obj, move |_| Ok(mtl.as_bytes().to_vec())).map(|m| m.0)
+        };
+        assert_eq!(load("newmtl a\nKd 0.25 0.5 1\n").unwrap().palette[0], [0.25, 0.5, 1.0]);
+        for (mtl, message) in [
+            (
+                "newmtl a\nKd 0.5 0.5\n",
+                "line 2: Kd needs three numbers (r g b), found `0.5 0.5`",
+            ),
+            (
+                "newmtl a\nKs 1 1 1 1\n",
+                "line 2: Ks needs three numbers (r g b), found `1 1 1 1`",
+            ),
+            ("newmtl a\nNs x\n", "line 2: Ns needs a number"),
+            (
+                "newmtl a\nillum 2.5\n",
+                "line 2: illum needs a whole number (an illumination model)",
+            ),
+            ("\n\nmap_Kd\n", "line 3: map_Kd needs a name"),
+        ] {
+            assert_eq!(
+                load(mtl).unwrap_err().to_string(),
+                format!("mesh t.obj: material library m.mtl, {message}")
+            );
+        }
+    }
+
+    #[test]
+    fn placement_works_in_f64_and_keeps_to_the_size_limits() {
+        let mut m = parse("v -1e20 0 0\nv 1e20 0 0\nv 0 1e20 0\nf 1 2 3\n").unwrap();
+        let e = m.clone().place(Path::new("t.obj"), true, None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "mesh t.obj: its bounding radius is 1.118e20, outside the 1e-9 to 1e9 that f32 ray tracing handles"
+        );
+        m.place(Path::new("t.obj"), true, Some(2.0)).unwrap();
+        assert!((m.bounding_radius() - 2.0).abs() < 1e-6);
     }
 
     #[test]

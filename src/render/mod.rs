@@ -32,6 +32,14 @@ pub(crate) fn use_avx2() -> bool {
     })
 }
 
+/// The sizes, in scene units, that f32 ray tracing handles: the object's
+/// bounding radius and the camera's coordinates lie within this range. The
+/// intersection tests multiply up to three lengths, and 1e9³ = 1e27 stays
+/// far below f32's largest value (3.4e38), 1e-9³ far above its smallest
+/// normal one (1.2e-38). The tracer's tolerances are relative, so within the
+/// range the scale itself changes nothing.
+pub const SIZE_LIMITS: (f64, f64) = (1e-9, 1e9);
+
 /// Tile side in pixels: small enough to balance two cores on small frames,
 /// large enough that scheduling costs nothing.
 const TILE: u32 = 16;

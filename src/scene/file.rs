@@ -23,7 +23,7 @@ pub struct MeshTable {
     #[serde(default = "yes")]
     pub recenter: bool,
     pub radius: Option<Spanned<f64>>,
-    pub color: Option<Spanned<[f64; 3]>>,
+    pub color: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -43,7 +43,7 @@ pub struct CameraTable {
     pub orientation: OrientationMode,
     pub shape_deg: Option<Spanned<f64>>,
     pub branch: Option<Spanned<Branch>>,
-    pub phi_deg: Option<Spanned<[f64; 3]>>,
+    pub phi_deg: Option<Spanned<Vec<f64>>>,
     pub keyframe: Option<Spanned<Vec<KeyframeTable>>>,
     pub orbit: Option<Spanned<OrbitTable>>,
 }
@@ -66,7 +66,7 @@ pub struct OrbitTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyframeTable {
-    pub position: Spanned<[f64; 3]>,
+    pub position: Spanned<Vec<f64>>,
     pub orientation: Option<Spanned<OrientationKind>>,
     pub roll_deg: Option<Spanned<f64>>,
 }
@@ -88,15 +88,15 @@ pub struct RenderTable {
     #[serde(default = "default_samples")]
     pub samples: Spanned<i64>,
     #[serde(default = "default_background")]
-    pub background: Spanned<[f64; 3]>,
+    pub background: Spanned<Vec<f64>>,
     #[serde(default = "default_sky")]
-    pub sky: Spanned<[f64; 3]>,
+    pub sky: Spanned<Vec<f64>>,
     #[serde(default = "yes")]
     pub ambient_occlusion: bool,
     #[serde(default = "yes")]
     pub ground: bool,
     #[serde(default = "default_ground_color")]
-    pub ground_color: Spanned<[f64; 3]>,
+    pub ground_color: Spanned<Vec<f64>>,
     #[serde(default = "default_lights")]
     pub light: Vec<LightTable>,
 }
@@ -120,11 +120,11 @@ impl Default for RenderTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightTable {
-    pub direction: Spanned<[f64; 3]>,
+    pub direction: Spanned<Vec<f64>>,
     #[serde(default = "default_intensity")]
     pub intensity: Spanned<f64>,
     #[serde(default = "white")]
-    pub color: Spanned<[f64; 3]>,
+    pub color: Spanned<Vec<f64>>,
     #[serde(default = "default_light_angle")]
     pub angle_deg: Spanned<f64>,
 }
@@ -170,6 +170,10 @@ impl ImageFormat {
     }
 }
 
+// Arrays are read as lists of any length, so that a wrong length gets the
+// same message as any other bad value (a fixed-size array would silently
+// drop extra numbers).
+
 // Defaults not spanned in the file get an empty span at 0; they are valid by
 // construction, so no error ever points at them.
 fn unspanned<T>(v: T) -> Spanned<T> {
@@ -202,17 +206,17 @@ fn default_height() -> Spanned<i64> {
 fn default_samples() -> Spanned<i64> {
     unspanned(16)
 }
-fn default_background() -> Spanned<[f64; 3]> {
-    unspanned([0.85, 0.87, 0.9])
+fn default_background() -> Spanned<Vec<f64>> {
+    unspanned(vec![0.85, 0.87, 0.9])
 }
-fn default_sky() -> Spanned<[f64; 3]> {
-    unspanned([0.45, 0.5, 0.55])
+fn default_sky() -> Spanned<Vec<f64>> {
+    unspanned(vec![0.45, 0.5, 0.55])
 }
-fn default_ground_color() -> Spanned<[f64; 3]> {
-    unspanned([0.8, 0.8, 0.8])
+fn default_ground_color() -> Spanned<Vec<f64>> {
+    unspanned(vec![0.8, 0.8, 0.8])
 }
-fn white() -> Spanned<[f64; 3]> {
-    unspanned([1.0, 1.0, 1.0])
+fn white() -> Spanned<Vec<f64>> {
+    unspanned(vec![1.0, 1.0, 1.0])
 }
 fn default_intensity() -> Spanned<f64> {
     unspanned(2.5)
@@ -222,7 +226,7 @@ fn default_light_angle() -> Spanned<f64> {
 }
 fn default_lights() -> Vec<LightTable> {
     vec![LightTable {
-        direction: unspanned([-0.5, 1.0, 0.6]),
+        direction: unspanned(vec![-0.5, 1.0, 0.6]),
         intensity: default_intensity(),
         color: white(),
         angle_deg: default_light_angle(),

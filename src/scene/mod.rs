@@ -13,6 +13,7 @@ use crate::path::{
     CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec,
     RawPair, Spacing,
 };
+use crate::render::SIZE_LIMITS;
 use file::{KeyframeTable, LightTable, SceneFile};
 use glam::DVec3;
 use serde::Serialize;
@@ -101,7 +102,8 @@ pub struct OutputSettings {
 
 impl OutputSettings {
     /// The file name of frame `index`: the pattern's `#` run replaced by the
-    /// number, zero-padded to the run's width (or wider when it must be).
+    /// number, zero-padded to the run's width (which validation makes wide
+    /// enough for every frame).
     pub fn file_name(&self, index: usize) -> String {
         let start = self.pattern.find('#').expect("validated pattern has #");
         let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
@@ -138,7 +140,7 @@ impl Ctx<'_> {
     fn number(&self, v: &Spanned<f64>, field: &str, ok: impl Fn(f64) -> bool, wanted: &str) -> Result<f64, SceneError> {
         let x = *v.get_ref();
         if !x.is_finite() || !ok(x) {
-            return Err(self.err(v.span(), format!("{field} = {x}: {wanted}")));
+            return Err(self.err(v.span(), format!("{field} = {}: {wanted}", show(x))));
         }
         Ok(x)
     }
@@ -151,19 +153,42 @@ impl Ctx<'_> {
         Ok(x)
     }
 
-    fn vector(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<DVec3, SceneError> {
+    /// Three numbers; `what` says what they are, as in "three angles".
+    fn three(&self, v: &Spanned<Vec<f64>>, field: &str, what: &str) -> Result<[f64; 3], SceneError> {
         let a = v.get_ref();
+        <[f64; 3]>::try_from(a.as_slice())
+            .map_err(|_| self.err(v.span(), format!("{field} = {a:?}: {what}, found {}", a.len())))
+    }
+
+    fn vector(&self, v: &Spanned<Vec<f64>>, field: &str) -> Result<DVec3, SceneError> {
+        let a = self.three(v, field, "needs three numbers [x, y, z]")?;
         if a.iter().any(|x| !x.is_finite()) {
             return Err(self.err(
                 v.span(),
                 format!("{field} = {a:?}: every component must be a finite number"),
             ));
         }
-        Ok(DVec3::from_array(*a))
+        Ok(DVec3::from_array(a))
     }
 
-    fn color(&self, v: &Spanned<[f64; 3]>, field: &str) -> Result<[f32; 3], SceneError> {
-        let a = v.get_ref();
+    /// A camera position: a vector within the sizes the ray tracer handles.
+    fn position(&self, v: &Spanned<Vec<f64>>, field: &str) -> Result<DVec3, SceneError> {
+        let p = self.vector(v, field)?;
+        if p.abs().max_element() > SIZE_LIMITS.1 {
+            return Err(self.err(
+                v.span(),
+                format!(
+                    "{field} = {:?}: coordinates must be within ±{:e} scene units (flyby's f32 ray tracing limits the scale)",
+                    p.to_array(),
+                    SIZE_LIMITS.1
+                ),
+            ));
+        }
+        Ok(p)
+    }
+
+    fn color(&self, v: &Spanned<Vec<f64>>, field: &str) -> Result<[f32; 3], SceneError> {
+        let a = self.three(v, field, "a colour is three numbers (linear RGB)")?;
         if a.iter().any(|x| !x.is_finite() || *x < 0.0) {
             return Err(self.err(
                 v.span(),
@@ -172,13 +197,37 @@ impl Ctx<'_> {
         }
         Ok(a.map(|x| x as f32))
     }
+
+    /// A length within [`SIZE_LIMITS`].
+    fn size(&self, v: &Spanned<f64>, field: &str) -> Result<f64, SceneError> {
+        self.number(v, field, |x| x > 0.0, "must be a positive number")?;
+        self.number(
+            v,
+            field,
+            |x| (SIZE_LIMITS.0..=SIZE_LIMITS.1).contains(&x),
+            &size_range(),
+        )
+    }
 }
 
 impl Scene {
     /// Read and validate a scene file, solving its camera path.
     pub fn load(file: &Path) -> Result<(Scene, CameraPath), SceneError> {
-        let text = std::fs::read_to_string(file)
-            .map_err(|e| SceneError::whole(file, format!("cannot read the scene file: {e}")))?;
+        let bytes =
+            std::fs::read(file).map_err(|e| SceneError::whole(file, format!("cannot read the scene file: {e}")))?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let lossy = String::from_utf8_lossy(e.as_bytes());
+            SceneError::at(
+                file,
+                &lossy,
+                at..at + char::REPLACEMENT_CHARACTER.len_utf8(),
+                format!(
+                    "not valid UTF-8 text (byte 0x{:02x}); TOML files are UTF-8",
+                    e.as_bytes()[at]
+                ),
+            )
+        })?;
         Scene::parse(file, text)
     }
 
@@ -198,7 +247,7 @@ impl Scene {
                 .mesh
                 .radius
                 .as_ref()
-                .map(|r| ctx.number(r, "mesh.radius", |x| x > 0.0, "must be a positive number"))
+                .map(|r| ctx.size(r, "mesh.radius"))
                 .transpose()?,
             color: raw
                 .mesh
@@ -242,7 +291,7 @@ impl Scene {
             .map_err(|e| path_error(&ctx, cam, e))?;
 
         let render = render_settings(&ctx, &raw.render)?;
-        let output = output_settings(&ctx, &raw.output, base)?;
+        let output = output_settings(&ctx, &raw.output, base, frames)?;
         let scene = Scene {
             file: file.to_path_buf(),
             text: text.clone(),
@@ -285,12 +334,7 @@ fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<(PathSpec, Option<O
 }
 
 fn orbit(ctx: &Ctx, o: &file::OrbitTable) -> Result<Orbit, SceneError> {
-    let radius = ctx.number(
-        &o.radius,
-        "camera.orbit.radius",
-        |x| x > 0.0,
-        "must be a positive number",
-    )?;
+    let radius = ctx.size(&o.radius, "camera.orbit.radius")?;
     let elevation = |v: &Spanned<f64>, field: &str| {
         ctx.number(
             v,
@@ -385,7 +429,7 @@ fn keyframe_spec(
     let positions = keys
         .iter()
         .enumerate()
-        .map(|(k, key)| ctx.vector(&key.position, &format!("camera.keyframe[{k}].position")))
+        .map(|(k, key)| ctx.position(&key.position, &format!("camera.keyframe[{k}].position")))
         .collect::<Result<Vec<_>, _>>()?;
     if keys.len() > 2 {
         let why = format!(
@@ -410,7 +454,7 @@ fn keyframe_spec(
                 "camera.shape_deg cannot be combined with camera.phi_deg, whose middle angle is the shape",
             ));
         }
-        let angles = phi.get_ref();
+        let angles = ctx.three(phi, "camera.phi_deg", "needs three angles [φ₀, φ₁, φ₂]")?;
         if angles.iter().any(|x| !x.is_finite()) {
             return Err(ctx.err(
                 phi.span(),
@@ -568,10 +612,29 @@ fn lexically_clean(path: &Path) -> PathBuf {
     }
 }
 
-const GIB: f64 = (1u64 << 30) as f64;
+/// A number as a message shows it: in exponent form where the plain one
+/// would run to many digits.
+fn show(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// What [`SIZE_LIMITS`] means for a field's message.
+fn size_range() -> String {
+    format!(
+        "must be within {:e} to {:e} scene units (flyby's f32 ray tracing limits the scale)",
+        SIZE_LIMITS.0, SIZE_LIMITS.1
+    )
+}
+
+/// Bytes in a GiB.
+pub const GIB: f64 = (1u64 << 30) as f64;
 
 /// `MemAvailable` from /proc/meminfo, where there is one.
-fn available_memory() -> Option<u64> {
+pub fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -581,12 +644,14 @@ fn available_memory() -> Option<u64> {
 fn light(ctx: &Ctx, i: usize, l: &LightTable) -> Result<Light, SceneError> {
     let field = |name: &str| format!("render.light[{i}].{name}");
     let dir = ctx.vector(&l.direction, &field("direction"))?;
-    if dir.length() == 0.0 {
+    if dir == DVec3::ZERO {
         return Err(ctx.err(
             l.direction.span(),
             format!("{} = [0, 0, 0]: a direction must not be zero", field("direction")),
         ));
     }
+    // Divided by its largest component first, so that squaring cannot overflow.
+    let dir = dir / dir.abs().max_element();
     let intensity = ctx.number(&l.intensity, &field("intensity"), |x| x >= 0.0, "must be a number ≥ 0")?;
     let color = ctx.color(&l.color, &field("color"))?;
     let angle = ctx.number(
@@ -602,18 +667,51 @@ fn light(ctx: &Ctx, i: usize, l: &LightTable) -> Result<Light, SceneError> {
     })
 }
 
-fn output_settings(ctx: &Ctx, o: &file::OutputTable, base: &Path) -> Result<OutputSettings, SceneError> {
+/// The longest file name most file systems take (Linux's `NAME_MAX`), in bytes.
+pub const MAX_FILE_NAME: usize = 255;
+
+fn output_settings(ctx: &Ctx, o: &file::OutputTable, base: &Path, frames: usize) -> Result<OutputSettings, SceneError> {
     let pattern = o.pattern.get_ref();
+    let fail = |why: String| Err(ctx.err(o.pattern.span(), format!("output.pattern = {pattern:?}: {why}")));
     let runs = pattern.split(|c| c != '#').filter(|s| !s.is_empty()).count();
     if runs != 1 || pattern.contains(['/', '\\']) || pattern.contains('.') {
-        return Err(ctx.err(
-            o.pattern.span(),
-            format!("output.pattern = {pattern:?}: a file stem with one run of # for the frame number (like \"frame_####\"), without folders or an extension"),
+        return fail(
+            "a file stem with one run of # for the frame number (like \"frame_####\"), without folders or an extension"
+                .into(),
+        );
+    }
+    if pattern.chars().any(char::is_control) {
+        return fail("a file name must not contain control characters".into());
+    }
+    let run = pattern.chars().filter(|&c| c == '#').count();
+    let digits = (frames - 1).to_string().len();
+    if run < digits {
+        return fail(format!(
+            "{frames} frames need {digits} digits, so that the file names sort in frame order: write {}",
+            pattern.replace(&"#".repeat(run), &"#".repeat(digits))
         ));
     }
-    Ok(OutputSettings {
+    let settings = OutputSettings {
         directory: lexically_clean(&base.join(o.directory.get_ref())),
         format: o.format,
         pattern: pattern.clone(),
-    })
+    };
+    let longest = [ImageFormat::Png, ImageFormat::Exr]
+        .map(|format| {
+            OutputSettings {
+                format,
+                ..settings.clone()
+            }
+            .file_name(0)
+            .len()
+        })
+        .into_iter()
+        .max()
+        .unwrap_or_default();
+    if longest > MAX_FILE_NAME {
+        return fail(format!(
+            "the frame files' names would be {longest} bytes long, and a file name has at most {MAX_FILE_NAME}"
+        ));
+    }
+    Ok(settings)
 }
