@@ -6,16 +6,21 @@
 //! - A frame's **fingerprint** is the SHA-256 of the flyby version, the scene
 //!   file's text, the mesh file's bytes, the image format and the frame
 //!   index: any change to what produces a frame changes it.
+//! - Every frame file carries its fingerprint ([`crate::output::FINGERPRINT_KEY`]);
+//!   [`check_frame`] decodes a file and compares it, for `verify` and for
+//!   `render --resume` alike.
 //! - The **journal** (`.flyby-journal.jsonl` in the output folder, or
 //!   `.flyby-journal.shard-I-of-N.jsonl` for a shard, so that shards copied
 //!   together from separate machines never overwrite each other's) gets one
-//!   line per frame once its file has been renamed into place. A run killed
-//!   at any moment leaves only complete frames under final names, and the
-//!   journal lists those it had recorded; a torn last line is ignored.
+//!   line per frame once its file has been renamed into place: a log to
+//!   watch a run by. What a frame is worth is decided by the file itself
+//!   ([`check_frame`]), so a journal may be lost or torn.
 
+use crate::output::read_fingerprint;
+use crate::scene::ImageFormat;
 use sha2::{Digest, Sha256};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One shard of a frame sequence.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,6 +124,34 @@ impl FingerprintBase {
     }
 }
 
+/// What a frame file is worth to a run: what `verify` reports and what
+/// `render --resume` keeps (only [`FrameState::Ok`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameState {
+    /// No file under the frame's name.
+    Missing,
+    /// The file does not decode (truncated, overwritten, not an image).
+    Corrupt,
+    /// It decodes but carries another fingerprint or none: another frame,
+    /// another scene or flyby version, or an image flyby did not write.
+    Stale,
+    Ok,
+}
+
+/// Check the frame file `file` against the fingerprint it must carry. It is
+/// decoded whole, so a frame that passes is one a reader can open.
+pub fn check_frame(file: &Path, format: ImageFormat, fingerprint: &str) -> FrameState {
+    if !file.is_file() {
+        return FrameState::Missing;
+    }
+    match read_fingerprint(file, format) {
+        Err(_) => FrameState::Corrupt,
+        Ok(Some(f)) if f == fingerprint => FrameState::Ok,
+        Ok(_) => FrameState::Stale,
+    }
+}
+
 /// The journal's file name for a shard.
 pub fn journal_name(shard: Shard) -> String {
     if shard == Shard::WHOLE {
@@ -146,36 +179,6 @@ pub fn journal_append(dir: &Path, shard: Shard, entry: &JournalEntry) -> std::io
     line.push('\n');
     f.write_all(line.as_bytes())?;
     f.sync_data()
-}
-
-/// The entries of every journal in `dir` (all shards'), latest per frame
-/// within a journal; unreadable lines (a torn last line of a killed run) are
-/// skipped.
-pub fn journal_read(dir: &Path) -> std::collections::BTreeMap<usize, JournalEntry> {
-    let mut journals: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|r| {
-            r.filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| {
-                    p.file_name()
-                        .and_then(|n| n.to_str())
-                        .is_some_and(|n| n.starts_with(".flyby-journal") && n.ends_with(".jsonl"))
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    journals.sort();
-    journals
-        .iter()
-        .flat_map(|j| {
-            std::fs::read_to_string(j)
-                .unwrap_or_default()
-                .lines()
-                .map(str::to_owned)
-                .collect::<Vec<_>>()
-        })
-        .filter_map(|l| serde_json::from_str::<JournalEntry>(&l).ok())
-        .map(|e| (e.frame, e))
-        .collect()
 }
 
 #[cfg(test)]

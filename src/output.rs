@@ -85,22 +85,49 @@ pub fn stale_temporary_files(dir: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-/// Write `path` atomically: `write` fills a temporary file, which is synced
-/// and renamed over `path`. On failure the temporary file is removed.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> anyhow::Result<()>) -> anyhow::Result<()> {
-    let tmp = temporary_name(path);
-    let result = write(&tmp).and_then(|()| {
-        std::fs::File::open(&tmp)?.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        Ok(())
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+/// Where writing `path` lands: the file a symbolic link points to (so that
+/// the link stays a link), else `path`.
+fn landing(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    // A bounded walk: a loop of links ends at its 40th step, as the kernel's does.
+    for _ in 0..40 {
+        match std::fs::read_link(&p) {
+            Ok(to) => p = p.parent().map_or(to.clone(), |dir| dir.join(&to)),
+            Err(_) => break,
+        }
     }
-    result
+    p
 }
 
-/// Write bytes atomically.
+/// Write `path` atomically: `write` fills a temporary file in the same
+/// folder, which is synced and renamed over `path`, so that a reader sees
+/// the old file or the whole new one. On failure the temporary file is
+/// removed and `path` is untouched. A symbolic link is followed and its
+/// target replaced. Anything that is not a regular file (a device such as
+/// `/dev/null`, a FIFO) is written directly, never replaced.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> anyhow::Result<()>) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let target = landing(path);
+    let result = match std::fs::metadata(&target) {
+        Ok(m) if m.is_dir() => Err(anyhow::anyhow!("it is a directory")),
+        Ok(m) if !m.is_file() => write(&target),
+        _ => {
+            let tmp = temporary_name(&target);
+            let result = write(&tmp).and_then(|()| {
+                std::fs::File::open(&tmp)?.sync_all()?;
+                std::fs::rename(&tmp, &target)?;
+                Ok(())
+            });
+            if result.is_err() {
+                let _ = std::fs::remove_file(&tmp);
+            }
+            result
+        }
+    };
+    result.with_context(|| format!("writing {}", path.display()))
+}
+
+/// Write bytes atomically (see [`write_atomically`]).
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     write_atomically(path, |tmp| {
         let mut f = BufWriter::new(std::fs::File::create(tmp)?);
@@ -108,6 +135,19 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         f.flush()?;
         Ok(())
     })
+}
+
+/// Write a file the user named: `-` is standard output, anything else is
+/// written as [`write_bytes_atomically`] does.
+pub fn write_named(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    if path.as_os_str() == "-" {
+        let mut out = std::io::stdout().lock();
+        out.write_all(bytes)?;
+        out.flush()?;
+        Ok(())
+    } else {
+        write_bytes_atomically(path, bytes)
+    }
 }
 
 /// Linear to sRGB-encoded (IEC 61966-2-1), clamped to 0 ..= 1; NaN is 0.
@@ -125,29 +165,88 @@ pub fn srgb8(linear: f32) -> u8 {
     (srgb_encode(linear) * 255.0 + 0.5) as u8
 }
 
-/// Encode a frame as 8-bit sRGB RGB PNG composited over `background`.
-pub fn png_bytes(image: &FrameImage, background: [f32; 3]) -> anyhow::Result<Vec<u8>> {
-    use image::ImageEncoder;
+/// The key under which a frame file carries its fingerprint: a PNG `tEXt`
+/// chunk's keyword, an EXR header attribute's name. A frame swapped with
+/// another, or replaced by any other image, is told by it.
+pub const FINGERPRINT_KEY: &str = "flyby-fingerprint";
+
+/// Encode a frame as 8-bit sRGB RGB PNG composited over `background`, with
+/// its fingerprint in a `tEXt` chunk.
+pub fn png_bytes(image: &FrameImage, background: [f32; 3], fingerprint: &str) -> anyhow::Result<Vec<u8>> {
     let rgb: Vec<u8> = image.over(background).flat_map(|p| p.map(srgb8)).collect();
     let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out).write_image(
-        &rgb,
-        image.width,
-        image.height,
-        image::ExtendedColorType::Rgb8,
-    )?;
+    let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.add_text_chunk(FINGERPRINT_KEY.into(), fingerprint.into())?;
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&rgb)?;
+    writer.finish()?;
     Ok(out)
 }
 
-/// Write a frame file in `format`.
-pub fn write_frame(path: &Path, format: ImageFormat, image: &FrameImage, background: [f32; 3]) -> anyhow::Result<()> {
+/// Write a frame file in `format` (atomically), carrying `fingerprint`.
+pub fn write_frame(
+    path: &Path,
+    format: ImageFormat,
+    image: &FrameImage,
+    background: [f32; 3],
+    fingerprint: &str,
+) -> anyhow::Result<()> {
     match format {
-        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, background)?),
-        ImageFormat::Exr => write_atomically(path, |tmp| write_exr(tmp, image)),
+        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, background, fingerprint)?),
+        ImageFormat::Exr => write_atomically(path, |tmp| write_exr(tmp, image, fingerprint)),
     }
 }
 
-fn write_exr(path: &Path, image: &FrameImage) -> anyhow::Result<()> {
+/// Decode a whole frame file and return the fingerprint it carries (`None`
+/// for an image without one). An error means that the file does not decode.
+pub fn read_fingerprint(path: &Path, format: ImageFormat) -> anyhow::Result<Option<String>> {
+    read_fingerprint_from(std::io::BufReader::new(std::fs::File::open(path)?), format)
+}
+
+/// [`read_fingerprint`] of a file's contents.
+pub fn read_fingerprint_from(
+    input: impl std::io::BufRead + std::io::Seek,
+    format: ImageFormat,
+) -> anyhow::Result<Option<String>> {
+    match format {
+        ImageFormat::Png => {
+            let mut reader = png::Decoder::new(input).read_info()?;
+            // Row by row: memory follows one row, whatever size the header claims.
+            while reader.next_row()?.is_some() {}
+            reader.finish()?;
+            Ok(reader
+                .info()
+                .uncompressed_latin1_text
+                .iter()
+                .find(|t| t.keyword == FINGERPRINT_KEY)
+                .map(|t| t.text.clone()))
+        }
+        ImageFormat::Exr => {
+            use exr::prelude::*;
+            let image = read()
+                .no_deep_data()
+                .all_resolution_levels()
+                .all_channels()
+                .all_layers()
+                .all_attributes()
+                .from_buffered(input)?;
+            Ok(image.layer_data.iter().find_map(|layer| {
+                match layer
+                    .attributes
+                    .other
+                    .get(&exr::meta::attribute::Text::from(FINGERPRINT_KEY))
+                {
+                    Some(exr::meta::attribute::AttributeValue::Text(t)) => Some(t.to_string()),
+                    _ => None,
+                }
+            }))
+        }
+    }
+}
+
+fn write_exr(path: &Path, image: &FrameImage, fingerprint: &str) -> anyhow::Result<()> {
     use exr::prelude::*;
     let w = image.width as usize;
     let channels = SpecificChannels::build()
@@ -160,10 +259,12 @@ fn write_exr(path: &Path, image: &FrameImage) -> anyhow::Result<()> {
             let p = image.rgba[y * w + x];
             (p[0], p[1], p[2], p[3], image.depth[y * w + x])
         });
-    Image::from_channels((w, image.height as usize), channels)
-        .write()
-        .non_parallel()
-        .to_file(path)?;
+    let mut exr = Image::from_channels((w, image.height as usize), channels);
+    exr.layer_data.attributes.other.insert(
+        Text::from(FINGERPRINT_KEY),
+        exr::meta::attribute::AttributeValue::Text(Text::from(fingerprint)),
+    );
+    exr.write().non_parallel().to_file(path)?;
     Ok(())
 }
 

@@ -11,7 +11,7 @@ pub mod verify;
 use anyhow::Context;
 use flyby::batch::FingerprintBase;
 use flyby::path::CameraPath;
-use flyby::render::mesh::Mesh;
+use flyby::render::mesh::{Mesh, MeshError};
 use flyby::scene::{ImageFormat, Scene};
 use std::path::Path;
 
@@ -28,7 +28,13 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    mesh.place(&m.path, m.recenter, m.radius)?;
+    mesh.place(&m.path, m.recenter, m.radius).map_err(|e| {
+        let hint = match e {
+            MeshError::OutOfScale { .. } if m.radius.is_none() => "; set mesh.radius to scale it",
+            _ => "",
+        };
+        anyhow::anyhow!("scene {}: {e}{hint}", scene.file.display())
+    })?;
     if let Some(c) = m.color {
         mesh.set_color(c);
     }
@@ -54,4 +60,14 @@ pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
     std::fs::write(&probe, b"").with_context(|| format!("{what} {}: the directory is not writable", dir.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
+}
+
+/// Create the folder of an output file the user named, if it is missing
+/// (nothing for `-`, standard output).
+pub fn ensure_parent(target: &Path, what: &str) -> anyhow::Result<()> {
+    match target.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(dir) if target.as_os_str() != "-" && !dir.is_dir() => std::fs::create_dir_all(dir)
+            .with_context(|| format!("{what} {}: cannot create the directory", dir.display())),
+        _ => Ok(()),
+    }
 }

@@ -1,10 +1,8 @@
 //! `flyby path SCENE`: export the per-frame camera poses.
 
-use super::{ensure_writable_dir, load_scene};
-use anyhow::Context;
-use flyby::output::write_bytes_atomically;
+use super::{ensure_parent, load_scene};
+use flyby::output::write_named;
 use flyby::poses::{PoseDocument, write_csv};
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -40,15 +38,11 @@ pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
             .collect(),
     };
     for (target, bytes) in targets {
-        if target.as_os_str() == "-" {
-            std::io::stdout().write_all(&bytes)?;
-            continue;
+        ensure_parent(&target, "pose file folder")?;
+        write_named(&target, &bytes)?;
+        if target.as_os_str() != "-" {
+            eprintln!("wrote {}", target.display());
         }
-        if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
-            ensure_writable_dir(parent, "pose file folder")?;
-        }
-        write_bytes_atomically(&target, &bytes).with_context(|| format!("writing {}", target.display()))?;
-        eprintln!("wrote {}", target.display());
     }
     Ok(ExitCode::SUCCESS)
 }

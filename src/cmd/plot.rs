@@ -1,7 +1,6 @@
 //! `flyby plot SCENE`: SVG plots of the camera path.
 
 use super::{ensure_writable_dir, load_scene};
-use anyhow::Context;
 use flyby::output::write_bytes_atomically;
 use flyby::plot::{spin_svg, three_view_svg, tilt_svg};
 use std::path::PathBuf;
@@ -26,7 +25,7 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
         ("path.svg", three_view_svg(&path)),
     ] {
         let target = dir.join(name);
-        write_bytes_atomically(&target, svg.as_bytes()).with_context(|| format!("writing {}", target.display()))?;
+        write_bytes_atomically(&target, svg.as_bytes())?;
         eprintln!("wrote {}", target.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -1,9 +1,9 @@
 //! `flyby preview DIR`: an animated GIF and a contact sheet of a rendered
 //! PNG sequence.
 
-use super::ensure_writable_dir;
+use super::ensure_parent;
 use anyhow::{Context, bail};
-use flyby::output::write_bytes_atomically;
+use flyby::output::write_named;
 use image::imageops::FilterType;
 use image::{Delay, Frame, RgbaImage};
 use std::path::{Path, PathBuf};
@@ -13,10 +13,10 @@ use std::process::ExitCode;
 pub struct PreviewArgs {
     /// A folder of rendered PNG frames (read in natural file-name order).
     dir: PathBuf,
-    /// The animated GIF (default: DIR/preview.gif).
+    /// The animated GIF (default: DIR/preview.gif; "-" for standard output).
     #[arg(long)]
     gif: Option<PathBuf>,
-    /// The contact sheet (default: DIR/contact_sheet.png).
+    /// The contact sheet (default: DIR/contact_sheet.png; "-" for standard output).
     #[arg(long)]
     sheet: Option<PathBuf>,
     /// Width of the GIF's frames in pixels (height keeps the aspect ratio).
@@ -45,6 +45,9 @@ fn frames(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
+    if args.gif.as_deref() == Some(Path::new("-")) && args.sheet.as_deref() == Some(Path::new("-")) {
+        bail!("--gif - and --sheet -: only one of them can go to standard output");
+    }
     let files = frames(&args.dir)?;
     let fps = match args.fps {
         Some(f) if f.is_finite() && f > 0.0 => f,
@@ -73,9 +76,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
     let gif = args.gif.clone().unwrap_or_else(|| args.dir.join("preview.gif"));
     let sheet = args.sheet.clone().unwrap_or_else(|| args.dir.join("contact_sheet.png"));
     for target in [&gif, &sheet] {
-        if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
-            ensure_writable_dir(parent, "preview folder")?;
-        }
+        ensure_parent(target, "preview folder")?;
     }
 
     let (gw, gh) = scaled(args.width.min(w));
@@ -89,7 +90,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
             encoder.encode_frame(Frame::from_parts(small, 0, 0, delay))?;
         }
     }
-    write_bytes_atomically(&gif, &bytes)?;
+    write_named(&gif, &bytes)?;
 
     let step = images.len().div_ceil(SHEET_MAX);
     let picks: Vec<&RgbaImage> = images.iter().step_by(step).collect();
@@ -108,7 +109,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
     }
     let mut png = Vec::new();
     image::DynamicImage::ImageRgba8(canvas).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
-    write_bytes_atomically(&sheet, &png)?;
+    write_named(&sheet, &png)?;
     eprintln!(
         "wrote {} ({} frames, {gw}×{gh}, {fps} fps) and {} ({} of {} frames)",
         gif.display(),

@@ -2,12 +2,13 @@
 
 use super::{ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{JournalEntry, Shard, journal_append, journal_read, shard_from_env};
+use flyby::batch::{FrameState, JournalEntry, Shard, check_frame, journal_append, shard_from_env};
 use flyby::output::{stale_temporary_files, write_bytes_atomically, write_frame};
-use flyby::poses::{FramePose, PathSummary, frame_poses, summary};
+use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::ImageFormat;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::ops::Range;
@@ -37,7 +38,12 @@ pub struct RenderArgs {
     #[arg(long, value_enum)]
     format: Option<ImageFormat>,
     /// Render only shard INDEX of COUNT (frames f with f mod COUNT = INDEX), within --frames.
-    #[arg(long, value_name = "INDEX/COUNT", conflicts_with = "shard_from_env")]
+    #[arg(
+        long,
+        value_name = "INDEX/COUNT",
+        conflicts_with = "shard_from_env",
+        allow_hyphen_values = true
+    )]
     shard: Option<String>,
     /// Take the shard index from a job array's environment (FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX; see the README).
     #[arg(long)]
@@ -85,12 +91,21 @@ pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Range<usize>> {
             .parse()
             .with_context(|| format!("--frames {text}: {s:?} is not a frame number"))
     };
+    // Inclusive ends are checked before the + 1, which could overflow.
+    let outside = || anyhow::anyhow!("--frames {text}: the scene has {frames} frames, numbered 0..{frames}");
     let range = if let Some((a, b)) = text.split_once("..=") {
-        num(a)?..num(b)? + 1
+        let (a, b) = (num(a)?, num(b)?);
+        if b >= frames && b >= a {
+            return Err(outside());
+        }
+        a..b + 1
     } else if let Some((a, b)) = text.split_once("..") {
         num(a)?..num(b)?
     } else {
         let n = num(text)?;
+        if n >= frames {
+            return Err(outside());
+        }
         n..n + 1
     };
     if range.is_empty() {
@@ -168,30 +183,33 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     for f in stale_temporary_files(&output.directory) {
         let _ = std::fs::remove_file(f);
     }
-    let journal = journal_read(&output.directory);
     let mine: Vec<usize> = range.clone().filter(|&f| shard.owns(f)).collect();
-    let up_to_date = |frame: usize| {
-        let name = output.file_name(frame);
-        journal
-            .get(&frame)
-            .is_some_and(|e| e.fingerprint == fingerprints.frame(frame) && e.file == name)
-            && output.directory.join(&name).is_file()
-    };
-    let todo: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|&f| !(args.resume && up_to_date(f)))
-        .collect();
-
-    let poses = frame_poses(&scene, &path);
-    let radius = mesh.bounding_radius();
-    warn_inside_bounding_sphere(&poses[range.clone()], radius);
-
     let threads = args.threads.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |n| n as usize,
     );
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    // A frame is kept only if it passes the check `verify` makes.
+    let todo: Vec<usize> = if args.resume {
+        pool.install(|| {
+            mine.par_iter()
+                .copied()
+                .filter(|&f| {
+                    let file = output.directory.join(output.file_name(f));
+                    check_frame(&file, output.format, &fingerprints.frame(f)) != FrameState::Ok
+                })
+                .collect()
+        })
+    } else {
+        mine.clone()
+    };
+
+    // Only the range's poses: their cost follows what is rendered.
+    let range_poses = frame_poses_of(&scene, &path, range.clone());
+    let pose_of = |frame: usize| &range_poses[frame - range.start];
+    let radius = mesh.bounding_radius();
+    warn_inside_bounding_sphere(&range_poses, radius);
+
     let facts = MeshFacts {
         file: scene.mesh.path.display().to_string(),
         triangles: mesh.indices.len(),
@@ -218,13 +236,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             for (frame, image) in receive {
                 let name = output.file_name(frame);
                 let file = output.directory.join(&name);
-                write_frame(&file, format, &image, background)
-                    .with_context(|| format!("writing {}", file.display()))?;
+                let fingerprint = fingerprints.frame(frame);
+                write_frame(&file, format, &image, background, &fingerprint)?;
                 // Recorded only once the frame is complete under its name.
                 let entry = JournalEntry {
                     frame,
                     file: name,
-                    fingerprint: fingerprints.frame(frame),
+                    fingerprint,
                 };
                 journal_append(&output.directory, shard, &entry).context("writing the frame journal")?;
             }
@@ -236,7 +254,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         if stop.load(Ordering::SeqCst) != 0 {
             break;
         }
-        let pose = &poses[frame];
+        let pose = pose_of(frame);
         let (image, counts) = pool.install(|| renderer.render(frame, path.pose(pose.t)));
         rays += counts;
         if send.send((frame, image)).is_err() {
@@ -269,7 +287,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         .map(|&frame| ManifestFrame {
             file: output.file_name(frame),
             fingerprint: fingerprints.frame(frame),
-            pose: poses[frame].clone(),
+            pose: pose_of(frame).clone(),
         })
         .collect();
     let wall = start.elapsed();

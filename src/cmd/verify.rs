@@ -5,7 +5,7 @@
 use super::render::compress_ranges;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::journal_read;
+use flyby::batch::{FrameState, check_frame};
 use flyby::output::write_bytes_atomically;
 use flyby::scene::ImageFormat;
 use rayon::prelude::*;
@@ -32,7 +32,7 @@ struct Report {
     ok: bool,
     /// Frames with no file.
     missing: Vec<usize>,
-    /// Frames whose recorded fingerprint is not the scene's (or none is recorded).
+    /// Frames whose file carries another fingerprint than the scene's frame's, or none.
     stale: Vec<usize>,
     /// Frames whose file does not decode.
     corrupt: Vec<usize>,
@@ -63,13 +63,6 @@ fn manifests(dir: &Path) -> anyhow::Result<Vec<(PathBuf, serde_json::Value)>> {
         .collect()
 }
 
-fn decodes(file: &Path, format: ImageFormat) -> bool {
-    match format {
-        ImageFormat::Png => image::open(file).is_ok(),
-        ImageFormat::Exr => exr::prelude::read_all_data_from_file(file).is_ok(),
-    }
-}
-
 pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let found = manifests(&args.dir)?;
     let first = found.first().map(|m| &m.1);
@@ -90,28 +83,16 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let mut output = scene.output.clone();
     output.format = format;
     let fingerprints = scene_fingerprints(&scene, format)?;
-    let journal = journal_read(&args.dir);
 
-    let status: Vec<(usize, &str)> = (0..scene.camera.frames)
+    let status: Vec<(usize, FrameState)> = (0..scene.camera.frames)
         .into_par_iter()
         .map(|frame| {
-            let name = output.file_name(frame);
-            let file = args.dir.join(&name);
-            let recorded = journal.get(&frame).filter(|e| e.file == name);
-            let state = if !file.is_file() {
-                "missing"
-            } else if recorded.is_none_or(|e| e.fingerprint != fingerprints.frame(frame)) {
-                "stale"
-            } else if !decodes(&file, format) {
-                "corrupt"
-            } else {
-                "ok"
-            };
-            (frame, state)
+            let file = args.dir.join(output.file_name(frame));
+            (frame, check_frame(&file, format, &fingerprints.frame(frame)))
         })
         .collect();
-    let of = |s: &str| status.iter().filter(|x| x.1 == s).map(|x| x.0).collect::<Vec<_>>();
-    let (missing, stale, corrupt) = (of("missing"), of("stale"), of("corrupt"));
+    let of = |s: FrameState| status.iter().filter(|x| x.1 == s).map(|x| x.0).collect::<Vec<_>>();
+    let (missing, stale, corrupt) = (of(FrameState::Missing), of(FrameState::Stale), of(FrameState::Corrupt));
     let ok = missing.is_empty() && stale.is_empty() && corrupt.is_empty();
 
     // Every frame is there: merge the manifests' frame lists into manifest.json.
