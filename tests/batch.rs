@@ -152,7 +152,8 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
         String::from_utf8_lossy(&o.stdout),
         format!("{}: 4 of 6 frames ok\nmissing: 1\ncorrupt: 4\n", out_dir.display())
     );
-    // Another scene text: every frame is stale, and --resume renders them all again.
+    // Another scene text: every whole frame is stale (the garbage one stays
+    // corrupt), and --resume renders them all again.
     let changed = std::fs::read_to_string(&scene)
         .unwrap()
         .replace("samples = 4", "samples = 5");
@@ -161,7 +162,8 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
     assert_eq!(o.status.code(), Some(1));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["missing"], serde_json::json!([1]));
-    assert_eq!(r["stale"], serde_json::json!([0, 2, 3, 4, 5]));
+    assert_eq!(r["stale"], serde_json::json!([0, 2, 3, 5]));
+    assert_eq!(r["corrupt"], serde_json::json!([4]));
     let o = render(&scene, &out_dir, &["--resume"]);
     assert_eq!(stderr(&o), "");
     assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));

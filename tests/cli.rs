@@ -3,6 +3,8 @@
 
 mod common;
 use common::*;
+use std::path::Path;
+use std::process::{Command, Stdio};
 
 #[test]
 fn render_writes_every_frame_atomically_with_a_manifest() {
@@ -189,12 +191,12 @@ fn bad_meshes_are_refused_before_anything_is_written() {
         (
             "nan.obj",
             Some("v 0 0 0\nv 1 0 0\nv 0 NaN 0\nf 1 2 3\n"),
-            "scene {S}: mesh.path: mesh {D}/nan.obj: a vertex has a coordinate that is not a finite number (line 3: `v 0 NaN 0`)",
+            "scene {S}: mesh.path: mesh {D}/nan.obj: a vertex has a coordinate that is not a finite number within f32's range (±3.4e38) (line 3: `v 0 NaN 0`)",
         ),
         (
             "point.obj",
             Some("v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n"),
-            "mesh {D}/point.obj: all vertices are at one point, so the mesh has no size",
+            "scene {S}: mesh.path: mesh {D}/point.obj: every triangle has zero area (1 of them)",
         ),
         (
             "notgz.obj.gz",
@@ -336,24 +338,114 @@ fn mtl_diffuse_colours_are_used_and_can_be_overridden() {
 /// tens of thousands of frames per second).
 #[test]
 fn bench_refuses_empty_workloads() {
-    for args in [
-        &["--frames", "0"][..],
-        &["--width", "0"],
-        &["--height", "0"],
-        &["--samples", "0"],
+    for (flag, value, range) in [
+        ("--frames", "0", "1..=1000"),
+        ("--width", "0", "1..=32768"),
+        ("--height", "0", "1..=32768"),
+        ("--samples", "0", "1..=65536"),
+        ("--width", "4294967296", "1..=32768"),
+        ("--threads", "2,0", "1..=1024"),
     ] {
         let mesh = bunny();
-        let mut all = vec!["bench", "--mesh", mesh.to_str().unwrap()];
-        all.extend_from_slice(args);
-        let o = flyby(&all);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let o = flyby(&["bench", "--mesh", mesh.to_str().unwrap(), flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
+        let upper = flag.trim_start_matches('-').to_uppercase();
+        let bad = value.rsplit(',').next().unwrap();
+        let first = stderr(&o).lines().next().unwrap_or_default().to_string();
         assert_eq!(
-            stderr(&o),
-            "error: --frames, --width, --height and --samples must be at least 1\n",
-            "{args:?}"
+            first,
+            format!("error: invalid value '{bad}' for '{flag} <{upper}>': {bad} is not in {range}"),
+            "{flag} {value}"
         );
     }
-    let o = flyby(&["bench", "--mesh", bunny().to_str().unwrap(), "--threads", "2,0"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert_eq!(stderr(&o), "error: --threads: a thread count must be at least 1\n");
+}
+
+/// Outputs into what is not a regular file: a device is written, never
+/// replaced; a symbolic link keeps pointing where it did, at the new
+/// contents; a FIFO gets the bytes; `-` is standard output.
+#[cfg(unix)]
+#[test]
+fn outputs_never_replace_links_devices_or_fifos() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 3, "", ""));
+    let s = scene.to_str().unwrap();
+    let o = flyby(&["path", s, "--csv", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+
+    let real = dir.path().join("real.csv");
+    std::fs::write(&real, "old").unwrap();
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink("real.csv", &link).unwrap();
+    let o = flyby(&["path", s, "--csv", link.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_link(&link).unwrap(), Path::new("real.csv"));
+    assert!(std::fs::read_to_string(&real).unwrap().starts_with("frame,t,"));
+
+    let fifo = dir.path().join("poses.fifo");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let o = flyby(&["path", s, "--csv", fifo.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(reader.join().unwrap().starts_with("frame,t,"));
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+
+    let o = flyby(&["path", s, "--csv", "-"]);
+    assert!(String::from_utf8_lossy(&o.stdout).starts_with("frame,t,"));
+    assert_eq!(stderr(&o), "");
+}
+
+/// A closed pipe ends flyby quietly, by SIGPIPE, as it does `cat` or `seq`.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2000, "", ""));
+    for args in [&["path", "--csv", "-"][..], &["check-roll"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_flyby"))
+            .args(&args[..1])
+            .arg(&scene)
+            .args(&args[1..])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader goes away at once
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(
+            o.status.signal(),
+            Some(libc::SIGPIPE),
+            "{args:?}: {:?} {}",
+            o.status,
+            stderr(&o)
+        );
+        assert_eq!(stderr(&o), "", "{args:?}");
+    }
+}
+
+/// Two hundred thousand copies of one triangle, and as many of zero area:
+/// both used to make the BVH build quadratic (minutes); they are dropped
+/// with a warning that counts them.
+#[test]
+fn repeated_and_zero_area_triangles_are_dropped_with_a_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 4\n");
+    obj.push_str(&"f 1 2 3\n".repeat(200_000));
+    obj.push_str(&"f 1 2 4\n".repeat(200_000));
+    let mesh = write(dir.path(), "many.obj", &obj);
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&mesh, 1, "", ""));
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "warning: mesh {}: dropped the triangles that add nothing to an image: 200001 of zero area, 199999 repeating another\n",
+            mesh.display()
+        )
+    );
 }
