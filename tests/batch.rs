@@ -5,20 +5,6 @@ use common::*;
 use std::path::Path;
 use std::process::Command;
 
-fn render(scene: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "render",
-        scene.to_str().unwrap(),
-        "-q",
-        "--output",
-        out.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let o = flyby(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    o
-}
-
 fn pngs(dir: &Path) -> Vec<String> {
     files(dir).into_iter().filter(|f| f.ends_with(".png")).collect()
 }
@@ -39,10 +25,10 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 7, "", ""));
     let (full, farm) = (dir.path().join("full"), dir.path().join("farm"));
-    render(&scene, &full, &[]);
+    render_ok(&scene, &full, &[]);
     for i in 0..3 {
         let shard = format!("{i}/3");
-        render(&scene, &farm, &["--shard", &shard]);
+        render_ok(&scene, &farm, &["--shard", &shard]);
     }
     same_frames(&full, &farm);
     // Each shard keeps its own journal, so shards from separate machines can
@@ -54,7 +40,7 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
     );
     // Repeated runs give the same bits too.
     let again = dir.path().join("again");
-    render(&scene, &again, &[]);
+    render_ok(&scene, &again, &[]);
     same_frames(&full, &again);
     // Shard 1 of 3 owns frames 1 and 4.
     let m: serde_json::Value =
@@ -143,7 +129,7 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 6, "", ""));
     let out_dir = dir.path().join("out");
-    render(&scene, &out_dir, &[]);
+    render_ok(&scene, &out_dir, &[]);
     std::fs::remove_file(out_dir.join("frame_0001.png")).unwrap();
     std::fs::write(out_dir.join("frame_0004.png"), b"not a png").unwrap();
     let o = flyby(&["verify", out_dir.to_str().unwrap()]);
@@ -164,7 +150,7 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
     assert_eq!(r["missing"], serde_json::json!([1]));
     assert_eq!(r["stale"], serde_json::json!([0, 2, 3, 5]));
     assert_eq!(r["corrupt"], serde_json::json!([4]));
-    let o = render(&scene, &out_dir, &["--resume"]);
+    let o = render_ok(&scene, &out_dir, &["--resume"]);
     assert_eq!(stderr(&o), "");
     assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));
     // Nothing left to do: a resumed run keeps every frame.
@@ -195,70 +181,13 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
     assert_eq!(o.status.code(), Some(2), "no manifest there");
     // EXR frames are decoded and fingerprinted as EXR.
     let exr = dir.path().join("exr");
-    render(&scene, &exr, &["--format", "exr", "--shard", "0/2"]);
+    render_ok(&scene, &exr, &["--format", "exr", "--shard", "0/2"]);
     let o = flyby(&["verify", exr.to_str().unwrap(), "--json"]);
     assert_eq!(o.status.code(), Some(1));
     let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(r["missing"], serde_json::json!([1, 3, 5]));
-    render(&scene, &exr, &["--format", "exr", "--shard", "1/2"]);
+    render_ok(&scene, &exr, &["--format", "exr", "--shard", "1/2"]);
     assert_eq!(flyby(&["verify", exr.to_str().unwrap()]).status.code(), Some(0));
-}
-
-/// Kill a render with SIGKILL in the middle of a frame, resume it, and get
-/// the uninterrupted run's files byte for byte.
-#[cfg(unix)]
-#[test]
-fn a_killed_run_resumes_to_the_same_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let text = tiny_scene(&bunny(), 10, "", "").replace(
-        "width = 64\nheight = 36\nsamples = 4",
-        "width = 320\nheight = 180\nsamples = 16",
-    );
-    let scene = write(dir.path(), "s.toml", &text);
-    let (clean, killed) = (dir.path().join("clean"), dir.path().join("killed"));
-    render(&scene, &clean, &["--threads", "1"]);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_flyby"))
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "-q",
-            "--threads",
-            "1",
-            "--output",
-            killed.to_str().unwrap(),
-        ])
-        .spawn()
-        .unwrap();
-    // Wait for some frames to be recorded, then kill while the next renders.
-    let journal = killed.join(".flyby-journal.jsonl");
-    let start = std::time::Instant::now();
-    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 2 {
-        assert!(start.elapsed().as_secs() < 120, "the render never got going");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
-    let left = pngs(&killed);
-    assert!(left.len() < 10, "killed before the end: {left:?}");
-    for f in &left {
-        assert!(
-            image::open(killed.join(f)).is_ok(),
-            "{f} under its final name is complete"
-        );
-    }
-    let o = flyby(&[
-        "render",
-        scene.to_str().unwrap(),
-        "--resume",
-        "--output",
-        killed.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let err = stderr(&o);
-    assert!(err.contains("up to date, kept"), "{err}");
-    same_frames(&clean, &killed);
-    assert!(!files(&killed).iter().any(|f| f.ends_with(".partial")));
-    assert_eq!(flyby(&["verify", killed.to_str().unwrap()]).status.code(), Some(0));
 }
 
 /// Ctrl-C finishes the frames in flight, keeps them, says so and exits 130;
@@ -336,7 +265,7 @@ fn signal_stops_after_the_frames_in_flight(signal: &str, code: i32) {
         "{}",
         stderr(&out)
     );
-    render(&scene, &out_dir, &["--resume"]);
+    render_ok(&scene, &out_dir, &["--resume"]);
     assert_eq!(pngs(&out_dir).len(), 12);
     assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));
 }
@@ -368,7 +297,7 @@ fn a_render_removes_only_leftovers_no_live_process_will_finish() {
         .unwrap()
         .set_modified(hours_ago)
         .unwrap();
-    render(&scene, &out, &[]);
+    render_ok(&scene, &out, &[]);
     live.kill().unwrap();
     live.wait().unwrap();
     assert!(theirs.exists(), "a live process's temporary file was removed");
@@ -383,7 +312,7 @@ fn concurrent_shards_in_one_folder() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 16, "", ""));
     let (single, shared) = (dir.path().join("single"), dir.path().join("shared"));
-    render(&scene, &single, &[]);
+    render_ok(&scene, &single, &[]);
     let spawn = |shard: &str| {
         Command::new(env!("CARGO_BIN_EXE_flyby"))
             .args([
@@ -493,7 +422,7 @@ fn previews_of_a_sequence() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 5, "", ""));
     let out_dir = dir.path().join("out");
-    render(&scene, &out_dir, &[]);
+    render_ok(&scene, &out_dir, &[]);
     let o = flyby(&["preview", out_dir.to_str().unwrap(), "--width", "32", "--columns", "2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let sheet = image::open(out_dir.join("contact_sheet.png")).unwrap();

@@ -60,15 +60,7 @@ fn only_whole_frames(dir: &Path, scene: &Path) {
 
 /// `--resume` completes the run, and its frames are the clean run's.
 fn resume_matches(scene: &Path, out: &Path, clean: &Path) {
-    let o = flyby(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-q",
-        "--resume",
-        "--output",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    render_ok(scene, out, &["--resume"]);
     assert_eq!(frame_files(out), frame_files(clean));
     for f in frame_files(clean) {
         assert!(
@@ -81,14 +73,7 @@ fn resume_matches(scene: &Path, out: &Path, clean: &Path) {
 
 fn clean_run(dir: &Path, scene: &Path) -> std::path::PathBuf {
     let clean = dir.join("clean");
-    let o = flyby(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-q",
-        "--output",
-        clean.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    render_ok(scene, &clean, &[]);
     clean
 }
 

@@ -20,6 +20,21 @@ pub fn flyby(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// `flyby render SCENE -q --output OUT EXTRA…`, which must succeed.
+pub fn render_ok(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-q",
+        "--output",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = flyby(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
