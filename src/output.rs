@@ -9,7 +9,7 @@
 //! host that has ended, and any older than [`STALE_TEMPORARY_AGE`].
 
 use crate::render::FrameImage;
-use crate::scene::ImageFormat;
+use crate::scene::{ImageFormat, MAX_IMAGE_SIDE};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -225,26 +225,41 @@ pub fn read_fingerprint_from(
         }
         ImageFormat::Exr => {
             use exr::prelude::*;
-            let image = read()
+            // The header first: the exr crate allocates what it claims before
+            // reading a pixel, so a file flyby cannot have written is refused
+            // here, and one without the fingerprint needs no pixels read.
+            let mut input = input;
+            let meta = exr::meta::MetaData::read_from_buffered(&mut input, false)?;
+            let [header] = meta.headers.as_slice() else {
+                anyhow::bail!("{} layers; a flyby frame has one", meta.headers.len());
+            };
+            let (w, h) = (header.layer_size.x(), header.layer_size.y());
+            let side = MAX_IMAGE_SIDE as usize;
+            if w > side || h > side || header.channels.list.len() > EXR_CHANNELS {
+                anyhow::bail!(
+                    "{w}×{h} pixels of {} channels: not a frame flyby writes",
+                    header.channels.list.len()
+                );
+            }
+            let fingerprint = match header.own_attributes.other.get(&Text::from(FINGERPRINT_KEY)) {
+                Some(exr::meta::attribute::AttributeValue::Text(t)) => t.to_string(),
+                _ => return Ok(None),
+            };
+            input.seek(std::io::SeekFrom::Start(0))?;
+            read()
                 .no_deep_data()
                 .all_resolution_levels()
                 .all_channels()
                 .all_layers()
                 .all_attributes()
                 .from_buffered(input)?;
-            Ok(image.layer_data.iter().find_map(|layer| {
-                match layer
-                    .attributes
-                    .other
-                    .get(&exr::meta::attribute::Text::from(FINGERPRINT_KEY))
-                {
-                    Some(exr::meta::attribute::AttributeValue::Text(t)) => Some(t.to_string()),
-                    _ => None,
-                }
-            }))
+            Ok(Some(fingerprint))
         }
     }
 }
+
+/// The channels of a flyby EXR frame: R, G, B, A and Z.
+const EXR_CHANNELS: usize = 5;
 
 fn write_exr(path: &Path, image: &FrameImage, fingerprint: &str) -> anyhow::Result<()> {
     use exr::prelude::*;

@@ -187,12 +187,12 @@ impl Problem {
     /// The distance deviation `E` of the segment with these angles.
     pub(crate) fn deviation(&self, phi: [f64; 3]) -> f64 {
         const SAMPLES: usize = 64;
-        let seg = Segment::from_solutions(self.s0, self.s1, phi);
+        let dist = Segment::distance_of(self.s0, self.s1, phi);
         let (l0, l1) = (self.r0.ln(), self.r1.ln());
         let sum: f64 = (0..SAMPLES)
             .map(|i| {
                 let t = (i as f64 + 0.5) / SAMPLES as f64;
-                let d = seg.distance(t).ln() - ((1.0 - t) * l0 + t * l1);
+                let d = dist.eval(t).ln() - ((1.0 - t) * l0 + t * l1);
                 d * d
             })
             .sum();

@@ -86,6 +86,16 @@ impl Segment {
         }
     }
 
+    /// The distance `|p(t)| = |A(t)|²` of the segment [`Self::from_solutions`]
+    /// builds, as the same quartic, without the rest of the segment: what
+    /// the angle searches evaluate thousands of times per keyframe.
+    pub(crate) fn distance_of(s0: Quat, s1: Quat, phi: [f64; 3]) -> Bernstein<f64> {
+        let a0 = s0 * Quat::u(phi[0]);
+        let a2 = s1 * Quat::u(phi[2]);
+        let a1 = Segment::middle_coefficient(a0, a2, phi[1]);
+        norm_sq_poly(&Bernstein::new(vec![a0, a1, a2]))
+    }
+
     /// `A₁ = solve(b)·U(φ₁)` with `b = vect(A₀ i Ā₂)`, or 0 when `b` is.
     pub(crate) fn middle_coefficient(a0: Quat, a2: Quat, phi1: f64) -> Quat {
         let b = (a0 * Quat::I * a2.conj()).vect();
