@@ -246,13 +246,10 @@ pub fn read_fingerprint_from(
                 _ => return Ok(None),
             };
             input.seek(std::io::SeekFrom::Start(0))?;
-            read()
-                .no_deep_data()
-                .all_resolution_levels()
-                .all_channels()
-                .all_layers()
-                .all_attributes()
-                .from_buffered(input)?;
+            // The pixels through the image crate, which reads every block
+            // within its memory limits; the exr crate's own full reader has
+            // debug assertions that malformed block tables trip.
+            image::ImageReader::with_format(input, image::ImageFormat::OpenExr).decode()?;
             Ok(Some(fingerprint))
         }
     }

@@ -10,7 +10,8 @@
 //! Bounded by time: `FLYBY_FUZZ_SECONDS` per target (default 10, which CI
 //! uses). A long run, as the README gives it:
 //! `FLYBY_FUZZ_SECONDS=900 cargo test --release --test fuzz -- --nocapture`.
-//! `FLYBY_FUZZ_SEED` changes the inputs (default: a fixed seed per target).
+//! `FLYBY_FUZZ_SEED` changes the inputs (default: a fixed seed per target);
+//! `FLYBY_FUZZ_REPLAY=target/tmp/fuzz-failures/NAME-K.bin` replays a saved one.
 
 mod common;
 
@@ -254,6 +255,17 @@ static PANIC_MESSAGE: Mutex<Option<String>> = Mutex::new(None);
 /// Run `target` on mutations of `seeds` for the time budget; panics are
 /// collected (and the inputs saved), then reported together.
 fn fuzz(name: &str, seeds: Vec<Vec<u8>>, text: bool, target: impl Fn(&[u8])) {
+    // Replaying a saved input runs it plainly, so that its panic shows whole.
+    if let Ok(file) = std::env::var("FLYBY_FUZZ_REPLAY") {
+        let file = Path::new(&file);
+        if file
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with(&format!("{name}-")))
+        {
+            target(&std::fs::read(file).unwrap());
+        }
+        return;
+    }
     let seconds: f64 = std::env::var("FLYBY_FUZZ_SECONDS")
         .ok()
         .and_then(|s| s.parse().ok())

@@ -287,11 +287,11 @@ impl Scene {
             fps,
             fov_y: fov.to_radians(),
         };
-        let path = CameraPath::with_mode(&camera.spec, camera.distance, camera.orientation)
-            .map_err(|e| path_error(&ctx, cam, e))?;
-
+        // The cheap checks first: the path solve can take seconds.
         let render = render_settings(&ctx, &raw.render)?;
         let output = output_settings(&ctx, &raw.output, base, frames)?;
+        let path = CameraPath::with_mode(&camera.spec, camera.distance, camera.orientation)
+            .map_err(|e| path_error(&ctx, cam, e))?;
         let scene = Scene {
             file: file.to_path_buf(),
             text: text.clone(),
