@@ -44,9 +44,22 @@ impl<T: Coeff> Bernstein<T> {
 
     /// Value at `t` by de Casteljau's algorithm.
     pub fn eval(&self, t: f64) -> T {
-        let mut work = self.coeffs.clone();
+        // On the stack for the degrees flyby uses (up to 8): the path
+        // searches evaluate millions of times, and an allocation each cost
+        // a fifth of their time. The arithmetic is the same either way.
+        const STACK: usize = 9;
+        let n = self.coeffs.len();
+        let mut stack = [T::default(); STACK];
+        let mut heap = Vec::new();
+        let work: &mut [T] = if n <= STACK {
+            stack[..n].copy_from_slice(&self.coeffs);
+            &mut stack[..n]
+        } else {
+            heap.extend_from_slice(&self.coeffs);
+            &mut heap
+        };
         let s = 1.0 - t;
-        for level in (1..work.len()).rev() {
+        for level in (1..n).rev() {
             for i in 0..level {
                 work[i] = work[i] * s + work[i + 1] * t;
             }
