@@ -138,6 +138,8 @@ fn sigkill_at_many_points_then_resume() {
 
 /// The output folder removed mid-run: the render stops with exit 2 and a
 /// message naming the frame it could not write, and `--resume` rebuilds it.
+/// The folder is first renamed away, in one step, because `remove_dir_all`
+/// races the frames still being written into it (ENOTEMPTY).
 #[test]
 fn output_folder_removed_mid_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -146,8 +148,10 @@ fn output_folder_removed_mid_run() {
     let out = dir.path().join("gone");
     let mut child = spawn(&scene, &out, &[]);
     wait_for_frames(&mut child, 2);
-    std::fs::remove_dir_all(&out).unwrap();
+    let moved = dir.path().join("moved away");
+    std::fs::rename(&out, &moved).unwrap();
     let o = child.wait_with_output().unwrap();
+    std::fs::remove_dir_all(&moved).unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     assert!(
