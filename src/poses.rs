@@ -2,6 +2,8 @@
 //! records.
 
 use crate::path::{CameraPath, Junction, OrbitDeviation, OrientationMode};
+use crate::render::camera::Intrinsics;
+use crate::render::mesh::Placement;
 use crate::scene::Scene;
 use serde::Serialize;
 use std::io::Write;
@@ -141,26 +143,76 @@ pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<(
     Ok(())
 }
 
-/// The JSON pose document.
+/// The JSON pose document: the poses and everything another tool needs to
+/// reproduce the camera (image and lens, timing, mesh placement, axes).
 #[derive(Serialize)]
 pub struct PoseDocument<'a> {
     pub flyby_version: &'static str,
     pub scene: String,
-    pub conventions: &'static str,
+    pub conventions: &'static Conventions,
     pub camera: &'a crate::scene::CameraSettings,
+    /// Resolution, fields of view and pinhole intrinsics.
+    pub intrinsics: Intrinsics,
+    /// How the OBJ file's coordinates map to the world.
+    pub placement: Placement,
     pub path: PathSummary,
     pub poses: Vec<FramePose>,
 }
 
-pub const CONVENTIONS: &str = "world: right-handed, +Y up, object at the origin; camera: +X image right, +Y image up, looks along -Z; orientation = world_from_camera quaternion [w, x, y, z]; angles in radians unless named _deg; omega1 in radians per unit t";
+/// The conventions of flyby's numbers, as data, for tools that read them.
+#[derive(Debug, Serialize)]
+pub struct Conventions {
+    /// Coordinate system handedness of world and camera.
+    pub handedness: &'static str,
+    pub world_up: &'static str,
+    pub camera_right: &'static str,
+    pub camera_up: &'static str,
+    pub camera_forward: &'static str,
+    /// The rotation that `orientation` and `world_from_camera` hold.
+    pub rotation: &'static str,
+    pub quaternion_order: &'static str,
+    pub matrix_layout: &'static str,
+    /// Image coordinates of `intrinsics`.
+    pub image_origin: &'static str,
+    pub pixel_centres: &'static str,
+    /// `time_s` of a frame.
+    pub frame_time: &'static str,
+    /// `placement`: OBJ coordinates to world coordinates.
+    pub placement: &'static str,
+    pub angles: &'static str,
+    pub omega1: &'static str,
+    pub length_unit: &'static str,
+}
+
+/// flyby's conventions (see the crate documentation).
+pub const CONVENTIONS: Conventions = Conventions {
+    handedness: "right",
+    world_up: "+Y",
+    camera_right: "+X",
+    camera_up: "+Y",
+    camera_forward: "-Z",
+    rotation: "world_from_camera",
+    quaternion_order: "[w, x, y, z]",
+    matrix_layout: "row-major 3x3; its columns are the camera's +X, +Y, +Z in world coordinates",
+    image_origin: "top-left, x right, y down, in pixels",
+    pixel_centres: "pixel (i, j) covers [i, i+1) x [j, j+1); its centre is (i + 0.5, j + 0.5)",
+    frame_time: "time_s = frame / fps; frame 0 at 0 s",
+    placement: "world = (obj - centre) * scale",
+    angles: "radians unless the name ends in _deg",
+    omega1: "radians per unit t",
+    length_unit: "scene units, as the OBJ file after placement; exports state 1 unit = 1 m",
+};
 
 impl<'a> PoseDocument<'a> {
-    pub fn new(scene: &'a Scene, path: &CameraPath) -> Self {
+    pub fn new(scene: &'a Scene, path: &CameraPath, placement: Placement) -> Self {
+        let r = &scene.render;
         PoseDocument {
             flyby_version: env!("CARGO_PKG_VERSION"),
             scene: scene.file.display().to_string(),
-            conventions: CONVENTIONS,
+            conventions: &CONVENTIONS,
             camera: &scene.camera,
+            intrinsics: Intrinsics::new(scene.camera.fov_y, r.width, r.height),
+            placement,
             path: summary(scene, path),
             poses: frame_poses(scene, path),
         }

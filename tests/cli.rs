@@ -147,6 +147,34 @@ fn path_command_writes_csv_and_json() {
     assert_eq!(json["poses"].as_array().unwrap().len(), 5);
     assert_eq!(json["camera"]["fov_y_deg"], 40.0);
     assert_eq!(json["path"]["branches"], 2);
+    // What another tool needs: the pinhole in pixels, the placement, the axes.
+    let k = &json["intrinsics"];
+    let f = 18.0 / 20f64.to_radians().tan();
+    assert_eq!((k["width"].as_u64(), k["height"].as_u64()), (Some(64), Some(36)));
+    assert!((k["fx"].as_f64().unwrap() - f).abs() < 1e-9 && k["fy"] == k["fx"]);
+    assert_eq!((k["cx"].as_f64(), k["cy"].as_f64()), (Some(32.0), Some(18.0)));
+    let fov_x = 2.0 * (20f64.to_radians().tan() * 64.0 / 36.0).atan();
+    assert!((k["fov_x_deg"].as_f64().unwrap() - fov_x.to_degrees()).abs() < 1e-9);
+    // The bunny file is centred already (to f32 rounding); radius = 1
+    // scales its bounding radius of 6.639 down.
+    let placement = &json["placement"];
+    assert!(
+        placement["centre"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c.as_f64().unwrap().abs() < 1e-6)
+    );
+    assert!(
+        (placement["scale"].as_f64().unwrap() - 0.150623640862773).abs() < 1e-12,
+        "{placement}"
+    );
+    let c = &json["conventions"];
+    assert_eq!(
+        (c["world_up"].as_str(), c["camera_forward"].as_str()),
+        (Some("+Y"), Some("-Z"))
+    );
+    assert_eq!(c["quaternion_order"], "[w, x, y, z]");
     // The JSON and the CSV agree on every number.
     let q = &json["poses"][4]["orientation"];
     assert_eq!(q[0].as_f64().unwrap(), row[6]);

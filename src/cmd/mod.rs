@@ -11,7 +11,7 @@ pub mod verify;
 use anyhow::Context;
 use flyby::batch::FingerprintBase;
 use flyby::path::CameraPath;
-use flyby::render::mesh::{Mesh, MeshError};
+use flyby::render::mesh::{Mesh, MeshError, Placement};
 use flyby::scene::{ImageFormat, Scene};
 use std::path::Path;
 
@@ -20,15 +20,16 @@ pub fn load_scene(file: &Path) -> anyhow::Result<(Scene, CameraPath)> {
     Ok(Scene::load(file)?)
 }
 
-/// Load the scene's mesh, placed and coloured as the scene says; warnings go to stderr.
-pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
+/// Load the scene's mesh, placed and coloured as the scene says, and how it
+/// was placed; warnings go to stderr.
+pub fn load_mesh(scene: &Scene) -> anyhow::Result<(Mesh, Placement)> {
     let m = &scene.mesh;
     let (mut mesh, warnings) =
         Mesh::load(&m.path).with_context(|| format!("scene {}: mesh.path", scene.file.display()))?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    mesh.place(&m.path, m.recenter, m.radius).map_err(|e| {
+    let placement = mesh.place(&m.path, m.recenter, m.radius).map_err(|e| {
         let hint = match e {
             MeshError::OutOfScale { .. } if m.radius.is_none() => "; set mesh.radius to scale it",
             _ => "",
@@ -38,7 +39,17 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<Mesh> {
     if let Some(c) = m.color {
         mesh.set_color(c);
     }
-    Ok(mesh)
+    Ok((mesh, placement))
+}
+
+/// How the scene places its mesh; the mesh is read only when the placement
+/// depends on it (recentring or scaling).
+pub fn scene_placement(scene: &Scene) -> anyhow::Result<Placement> {
+    if scene.mesh.recenter || scene.mesh.radius.is_some() {
+        Ok(load_mesh(scene)?.1)
+    } else {
+        Ok(Placement::IDENTITY)
+    }
 }
 
 /// The fingerprint base of a scene's frames in `format` (reads the mesh file).

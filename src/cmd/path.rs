@@ -1,6 +1,6 @@
 //! `flyby path SCENE`: export the per-frame camera poses.
 
-use super::{ensure_parent, load_scene};
+use super::{ensure_parent, load_scene, scene_placement};
 use flyby::output::write_named;
 use flyby::poses::{PoseDocument, write_csv};
 use std::path::PathBuf;
@@ -23,7 +23,7 @@ pub struct PathArgs {
 
 pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
     let (scene, path) = load_scene(&args.scene)?;
-    let doc = PoseDocument::new(&scene, &path);
+    let doc = PoseDocument::new(&scene, &path, scene_placement(&scene)?);
     let mut csv = Vec::new();
     write_csv(&mut csv, &doc.poses)?;
     let json = serde_json::to_vec_pretty(&doc)?;

@@ -123,7 +123,8 @@ struct Manifest<'a> {
     flyby_version: &'static str,
     scene_file: String,
     scene_text: &'a str,
-    conventions: &'static str,
+    conventions: &'static flyby::poses::Conventions,
+    intrinsics: flyby::render::camera::Intrinsics,
     mesh: MeshFacts,
     camera: &'a flyby::scene::CameraSettings,
     render: &'a flyby::scene::RenderSettings,
@@ -138,6 +139,8 @@ struct MeshFacts {
     triangles: usize,
     bounding_radius: f32,
     normals: &'static str,
+    /// How the OBJ file's coordinates map to the world.
+    placement: flyby::render::mesh::Placement,
 }
 
 #[derive(Serialize)]
@@ -175,7 +178,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if let Some(f) = args.format {
         output.format = f;
     }
-    let mesh = load_mesh(&scene)?;
+    let (mesh, placement) = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;
     let fingerprints = scene_fingerprints(&scene, output.format)?;
     // Leftovers of killed runs: never complete, never under a final name.
@@ -219,6 +222,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         } else {
             "computed (area-weighted)"
         },
+        placement,
     };
     let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
 
@@ -301,7 +305,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             .display()
             .to_string(),
         scene_text: &scene.text,
-        conventions: flyby::poses::CONVENTIONS,
+        conventions: &flyby::poses::CONVENTIONS,
+        intrinsics: flyby::render::camera::Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
         mesh: facts,
         camera: cam,
         render: &scene.render,

@@ -9,6 +9,43 @@ use glam::{DVec3, Vec3A};
 /// about 1e-7 of their length (≤ 3 for any field of view under 140°).
 const RISE_MARGIN: f64 = 1e-5;
 
+/// The pinhole model of a `width × height` image with vertical field of view
+/// `fov_y`, in the terms other tools use: focal lengths and principal point
+/// in pixels, for the image coordinates in which pixel `(i, j)` covers
+/// `[i, i+1) × [j, j+1)` (its centre is `(i + ½, j + ½)`; OpenCV puts pixel
+/// centres on whole numbers, so its `cx, cy` are these minus ½). Pixels are
+/// square: `fx = fy = (height / 2) / tan(fov_y / 2)`, `cx = width / 2`,
+/// `cy = height / 2`, and `fov_x = 2 atan(tan(fov_y / 2) · width / height)`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Intrinsics {
+    pub width: u32,
+    pub height: u32,
+    pub fov_y_deg: f64,
+    pub fov_x_deg: f64,
+    pub fx: f64,
+    pub fy: f64,
+    pub cx: f64,
+    pub cy: f64,
+}
+
+impl Intrinsics {
+    pub fn new(fov_y: f64, width: u32, height: u32) -> Intrinsics {
+        let (w, h) = (f64::from(width), f64::from(height));
+        let half_h = (0.5 * fov_y).tan();
+        let f = 0.5 * h / half_h;
+        Intrinsics {
+            width,
+            height,
+            fov_y_deg: fov_y.to_degrees(),
+            fov_x_deg: (2.0 * (half_h * w / h).atan()).to_degrees(),
+            fx: f,
+            fy: f,
+            cx: 0.5 * w,
+            cy: 0.5 * h,
+        }
+    }
+}
+
 /// A pinhole camera for a `width × height` image with vertical field of view
 /// `fov_y`. Pixel `(x, y)` covers `[x, x+1) × [y, y+1)` with `y` downwards.
 #[derive(Clone, Copy, Debug)]
@@ -144,5 +181,29 @@ mod tests {
             }
         }
         assert!(rising > 200 && rising < 64 * 48 - 200, "{rising}");
+    }
+
+    /// The intrinsics say where the camera model puts a point: `u = fx·x/z +
+    /// cx`, `v = cy − fy·y/z` in camera coordinates (`z` the depth).
+    #[test]
+    fn intrinsics_agree_with_the_projection() {
+        let pose = CameraPose {
+            position: DVec3::new(0.3, 0.2, 4.0),
+            orientation: DQuat::from_rotation_y(0.2) * DQuat::from_rotation_x(-0.1),
+        };
+        let (fov, w, h) = (40f64.to_radians(), 640, 360);
+        let k = Intrinsics::new(fov, w, h);
+        let cam = PinholeCamera::new(pose, fov, w, h);
+        assert_eq!(k.fx, k.fy);
+        assert!((k.fov_x_deg - 65.810435017).abs() < 1e-8, "{}", k.fov_x_deg);
+        for world in [DVec3::ZERO, DVec3::new(0.5, -0.4, 0.2), DVec3::new(-0.7, 0.3, -0.5)] {
+            let c = pose.orientation.inverse() * (world - pose.position);
+            let (x, y, z) = (c.x, c.y, -c.z);
+            let (u, v) = cam.project(world).unwrap();
+            // The camera keeps its half-extents in f32 (6e-8 relative).
+            let pixel_tolerance = 1e-4;
+            assert!((u - (k.fx * x / z + k.cx)).abs() < pixel_tolerance, "{u}");
+            assert!((v - (k.cy - k.fy * y / z)).abs() < pixel_tolerance, "{v}");
+        }
     }
 }

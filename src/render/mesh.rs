@@ -22,6 +22,25 @@ pub struct Mesh {
     pub file_normals: bool,
 }
 
+/// How [`Mesh::place`] moved the OBJ file's coordinates into flyby's world:
+/// `world = (obj − centre) · scale`, computed in f64.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Placement {
+    /// The OBJ point that lands on the origin (the bounding-box centre of
+    /// the used vertices, or zero without recentring).
+    pub centre: [f64; 3],
+    /// The factor from OBJ units to scene units.
+    pub scale: f64,
+}
+
+impl Placement {
+    /// The placement that leaves the file's coordinates as they are.
+    pub const IDENTITY: Placement = Placement {
+        centre: [0.0; 3],
+        scale: 1.0,
+    };
+}
+
 /// Albedo of faces without a material (a light neutral grey).
 pub const DEFAULT_ALBEDO: [f32; 3] = [0.8, 0.8, 0.8];
 
@@ -260,11 +279,11 @@ impl Mesh {
     }
 
     /// Move the bounding-box centre to the origin (if `recenter`) and scale
-    /// the bounding radius to `radius` (if given).
+    /// the bounding radius to `radius` (if given), and say how.
     /// Computed in f64, so that coordinates near f32's limit neither
     /// overflow nor lose the mesh; the placed bounding radius must lie within
     /// [`SIZE_LIMITS`].
-    pub fn place(&mut self, path: &Path, recenter: bool, radius: Option<f64>) -> Result<(), MeshError> {
+    pub fn place(&mut self, path: &Path, recenter: bool, radius: Option<f64>) -> Result<Placement, MeshError> {
         let used = || {
             self.indices
                 .iter()
@@ -294,7 +313,10 @@ impl Mesh {
         for p in &mut self.positions {
             *p = ((p.as_dvec3() - centre) * scale).as_vec3a();
         }
-        Ok(())
+        Ok(Placement {
+            centre: centre.to_array(),
+            scale,
+        })
     }
 
     /// Axis-aligned bounds of the vertices used by triangles.
@@ -598,7 +620,12 @@ mod tests {
     #[test]
     fn placement_recentres_and_scales() {
         let mut m = parse("v 2 2 2\nv 4 2 2\nv 2 4 2\nf 1 2 3\n").unwrap();
-        m.place(Path::new("t.obj"), true, Some(1.0)).unwrap();
+        let placement = m.place(Path::new("t.obj"), true, Some(1.0)).unwrap();
+        assert_eq!(placement.centre, [3.0, 3.0, 2.0]);
+        assert_eq!(placement.scale, 1.0 / 2f64.sqrt());
+        // The placement maps the file's points to the mesh's.
+        let world = (DVec3::new(4.0, 2.0, 2.0) - DVec3::from(placement.centre)) * placement.scale;
+        assert!((world.as_vec3a() - m.positions[1]).length() < 1e-7);
         let (lo, hi) = m.bounds();
         assert!((lo + hi).length() < 1e-6);
         assert!((m.bounding_radius() - 1.0).abs() < 1e-6);
