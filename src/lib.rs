@@ -25,13 +25,14 @@
 //! - **Angles**: degrees in files (`*_deg` keys), radians in code.
 //! - **Parameters**: `t ∈ [0, 1]` is the curve parameter, not arc length.
 //! - **Lengths**: scene units, the OBJ file's after [`render::mesh::Placement`];
-//!   exports state a unit as one metre.
+//!   [`export`] states a unit as one metre.
 //! - **Precision**: camera math in f64; ray tracing in f32, converted once
 //!   per frame in [`render::camera`].
 //! - **Images**: pixel (0, 0) is the top-left; PNG is 8-bit sRGB, EXR is
 //!   linear.
 
 pub mod batch;
+pub mod export;
 pub mod frame_files;
 pub mod image_roll;
 pub mod math;

@@ -22,6 +22,8 @@ enum Command {
     Render(cmd::render::RenderArgs),
     /// Write the per-frame camera poses of a scene as CSV and JSON.
     Path(cmd::path::PathArgs),
+    /// Export the camera path with the mesh and lights as glTF 2.0 (.glb, .gltf) and OpenUSD (.usda), for Blender, USD tools and three.js.
+    Export(cmd::export::ExportArgs),
     /// Check a render's output folder: every frame present, decodable, with the right fingerprint; merge shard manifests.
     Verify(cmd::verify::VerifyArgs),
     /// Make an animated GIF and a contact sheet of a rendered PNG sequence.
@@ -51,6 +53,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
         Command::Path(a) => cmd::path::run(a),
+        Command::Export(a) => cmd::export::run(a),
         Command::Verify(a) => cmd::verify::run(a),
         Command::Preview(a) => cmd::preview::run(a),
         Command::Plot(a) => cmd::plot::run(a),

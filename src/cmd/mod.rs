@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod check_roll;
+pub mod export;
 pub mod path;
 pub mod plot;
 pub mod preview;
