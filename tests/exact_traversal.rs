@@ -33,7 +33,7 @@ impl Rng {
 fn load(path: &Path) -> (Mesh, Accel) {
     let (mut mesh, _) = Mesh::load(path).unwrap();
     mesh.place(path, true, Some(1.0)).unwrap();
-    let (accel, _) = Accel::build(&mesh.triangles());
+    let (accel, _) = Accel::build(mesh.triangles());
     (mesh, accel)
 }
 
@@ -87,7 +87,7 @@ fn check_camera_rays(accel: &Accel, cam: &PinholeCamera, step: u32, rng: &mut Rn
 /// grid against the BVH. Returns the rays found occluded.
 fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rng: &mut Rng) -> usize {
     let grid = LightGrid::build(accel, dir);
-    let tris = mesh.triangles();
+    let tris: Vec<_> = mesh.triangles().collect();
     let mut occluded = 0;
     for round in 0..4000 {
         let mut p = RayPacket::default();

@@ -11,7 +11,7 @@
 use super::load_scene;
 use flyby::path::{CameraPose, level_frame};
 use flyby::render::Renderer;
-use flyby::render::accel::{LANES, RayPacket};
+use flyby::render::accel::{Accel, LANES, RayPacket};
 use flyby::render::mesh::Mesh;
 use flyby::render::screen_bins::ScreenBins;
 use flyby::scene::{
@@ -60,8 +60,9 @@ fn peak_rss() -> Option<u64> {
 }
 
 /// Rows of pixels whose primary and shadow rays are made and timed
-/// together: bounds the memory of the ray-only figures.
-const ROWS_PER_CHUNK: u32 = 32;
+/// together: bounds the memory of the ray-only figures (8 rows of 1280 px:
+/// 20 MB of packets and hits, beside the renderer's 300 MB).
+const ROWS_PER_CHUNK: u32 = 8;
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let need = u64::from(args.width) * u64::from(args.height) * BYTES_PER_PIXEL_IN_FLIGHT;
@@ -127,13 +128,11 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     for &threads in &args.threads {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads as usize).build()?;
         let builds: Vec<f64> = (0..3)
-            .map(|_| {
-                pool.install(|| Renderer::new(mesh.clone(), &settings, fov))
-                    .build_time
-                    .as_secs_f64()
-            })
+            .map(|_| pool.install(|| Accel::build(mesh.triangles())).1.as_secs_f64())
             .collect();
-        let renderer = pool.install(|| Renderer::new(mesh.clone(), &settings, fov));
+        // The renderer takes the mesh and gives it back at the end, so that
+        // the peak memory holds one copy, as a render's does.
+        let renderer = pool.install(|| Renderer::new(mesh, &settings, fov));
         let cam = renderer.camera(pose);
         let world = &renderer.world;
         let (w, h, spp) = (args.width, args.height, args.samples);
@@ -238,6 +237,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             f64::from(w * h * spp) / fs / 1e6,
             1.0 / fs
         );
+        mesh = renderer.into_mesh();
     }
     if let Some(rss) = peak_rss() {
         println!("peak RSS {:.0} MB", rss as f64 / 1e6);

@@ -31,9 +31,11 @@ pub struct Hit {
 impl Accel {
     /// Build the BVH (obvhs' medium preset: PLOC with reinsertion; the best
     /// traversal speed per build second measured for this use).
-    pub fn build(triangles: &[[Vec3A; 3]]) -> (Accel, Duration) {
+    /// The triangles come as an iterator, so that no copy of them but the
+    /// builder's own is made (42 MB on the 871k dragon, at the peak).
+    pub fn build(triangles: impl IntoIterator<Item = [Vec3A; 3]>) -> (Accel, Duration) {
         let start = Instant::now();
-        let tris: Vec<Triangle> = triangles.iter().map(|&[v0, v1, v2]| Triangle { v0, v1, v2 }).collect();
+        let tris: Vec<Triangle> = triangles.into_iter().map(|[v0, v1, v2]| Triangle { v0, v1, v2 }).collect();
         let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh
             .primitive_indices
@@ -605,7 +607,7 @@ mod tests {
             Vec3A::new(1.0, -1.0, 0.0),
             Vec3A::new(-1.0, 1.0, 0.0),
         ];
-        let (accel, _) = Accel::build(&[tri]);
+        let (accel, _) = Accel::build([tri]);
         let o = Vec3A::new(-0.5, 0.0, 2.0);
         let hit = accel.closest(o, Vec3A::NEG_Z, 0.0, f32::INFINITY).unwrap();
         assert!((hit.t - 2.0).abs() < 1e-6);
@@ -624,7 +626,7 @@ mod tests {
             Err(std::io::ErrorKind::NotFound.into())
         })
         .unwrap();
-        let (accel, _) = Accel::build(&mesh.triangles());
+        let (accel, _) = Accel::build(mesh.triangles());
         let origin = Vec3A::new(1.0, 2.0, 12.0);
         let mut hits = 0;
         for row in 0..40 {

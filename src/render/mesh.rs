@@ -339,11 +339,9 @@ impl Mesh {
             .fold(0.0, f32::max)
     }
 
-    pub fn triangles(&self) -> Vec<[Vec3A; 3]> {
-        self.indices
-            .iter()
-            .map(|t| t.map(|i| self.positions[i as usize]))
-            .collect()
+    /// Each triangle's corners, in the mesh's order.
+    pub fn triangles(&self) -> impl ExactSizeIterator<Item = [Vec3A; 3]> + '_ {
+        self.indices.iter().map(|t| t.map(|i| self.positions[i as usize]))
     }
 
     /// Shade with each face's geometric normal ("flat" normals): a zero

@@ -52,8 +52,12 @@ pub struct FrameView<'a> {
     pub bins: Option<&'a ScreenBins>,
 }
 
-/// A rendered tile: `(premultiplied RGBA, depth)` per pixel, and its rays.
-type Tile = (Vec<([f32; 4], f32)>, RayCounts);
+/// A band of TILE rows of the frame, from row `y0`, that tiles write into.
+struct TileOut<'a> {
+    rgba: &'a mut [[f32; 4]],
+    depth: &'a mut [f32],
+    y0: u32,
+}
 
 /// A rendered frame in linear light: RGB premultiplied by alpha (no
 /// background), coverage alpha, and view-axis depth (∞ where nothing is).
@@ -75,6 +79,19 @@ impl FrameImage {
     }
 }
 
+/// Hand the memory freed so far back to the system. The OBJ text, the
+/// loader's and the BVH builder's temporaries (about 125 MB on the 871k
+/// dragon) lie between blocks that stay, where glibc's allocator keeps them
+/// resident; `malloc_trim` releases every free page, not only the heap's
+/// top. Elsewhere this does nothing.
+fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free pages; it is thread-safe.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 pub struct Renderer {
     pub world: World,
     fov_y: f64,
@@ -88,14 +105,23 @@ pub struct Renderer {
 impl Renderer {
     /// Build the BVH of `mesh` (once) for rendering with `settings`.
     pub fn new(mesh: Mesh, settings: &RenderSettings, fov_y: f64) -> Renderer {
-        let (accel, build_time) = accel::Accel::build(&mesh.triangles());
+        release_free_memory();
+        let (accel, build_time) = accel::Accel::build(mesh.triangles());
+        release_free_memory();
+        let world = World::new(mesh, accel, settings);
+        release_free_memory();
         Renderer {
-            world: World::new(mesh, accel, settings),
+            world,
             fov_y,
             build_time,
             pattern: sampler::Cmj::new(settings.samples),
             recycled_bins: std::sync::Mutex::new(None),
         }
+    }
+
+    /// The mesh back, for a next renderer without a copy.
+    pub fn into_mesh(self) -> Mesh {
+        self.world.mesh
     }
 
     pub fn camera(&self, pose: CameraPose) -> PinholeCamera {
@@ -114,55 +140,54 @@ impl Renderer {
         let cam = self.camera(pose);
         let recycled = self.recycled_bins.lock().ok().and_then(|mut b| b.take());
         let bins = ScreenBins::build(&self.world.accel, &cam, self.world.bounding_radius(), recycled);
-        let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
-            .flat_map(|ty| (0..w.div_ceil(TILE)).map(move |tx| (tx * TILE, ty * TILE)))
-            .collect();
-        let done: Vec<_> = tiles
-            .par_iter()
-            .map(|&(x0, y0)| {
-                self.tile(
-                    frame as u64,
-                    FrameView {
-                        cam: &cam,
-                        bins: bins.as_ref(),
-                    },
-                    x0,
-                    y0,
-                )
-            })
-            .collect();
-
         let mut image = FrameImage {
             width: w,
             height: h,
             rgba: vec![[0.0; 4]; (w * h) as usize],
             depth: vec![f32::INFINITY; (w * h) as usize],
         };
+        // Bands of TILE rows in parallel, their tiles in turn, each written
+        // straight into the frame.
+        let band = (w * TILE) as usize;
+        let rays = image
+            .rgba
+            .par_chunks_mut(band)
+            .zip(image.depth.par_chunks_mut(band))
+            .enumerate()
+            .map(|(b, (rgba, depth))| {
+                let view = FrameView {
+                    cam: &cam,
+                    bins: bins.as_ref(),
+                };
+                let mut rays = RayCounts::default();
+                for x0 in (0..w).step_by(TILE as usize) {
+                    let mut out = TileOut {
+                        rgba: &mut *rgba,
+                        depth: &mut *depth,
+                        y0: b as u32 * TILE,
+                    };
+                    rays += self.tile(frame as u64, view, x0, &mut out);
+                }
+                rays
+            })
+            .reduce(RayCounts::default, |mut a, b| {
+                a += b;
+                a
+            });
         if let Ok(mut slot) = self.recycled_bins.lock() {
             *slot = bins;
-        }
-        let mut rays = RayCounts::default();
-        for ((x0, y0), (pixels, counts)) in tiles.iter().zip(done) {
-            rays += counts;
-            let tw = TILE.min(w - x0);
-            for (i, (rgba, depth)) in pixels.into_iter().enumerate() {
-                let (x, y) = (x0 + i as u32 % tw, y0 + i as u32 / tw);
-                let k = (y * w + x) as usize;
-                image.rgba[k] = rgba;
-                image.depth[k] = depth;
-            }
         }
         (image, rays)
     }
 
-    /// One tile's pixels, row-major within the tile.
-    fn tile(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
+    /// Render the tile at column `x0` of the band `out`.
+    fn tile(&self, frame: u64, view: FrameView, x0: u32, out: &mut TileOut) -> RayCounts {
         #[cfg(target_arch = "x86_64")]
         if crate::render::use_avx2() {
             // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.tile_avx2(frame, view, x0, y0) };
+            return unsafe { self.tile_avx2(frame, view, x0, out) };
         }
-        self.tile_any(frame, view, x0, y0)
+        self.tile_any(frame, view, x0, out)
     }
 
     /// The same code compiled for AVX2: the sampling and shading loops are
@@ -170,23 +195,23 @@ impl Renderer {
     /// multiply-add; every operation exactly rounded either way).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
-        self.tile_any(frame, view, x0, y0)
+    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, out: &mut TileOut) -> RayCounts {
+        self.tile_any(frame, view, x0, out)
     }
 
     #[inline(always)]
-    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
+    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, out: &mut TileOut) -> RayCounts {
         let (w, h) = (self.world.settings().width, self.world.settings().height);
         let mut rays = RayCounts::default();
-        let mut out = Vec::with_capacity((TILE * TILE) as usize);
         // Per light, the packet's points on its disc (allocated once a tile).
         let mut light_u = vec![[[0.0; 2]; LANES]; self.world.settings().lights.len()];
-        for y in y0..(y0 + TILE).min(h) {
+        for y in out.y0..(out.y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                out.push(self.pixel(frame, view, x, y, &mut light_u, &mut rays));
+                let k = ((y - out.y0) * w + x) as usize;
+                (out.rgba[k], out.depth[k]) = self.pixel(frame, view, x, y, &mut light_u, &mut rays);
             }
         }
-        (out, rays)
+        rays
     }
 
     #[inline(always)]

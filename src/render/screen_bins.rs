@@ -60,16 +60,26 @@ pub struct ScreenBins {
 }
 
 /// One triangle's place on the image: its pixel range `[x0, x1] × [y0, y1]`
-/// and nearest depth (minus slack); `x0 = u32::MAX` marks one that reaches
-/// behind the eye and is tested everywhere.
+/// and nearest depth (minus slack); `x0 =` [`EVERYWHERE`] marks one that
+/// reaches behind the eye and is tested everywhere. Pixel coordinates are
+/// `u16` (16 bytes a place, not 24: the places are read several times a
+/// frame, so their size is memory traffic and peak memory).
 #[derive(Clone, Copy)]
 struct Placed {
     z: f32,
     triangle: u32,
-    pixels: [u32; 4],
+    pixels: [u16; 4],
 }
 
-const EVERYWHERE: u32 = u32::MAX;
+impl Placed {
+    /// `[x0, x1, y0, y1]`.
+    #[inline(always)]
+    fn range(&self) -> [u32; 4] {
+        self.pixels.map(u32::from)
+    }
+}
+
+const EVERYWHERE: u16 = u16::MAX;
 
 impl ScreenBins {
     /// Bin the triangles of `accel` for `cam`; `None` when the BVH is the
@@ -79,6 +89,10 @@ impl ScreenBins {
     pub fn build(accel: &Accel, cam: &PinholeCamera, extent: f32, recycled: Option<ScreenBins>) -> Option<ScreenBins> {
         let tris = accel.triangles();
         let (w, h) = cam.size();
+        // Pixel coordinates must fit `Placed`'s u16 beside the marker.
+        if w.max(h) >= u32::from(EVERYWHERE) {
+            return None;
+        }
         let (origin, right, up, forward) = cam.axes();
         let (half_w, half_h) = cam.half_extents();
         let (sx, sy) = (w as f32 / (2.0 * half_w), h as f32 / (2.0 * half_h));
@@ -128,7 +142,7 @@ impl ScreenBins {
             if hi_x < 0.0 || hi_y < 0.0 || lo_x > (w - 1) as f32 || lo_y > (h - 1) as f32 {
                 return None;
             }
-            let clamp = |v: f32, n: u32| v.clamp(0.0, (n - 1) as f32) as u32;
+            let clamp = |v: f32, n: u32| v.clamp(0.0, (n - 1) as f32) as u16;
             Some(Placed {
                 z: z_min * (1.0 - DEPTH_SLACK),
                 triangle: i as u32,
@@ -154,7 +168,7 @@ impl ScreenBins {
             .placed
             .iter()
             .map(|p| {
-                let [x0, x1, y0, y1] = p.pixels;
+                let [x0, x1, y0, y1] = p.range();
                 ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize
             })
             .sum();
@@ -170,7 +184,8 @@ impl ScreenBins {
         bins.band_start.clear();
         bins.band_start.resize(bands + 1, 0);
         for p in &bins.placed {
-            for b in band_of(p.pixels[2])..=band_of(p.pixels[3]) {
+            let [_, _, y0, y1] = p.range();
+            for b in band_of(y0)..=band_of(y1) {
                 bins.band_start[b + 1] += 1;
             }
         }
@@ -186,7 +201,8 @@ impl ScreenBins {
         bins.band_items.resize(bins.band_start[bands] as usize, unused);
         let mut cursor = bins.band_start[..bands].to_vec();
         for p in &bins.placed {
-            for c in &mut cursor[band_of(p.pixels[2])..=band_of(p.pixels[3])] {
+            let [_, _, y0, y1] = p.range();
+            for c in &mut cursor[band_of(y0)..=band_of(y1)] {
                 bins.band_items[*c as usize] = *p;
                 *c += 1;
             }
@@ -201,7 +217,8 @@ impl ScreenBins {
         // A triangle's rows clipped to band `b`, relative to its first row.
         let rows = |b: usize, p: &Placed| {
             let (row0, row1) = (b as u32 * BAND_ROWS, ((b as u32 + 1) * BAND_ROWS).min(h) - 1);
-            (p.pixels[2].max(row0) - row0)..=(p.pixels[3].min(row1) - row0)
+            let [_, _, y0, y1] = p.range();
+            (y0.max(row0) - row0)..=(y1.min(row1) - row0)
         };
         let band_px = (BAND_ROWS * w) as usize;
         bins.start.clear();
@@ -214,7 +231,7 @@ impl ScreenBins {
                 // Near to far, so that each bin is filled in depth order.
                 list.sort_unstable_by(|a, b| a.z.total_cmp(&b.z).then(a.triangle.cmp(&b.triangle)));
                 for p in list.iter() {
-                    let (x0, x1) = (p.pixels[0] as usize, p.pixels[1] as usize);
+                    let [x0, x1, _, _] = p.range().map(|v| v as usize);
                     for y in rows(b, p) {
                         let row = (y * w) as usize;
                         for c in &mut counts[row + x0..=row + x1] {
@@ -245,7 +262,7 @@ impl ScreenBins {
             .for_each(|(b, ((at, out), list))| {
                 let base = at[0];
                 for p in list.iter() {
-                    let (x0, x1) = (p.pixels[0] as usize, p.pixels[1] as usize);
+                    let [x0, x1, _, _] = p.range().map(|v| v as usize);
                     for y in rows(b, p) {
                         let row = (y * w) as usize;
                         for a in &mut at[row + x0..=row + x1] {
