@@ -35,7 +35,10 @@ impl Accel {
     /// builder's own is made (42 MB on the 871k dragon, at the peak).
     pub fn build(triangles: impl IntoIterator<Item = [Vec3A; 3]>) -> (Accel, Duration) {
         let start = Instant::now();
-        let tris: Vec<Triangle> = triangles.into_iter().map(|[v0, v1, v2]| Triangle { v0, v1, v2 }).collect();
+        let tris: Vec<Triangle> = triangles
+            .into_iter()
+            .map(|[v0, v1, v2]| Triangle { v0, v1, v2 })
+            .collect();
         let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh
             .primitive_indices

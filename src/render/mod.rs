@@ -52,12 +52,9 @@ pub struct FrameView<'a> {
     pub bins: Option<&'a ScreenBins>,
 }
 
-/// A band of TILE rows of the frame, from row `y0`, that tiles write into.
-struct TileOut<'a> {
-    rgba: &'a mut [[f32; 4]],
-    depth: &'a mut [f32],
-    y0: u32,
-}
+/// A rendered tile: `(premultiplied RGBA, depth)` per pixel, row-major
+/// within the tile, and its rays.
+type Tile = (Vec<([f32; 4], f32)>, RayCounts);
 
 /// A rendered frame in linear light: RGB premultiplied by alpha (no
 /// background), coverage alpha, and view-axis depth (∞ where nothing is).
@@ -146,8 +143,10 @@ impl Renderer {
             rgba: vec![[0.0; 4]; (w * h) as usize],
             depth: vec![f32::INFINITY; (w * h) as usize],
         };
-        // Bands of TILE rows in parallel, their tiles in turn, each written
-        // straight into the frame.
+        // Bands of TILE rows, and the tiles of a band, in parallel: tiles
+        // keep the work finely divided among the threads, and each band
+        // copies its tiles straight into the frame, so that the frame's
+        // pixels are not held twice.
         let band = (w * TILE) as usize;
         let rays = image
             .rgba
@@ -159,14 +158,21 @@ impl Renderer {
                     cam: &cam,
                     bins: bins.as_ref(),
                 };
+                let y0 = b as u32 * TILE;
+                let tiles: Vec<Tile> = (0..w.div_ceil(TILE))
+                    .into_par_iter()
+                    .map(|tx| self.tile(frame as u64, view, tx * TILE, y0))
+                    .collect();
                 let mut rays = RayCounts::default();
-                for x0 in (0..w).step_by(TILE as usize) {
-                    let mut out = TileOut {
-                        rgba: &mut *rgba,
-                        depth: &mut *depth,
-                        y0: b as u32 * TILE,
-                    };
-                    rays += self.tile(frame as u64, view, x0, &mut out);
+                for (tx, (pixels, counts)) in tiles.into_iter().enumerate() {
+                    rays += counts;
+                    let x0 = tx as u32 * TILE;
+                    let tw = TILE.min(w - x0);
+                    for (i, (c, d)) in pixels.into_iter().enumerate() {
+                        let k = ((i as u32 / tw) * w + x0 + i as u32 % tw) as usize;
+                        rgba[k] = c;
+                        depth[k] = d;
+                    }
                 }
                 rays
             })
@@ -180,14 +186,14 @@ impl Renderer {
         (image, rays)
     }
 
-    /// Render the tile at column `x0` of the band `out`.
-    fn tile(&self, frame: u64, view: FrameView, x0: u32, out: &mut TileOut) -> RayCounts {
+    /// One tile's pixels, row-major within the tile.
+    fn tile(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
         #[cfg(target_arch = "x86_64")]
         if crate::render::use_avx2() {
             // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.tile_avx2(frame, view, x0, out) };
+            return unsafe { self.tile_avx2(frame, view, x0, y0) };
         }
-        self.tile_any(frame, view, x0, out)
+        self.tile_any(frame, view, x0, y0)
     }
 
     /// The same code compiled for AVX2: the sampling and shading loops are
@@ -195,23 +201,23 @@ impl Renderer {
     /// multiply-add; every operation exactly rounded either way).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, out: &mut TileOut) -> RayCounts {
-        self.tile_any(frame, view, x0, out)
+    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
+        self.tile_any(frame, view, x0, y0)
     }
 
     #[inline(always)]
-    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, out: &mut TileOut) -> RayCounts {
+    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
         let (w, h) = (self.world.settings().width, self.world.settings().height);
         let mut rays = RayCounts::default();
+        let mut out = Vec::with_capacity((TILE * TILE) as usize);
         // Per light, the packet's points on its disc (allocated once a tile).
         let mut light_u = vec![[[0.0; 2]; LANES]; self.world.settings().lights.len()];
-        for y in out.y0..(out.y0 + TILE).min(h) {
+        for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                let k = ((y - out.y0) * w + x) as usize;
-                (out.rgba[k], out.depth[k]) = self.pixel(frame, view, x, y, &mut light_u, &mut rays);
+                out.push(self.pixel(frame, view, x, y, &mut light_u, &mut rays));
             }
         }
-        rays
+        (out, rays)
     }
 
     #[inline(always)]
