@@ -76,14 +76,8 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let (mesh, _) = load_mesh(&scene)?;
     let poses = frame_poses(&scene, &path);
     let r = &scene.render;
-    let shot = Shot {
-        name: &stem,
-        poses: &poses,
-        intrinsics: Intrinsics::new(scene.camera.fov_y, r.width, r.height),
-        fps: scene.camera.fps,
-        mesh: &mesh,
-        lights: &r.lights,
-    };
+    let intrinsics = Intrinsics::new(scene.camera.fov_y, r.width, r.height);
+    let shot = Shot::new(&stem, &poses, intrinsics, scene.camera.fps, &mesh, &r.lights);
     for (target, format) in targets {
         let bytes = match format {
             Format::Glb => gltf::to_glb(&shot),

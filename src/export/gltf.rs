@@ -11,7 +11,7 @@
 //! `KHR_lights_punctual` directional lights, their intensity in lux at
 //! [`LUX_PER_IRRADIANCE`] per unit of flyby's irradiance.
 
-use super::{CompactMesh, Shot, light_rotation, split_irradiance};
+use super::{Shot, light_rotation, split_irradiance};
 use ::gltf::json;
 use base64::Engine;
 use json::validation::{Checked::Valid, USize64};
@@ -38,7 +38,7 @@ fn document(shot: &Shot) -> (json::Root, Vec<u8>) {
         ..Default::default()
     };
     let mut bytes = Vec::new();
-    let mesh = CompactMesh::new(shot.mesh);
+    let mesh = &shot.mesh;
 
     let (lo, hi) = mesh.bounds();
     let positions = vertex_accessor(&mut root, &mut bytes, &mesh.positions, Some((lo, hi)));
@@ -127,30 +127,15 @@ fn document(shot: &Shot) -> (json::Root, Vec<u8>) {
     });
 
     let times: Vec<f32> = shot.poses.iter().map(|p| p.time_s as f32).collect();
-    let time_view = push_view(&mut root, &mut bytes, &times, None);
-    let mut time_accessor = accessor(
-        time_view,
-        times.len(),
-        json::accessor::ComponentType::F32,
-        json::accessor::Type::Scalar,
-    );
-    time_accessor.min = Some(json::Value::from(vec![times.first().copied().unwrap_or(0.0)]));
-    time_accessor.max = Some(json::Value::from(vec![times.last().copied().unwrap_or(0.0)]));
+    let (first, last) = (times.first().copied(), times.last().copied());
+    let mut time_accessor = f32_accessor(&mut root, &mut bytes, &times, json::accessor::Type::Scalar, None);
+    time_accessor.min = Some(json::Value::from(vec![first.unwrap_or(0.0)]));
+    time_accessor.max = Some(json::Value::from(vec![last.unwrap_or(0.0)]));
     let input = root.push(time_accessor);
-    let t_view = push_view(&mut root, &mut bytes, &translations, None);
-    let t_out = root.push(accessor(
-        t_view,
-        translations.len(),
-        json::accessor::ComponentType::F32,
-        json::accessor::Type::Vec3,
-    ));
-    let r_view = push_view(&mut root, &mut bytes, &rotations, None);
-    let r_out = root.push(accessor(
-        r_view,
-        rotations.len(),
-        json::accessor::ComponentType::F32,
-        json::accessor::Type::Vec4,
-    ));
+    let t_out = f32_accessor(&mut root, &mut bytes, &translations, json::accessor::Type::Vec3, None);
+    let t_out = root.push(t_out);
+    let r_out = f32_accessor(&mut root, &mut bytes, &rotations, json::accessor::Type::Vec4, None);
+    let r_out = root.push(r_out);
     let sampler = |output| json::animation::Sampler {
         extensions: None,
         extras: Default::default(),
@@ -307,6 +292,19 @@ fn accessor(
     }
 }
 
+/// An f32 accessor of `items` (each `type_`'s components) in a view of
+/// its own.
+fn f32_accessor<T: bytemuck::Pod>(
+    root: &mut json::Root,
+    bytes: &mut Vec<u8>,
+    items: &[T],
+    type_: json::accessor::Type,
+    target: Option<json::buffer::Target>,
+) -> json::Accessor {
+    let view = push_view(root, bytes, items, target);
+    accessor(view, items.len(), json::accessor::ComponentType::F32, type_)
+}
+
 /// A `VEC3` f32 vertex attribute; positions carry their bounds (glTF
 /// requires them, equal to the data's own).
 fn vertex_accessor(
@@ -315,13 +313,8 @@ fn vertex_accessor(
     items: &[[f32; 3]],
     bounds: Option<([f32; 3], [f32; 3])>,
 ) -> json::Index<json::Accessor> {
-    let view = push_view(root, bytes, items, Some(json::buffer::Target::ArrayBuffer));
-    let mut a = accessor(
-        view,
-        items.len(),
-        json::accessor::ComponentType::F32,
-        json::accessor::Type::Vec3,
-    );
+    let target = Some(json::buffer::Target::ArrayBuffer);
+    let mut a = f32_accessor(root, bytes, items, json::accessor::Type::Vec3, target);
     if let Some((lo, hi)) = bounds {
         a.min = Some(json::Value::from(lo.to_vec()));
         a.max = Some(json::Value::from(hi.to_vec()));

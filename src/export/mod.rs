@@ -37,11 +37,30 @@ pub struct Shot<'a> {
     pub poses: &'a [FramePose],
     pub intrinsics: Intrinsics,
     pub fps: f64,
-    pub mesh: &'a Mesh,
     pub lights: &'a [Light],
+    /// The mesh in the form both formats store, made once for both.
+    mesh: CompactMesh,
 }
 
-impl Shot<'_> {
+impl<'a> Shot<'a> {
+    pub fn new(
+        name: &'a str,
+        poses: &'a [FramePose],
+        intrinsics: Intrinsics,
+        fps: f64,
+        mesh: &Mesh,
+        lights: &'a [Light],
+    ) -> Shot<'a> {
+        Shot {
+            name,
+            poses,
+            intrinsics,
+            fps,
+            lights,
+            mesh: CompactMesh::new(mesh),
+        }
+    }
+
     /// Near and far clipping distances that hold the whole object in every
     /// frame: from the closest approach of the camera to the bounding sphere
     /// to its far side from the farthest camera.
@@ -121,6 +140,14 @@ impl CompactMesh {
                 .map(|(&albedo, tris)| (albedo, tris))
                 .collect(),
         }
+    }
+
+    /// The largest distance of a vertex from the origin.
+    pub fn bounding_radius(&self) -> f32 {
+        self.positions
+            .iter()
+            .map(|p| glam::Vec3::from(*p).length())
+            .fold(0.0, f32::max)
     }
 
     /// Axis-aligned bounds of the positions.

@@ -17,7 +17,7 @@
 //! Numbers are written in Rust's shortest round-trip form, so each f64
 //! matrix entry reads back exactly.
 
-use super::{CompactMesh, Shot, light_rotation, split_irradiance};
+use super::{Shot, light_rotation, split_irradiance};
 use std::fmt::Write;
 
 /// The focal length of the exported camera, in USD's tenths of a scene
@@ -76,7 +76,7 @@ pub fn to_usda(shot: &Shot) -> String {
 }
 
 fn write_mesh(s: &mut String, shot: &Shot) {
-    let mesh = CompactMesh::new(shot.mesh);
+    let mesh = &shot.mesh;
     let (lo, hi) = mesh.bounds();
     let name = prim_name(shot.name);
     let triangles: usize = mesh.groups.iter().map(|(_, t)| t.len()).sum();
