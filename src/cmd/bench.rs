@@ -10,10 +10,11 @@
 
 use super::load_scene;
 use flyby::path::{CameraPose, level_frame};
-use flyby::render::Renderer;
 use flyby::render::accel::{Accel, LANES, RayPacket};
+use flyby::render::light_grid::CellGroups;
 use flyby::render::mesh::Mesh;
 use flyby::render::screen_bins::ScreenBins;
+use flyby::render::{Renderer, TILE};
 use flyby::scene::{
     BYTES_PER_PIXEL_IN_FLIGHT, GIB, Light, MAX_IMAGE_SIDE, MAX_SAMPLES, RenderSettings, available_memory,
 };
@@ -141,6 +142,9 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         // their hits towards the light, as the renderer traces those; a
         // band of rows at a time so that the rays need little memory.
         let light = Vec3A::from(settings.lights[0].direction);
+        let grid = world
+            .light_grid(0)
+            .expect("the bench's light has no extent, so it has a grid");
         let mut prim = Vec::new();
         let mut shadow = Vec::new();
         // As the renderer does, each frame's bins reuse the last one's buffers.
@@ -190,25 +194,30 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
                         .collect::<Vec<_>>()
                 });
                 prim_s += t.elapsed().as_secs_f64();
-                let shadow_packets: Vec<RayPacket> = packets
-                    .iter()
-                    .zip(&hits)
-                    .map(|(primary, hit)| {
-                        let mut packet = RayPacket::default();
-                        for k in 0..LANES {
-                            if hit.t[k].is_finite() {
-                                packet.set(k, primary.point(k, hit.t[k]) + light * 1e-4, light, 0.0, f32::INFINITY);
-                                shadow_rays += 1;
-                            }
+                // Shadow rays go to the light grid a tile of TILE columns at
+                // a time, as the renderer's tiles send theirs.
+                let mut tiles: Vec<Vec<Vec3A>> = vec![Vec::new(); w.div_ceil(TILE) as usize];
+                for (i, (primary, hit)) in packets.iter().zip(&hits).enumerate() {
+                    let x = (i as u32 / per_pixel) % w;
+                    for k in 0..LANES {
+                        if hit.t[k].is_finite() {
+                            tiles[(x / TILE) as usize].push(primary.point(k, hit.t[k]) + light * 1e-4);
+                            shadow_rays += 1;
                         }
-                        packet
-                    })
-                    .collect();
+                    }
+                }
                 let t = Instant::now();
-                let n: u32 = pool.install(|| {
-                    shadow_packets
+                let n: usize = pool.install(|| {
+                    tiles
                         .par_iter()
-                        .map(|p| world.occluded_towards_light(0, p).count_ones())
+                        .map_init(
+                            || (CellGroups::default(), Vec::new()),
+                            |(groups, occluded), origins| {
+                                occluded.resize(origins.len(), false);
+                                grid.occluded_many(&world.accel, origins, groups, occluded);
+                                occluded.iter().filter(|&&b| b).count()
+                            },
+                        )
                         .sum()
                 });
                 std::hint::black_box(n);

@@ -1,5 +1,6 @@
 //! The pinhole camera: where f64 camera math meets f32 ray tracing.
 
+use super::accel::LANES;
 use super::sampler::SAMPLE_REACH;
 use crate::path::CameraPose;
 use glam::{DVec3, Vec3A};
@@ -87,6 +88,36 @@ impl PinholeCamera {
         (self.forward + self.right * sx + self.up * sy).normalize()
     }
 
+    /// [`direction`](Self::direction) for [`LANES`] image points at once:
+    /// the same operations in the same order (so the same bits), in
+    /// lane-parallel loops that vectorise.
+    #[inline(always)]
+    pub fn directions(&self, px: &[f32; LANES], py: &[f32; LANES]) -> [Vec3A; LANES] {
+        let mut d = [[0f32; LANES]; 3];
+        for k in 0..LANES {
+            let sx = (2.0 * px[k] / self.width - 1.0) * self.half_w;
+            let sy = (1.0 - 2.0 * py[k] / self.height) * self.half_h;
+            for (a, da) in d.iter_mut().enumerate() {
+                da[k] = self.forward[a] + self.right[a] * sx + self.up[a] * sy;
+            }
+        }
+        // glam's `normalize`: each component over √((x² + y²) + z²).
+        let mut len = [0f32; LANES];
+        for k in 0..LANES {
+            len[k] = (d[0][k] * d[0][k] + d[1][k] * d[1][k] + d[2][k] * d[2][k]).sqrt();
+        }
+        for da in &mut d {
+            for k in 0..LANES {
+                da[k] /= len[k];
+            }
+        }
+        let mut out = [Vec3A::ZERO; LANES];
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = Vec3A::new(d[0][k], d[1][k], d[2][k]);
+        }
+        out
+    }
+
     /// Image size in pixels.
     pub fn size(&self) -> (u32, u32) {
         (self.width as u32, self.height as u32)
@@ -150,6 +181,24 @@ mod tests {
     use super::*;
     use crate::path::level_frame;
     use glam::DQuat;
+
+    #[test]
+    fn lane_directions_are_the_single_ones_bit_for_bit() {
+        let position = DVec3::new(0.7, -0.3, 2.0);
+        let frame = level_frame(position.normalize()).unwrap();
+        let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
+        let cam = PinholeCamera::new(pose, 40f64.to_radians(), 1280, 720);
+        let px: [f32; LANES] = std::array::from_fn(|k| k as f32 * 83.37 - 0.49);
+        let py: [f32; LANES] = std::array::from_fn(|k| 719.9 - k as f32 * 47.11);
+        for (k, d) in cam.directions(&px, &py).iter().enumerate() {
+            let one = cam.direction(px[k], py[k]);
+            assert_eq!(
+                d.to_array().map(f32::to_bits),
+                one.to_array().map(f32::to_bits),
+                "lane {k}"
+            );
+        }
+    }
 
     #[test]
     fn rising_pixels_have_only_rising_rays() {

@@ -185,12 +185,11 @@ impl LightGrid {
             debug_assert_eq!(d, self.dir);
             if let Some(c) = self.cell(o) {
                 cell[k] = c;
-                height[k] = o.dot(self.dir) + tmin - self.margin;
+                height[k] = self.height(o, tmin);
                 todo |= 1 << k;
             }
         }
         let mut occluded = 0u32;
-        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
         while todo != 0 {
             let c = cell[todo.trailing_zeros() as usize];
             let mut group = 0u32;
@@ -202,23 +201,179 @@ impl LightGrid {
                 }
             }
             todo &= !group;
-            for &(tri, top) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize] {
-                // This and every later triangle lies wholly behind every origin.
-                if top < lowest {
-                    break;
-                }
-                packet.intersect(&tris[tri as usize], &mut t, &mut u, &mut v);
-                let mut hit = 0u32;
-                for (k, &tk) in t.iter().enumerate() {
-                    hit |= u32::from(tk < f32::INFINITY) << k;
-                }
-                occluded |= hit & group;
-                group &= !hit;
-                if group == 0 {
-                    break;
-                }
+            occluded |= self.occluded_in_cell(tris, packet, c, group, lowest);
+        }
+        occluded
+    }
+
+    /// Where a ray from `o`, starting at `tmin`, begins along the light,
+    /// less the margin: triangles reaching no higher lie wholly behind it.
+    #[inline(always)]
+    fn height(&self, o: Vec3A, tmin: f32) -> f32 {
+        o.dot(self.dir) + tmin - self.margin
+    }
+
+    /// Which lanes of `group`, all of whose origins lie in cell `c` and
+    /// start no lower than `lowest`, are blocked.
+    #[inline(always)]
+    fn occluded_in_cell(&self, tris: &[RtTriangle], packet: &RayPacket, c: usize, mut group: u32, lowest: f32) -> u32 {
+        let mut occluded = 0u32;
+        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for &(tri, top) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize] {
+            // This and every later triangle lies wholly behind every origin.
+            if top < lowest {
+                break;
+            }
+            packet.intersect(&tris[tri as usize], &mut t, &mut u, &mut v);
+            let mut hit = 0u32;
+            for (k, &tk) in t.iter().enumerate() {
+                hit |= u32::from(tk < f32::INFINITY) << k;
+            }
+            occluded |= hit & group;
+            group &= !hit;
+            if group == 0 {
+                break;
             }
         }
         occluded
+    }
+
+    /// For each of `origins`, whether its ray `o + t·dir`, `t ∈ [0, ∞)`,
+    /// is blocked: the same answers as [`occluded_packet`](Self::occluded_packet).
+    /// The rays are grouped by cell so that a packet's lanes share one cell
+    /// and its triangles are tested once for all of them (a pixel's own
+    /// shadow rays fill about 5 of the 16 lanes of a cell on the 871k
+    /// dragon; a 16×16-pixel tile's, 12). `groups` is scratch, kept by the
+    /// caller for its buffers.
+    pub fn occluded_many(&self, accel: &Accel, origins: &[Vec3A], groups: &mut CellGroups, occluded: &mut [bool]) {
+        let tris = accel.triangles();
+        #[cfg(target_arch = "x86_64")]
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
+            return unsafe { self.occluded_many_avx2(tris, origins, groups, occluded) };
+        }
+        self.occluded_many_any(tris, origins, groups, occluded)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn occluded_many_avx2(
+        &self,
+        tris: &[RtTriangle],
+        origins: &[Vec3A],
+        groups: &mut CellGroups,
+        occluded: &mut [bool],
+    ) {
+        self.occluded_many_any(tris, origins, groups, occluded)
+    }
+
+    #[inline(always)]
+    fn occluded_many_any(
+        &self,
+        tris: &[RtTriangle],
+        origins: &[Vec3A],
+        groups: &mut CellGroups,
+        occluded: &mut [bool],
+    ) {
+        assert_eq!(origins.len(), occluded.len());
+        occluded.fill(false);
+        // Off the grid, nothing lies above the origin.
+        groups.group(origins.iter().map(|&o| self.cell(o).map(|c| c as u32)));
+        for g in 0..groups.cells.len() {
+            let c = groups.cells[g] as usize;
+            for chunk in groups.members(g).chunks(LANES) {
+                let mut packet = RayPacket::default();
+                let mut lowest = f32::INFINITY;
+                for (k, &i) in chunk.iter().enumerate() {
+                    let o = origins[i as usize];
+                    packet.set(k, o, self.dir, 0.0, f32::INFINITY);
+                    lowest = lowest.min(self.height(o, 0.0));
+                }
+                let group = u32::MAX >> (32 - chunk.len());
+                let bits = self.occluded_in_cell(tris, &packet, c, group, lowest);
+                for (k, &i) in chunk.iter().enumerate() {
+                    occluded[i as usize] = bits >> k & 1 == 1;
+                }
+            }
+        }
+    }
+}
+
+/// Items grouped by a key (a grid cell), groups in the order their keys
+/// first appear and items in their own order within a group: a hash table
+/// and a counting sort, linear in the items (a comparison sort of a tile's
+/// shadow rays cost 5 % of a frame).
+#[derive(Default)]
+pub struct CellGroups {
+    /// Each group's key, and where its items begin in `items`.
+    cells: Vec<u32>,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    /// Scratch: per item its group (or none); the table of `(key, group)`.
+    group_of: Vec<u32>,
+    table: Vec<(u32, u32)>,
+}
+
+impl CellGroups {
+    const EMPTY: u32 = u32::MAX;
+
+    /// Group the items `0..` by their keys; items without one are left out.
+    fn group(&mut self, keys: impl Iterator<Item = Option<u32>>) {
+        self.cells.clear();
+        self.start.clear();
+        self.group_of.clear();
+        self.table.clear();
+        let (lower, _) = keys.size_hint();
+        // At most half full, so probes stay short.
+        let size = (2 * lower).next_power_of_two().max(16);
+        self.table.resize(size, (Self::EMPTY, 0));
+        let bits = size.trailing_zeros();
+        for key in keys {
+            let Some(key) = key else {
+                self.group_of.push(Self::EMPTY);
+                continue;
+            };
+            debug_assert_ne!(key, Self::EMPTY);
+            // Fibonacci hashing: the high bits of key · 2³²/φ.
+            let mut slot = (key.wrapping_mul(0x9e37_79b9) >> (32 - bits)) as usize;
+            let group = loop {
+                let (k, g) = self.table[slot];
+                if k == key {
+                    break g;
+                }
+                if k == Self::EMPTY {
+                    let g = self.cells.len() as u32;
+                    self.table[slot] = (key, g);
+                    self.cells.push(key);
+                    self.start.push(0);
+                    break g;
+                }
+                slot = (slot + 1) & (size - 1);
+            };
+            self.start[group as usize] += 1;
+            self.group_of.push(group);
+        }
+        // Counts to starts, then each item to its group's next place.
+        let mut at = 0;
+        for s in &mut self.start {
+            let count = *s;
+            *s = at;
+            at += count;
+        }
+        self.start.push(at);
+        self.items.clear();
+        self.items.resize(at as usize, 0);
+        let mut next = self.start.clone();
+        for (i, &g) in self.group_of.iter().enumerate() {
+            if g != Self::EMPTY {
+                self.items[next[g as usize] as usize] = i as u32;
+                next[g as usize] += 1;
+            }
+        }
+    }
+
+    /// The items of group `g`, in their order.
+    fn members(&self, g: usize) -> &[u32] {
+        &self.items[self.start[g] as usize..self.start[g + 1] as usize]
     }
 }

@@ -18,7 +18,7 @@ use mesh::Mesh;
 use rayon::prelude::*;
 use screen_bins::ScreenBins;
 use shade::PacketDims;
-pub use shade::{RayCounts, World};
+pub use shade::{RayCounts, ShadingBatch, World};
 use std::time::Duration;
 
 /// Whether the AVX2 builds of the hot loops run: when the CPU has AVX2 and
@@ -42,7 +42,7 @@ pub const SIZE_LIMITS: (f64, f64) = (1e-9, 1e9);
 
 /// Tile side in pixels: small enough to balance two cores on small frames,
 /// large enough that scheduling costs nothing.
-const TILE: u32 = 16;
+pub const TILE: u32 = 16;
 
 /// What a frame's camera rays need: the camera, and the frame's screen
 /// bins when the frame has them (else the BVH answers).
@@ -159,9 +159,13 @@ impl Renderer {
                     bins: bins.as_ref(),
                 };
                 let y0 = b as u32 * TILE;
+                let lights = self.world.settings().lights.len();
                 let tiles: Vec<Tile> = (0..w.div_ceil(TILE))
                     .into_par_iter()
-                    .map(|tx| self.tile(frame as u64, view, tx * TILE, y0))
+                    .map_init(
+                        || ShadingBatch::new(lights),
+                        |batch, tx| self.tile(frame as u64, view, tx * TILE, y0, batch),
+                    )
                     .collect();
                 let mut rays = RayCounts::default();
                 for (tx, (pixels, counts)) in tiles.into_iter().enumerate() {
@@ -187,13 +191,13 @@ impl Renderer {
     }
 
     /// One tile's pixels, row-major within the tile.
-    fn tile(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
+    fn tile(&self, frame: u64, view: FrameView, x0: u32, y0: u32, batch: &mut ShadingBatch) -> Tile {
         #[cfg(target_arch = "x86_64")]
         if crate::render::use_avx2() {
             // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.tile_avx2(frame, view, x0, y0) };
+            return unsafe { self.tile_avx2(frame, view, x0, y0, batch) };
         }
-        self.tile_any(frame, view, x0, y0)
+        self.tile_any(frame, view, x0, y0, batch)
     }
 
     /// The same code compiled for AVX2: the sampling and shading loops are
@@ -201,25 +205,51 @@ impl Renderer {
     /// multiply-add; every operation exactly rounded either way).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
-        self.tile_any(frame, view, x0, y0)
+    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32, batch: &mut ShadingBatch) -> Tile {
+        self.tile_any(frame, view, x0, y0, batch)
     }
 
     #[inline(always)]
-    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, y0: u32) -> Tile {
+    fn tile_any(&self, frame: u64, view: FrameView, x0: u32, y0: u32, batch: &mut ShadingBatch) -> Tile {
         let (w, h) = (self.world.settings().width, self.world.settings().height);
+        let n = self.world.settings().samples as usize;
         let mut rays = RayCounts::default();
-        let mut out = Vec::with_capacity((TILE * TILE) as usize);
+        // The tile's samples are traced up to their shadow rays pixel by
+        // pixel, then those rays together, then each pixel is summed.
+        batch.clear();
+        let mut traced = Vec::with_capacity((TILE * TILE) as usize);
         // Per light, the packet's points on its disc (allocated once a tile).
         let mut light_u = vec![[[0.0; 2]; LANES]; self.world.settings().lights.len()];
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                out.push(self.pixel(frame, view, x, y, &mut light_u, &mut rays));
+                traced.push(self.pixel(frame, view, x, y, &mut light_u, &mut rays, batch));
             }
         }
+        self.world.finish(batch);
+        let out = traced
+            .into_iter()
+            .map(|first| {
+                let Some(first) = first else {
+                    return ([0.0; 4], f32::INFINITY);
+                };
+                let (mut color, mut alpha, mut depth) = (Vec3A::ZERO, 0.0, f32::INFINITY);
+                for j in first..first + n {
+                    let sample = self.world.sample(batch, j);
+                    color += sample.color;
+                    alpha += sample.alpha;
+                    depth = depth.min(sample.depth);
+                }
+                let inv = 1.0 / n as f32;
+                let c = color * inv;
+                ([c.x, c.y, c.z, alpha * inv], depth)
+            })
+            .collect();
         (out, rays)
     }
 
+    /// Trace pixel `(x, y)`'s samples into `batch`: the index of its first
+    /// sample there, or `None` when it sees nothing at all.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn pixel(
         &self,
@@ -229,7 +259,8 @@ impl Renderer {
         y: u32,
         light_u: &mut [[[f32; 2]; LANES]],
         rays: &mut RayCounts,
-    ) -> ([f32; 4], f32) {
+        batch: &mut ShadingBatch,
+    ) -> Option<usize> {
         let n = self.world.settings().samples;
         // Every sample of such a pixel misses the mesh and (when there is a
         // ground, which only falling rays reach) the ground: nothing to
@@ -238,22 +269,24 @@ impl Renderer {
             && (!self.world.settings().ground || view.cam.pixel_rays_rise(x, y))
         {
             rays.primary += u64::from(n);
-            return ([0.0; 4], f32::INFINITY);
+            return None;
         }
         let pixel = u64::from(y) * u64::from(self.world.settings().width) + u64::from(x);
         let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));
         let pattern = &self.pattern;
-        let (mut color, mut alpha, mut depth) = (Vec3A::ZERO, 0.0, f32::INFINITY);
+        let first_sample = batch.len();
         // The pixel's samples go through the BVH together, LANES at a time.
         for first in (0..n).step_by(LANES) {
             let lanes = (n - first).min(LANES as u32) as usize;
             let offsets = pattern.samples(first, pos_seed);
-            let dirs = std::array::from_fn(|k| {
+            let (mut px, mut py) = ([0f32; LANES], [0f32; LANES]);
+            for k in 0..LANES {
                 let [ux, uy] = offsets[k];
-                view.cam
-                    .direction(x as f32 + 0.5 + sampler::tent(ux), y as f32 + 0.5 + sampler::tent(uy))
-            });
+                px[k] = x as f32 + 0.5 + sampler::tent(ux);
+                py[k] = y as f32 + 0.5 + sampler::tent(uy);
+            }
+            let dirs = view.cam.directions(&px, &py);
             for (i, (u, light)) in light_u.iter_mut().zip(&self.world.settings().lights).enumerate() {
                 // A point light direction needs no random numbers.
                 if light.angular_radius > 0.0 {
@@ -266,14 +299,8 @@ impl Renderer {
                 [[0.0; 2]; LANES]
             };
             let dims = PacketDims { sky, lights: light_u };
-            for sample in &self.world.sample_packet(view, (x, y), &dirs, lanes, &dims, rays)[..lanes] {
-                color += sample.color;
-                alpha += sample.alpha;
-                depth = depth.min(sample.depth);
-            }
+            self.world.sample_packet(view, (x, y), &dirs, lanes, &dims, rays, batch);
         }
-        let inv = 1.0 / n as f32;
-        let c = color * inv;
-        ([c.x, c.y, c.z, alpha * inv], depth)
+        Some(first_sample)
     }
 }

@@ -229,7 +229,9 @@ impl ScreenBins {
             .enumerate()
             .for_each(|(b, (counts, list))| {
                 // Near to far, so that each bin is filled in depth order.
-                list.sort_unstable_by(|a, b| a.z.total_cmp(&b.z).then(a.triangle.cmp(&b.triangle)));
+                // Depths are positive, so their bits sort as they do; ties
+                // go to the smaller triangle index.
+                list.sort_unstable_by_key(|p| u64::from(p.z.to_bits()) << 32 | u64::from(p.triangle));
                 for p in list.iter() {
                     let [x0, x1, _, _] = p.range().map(|v| v as usize);
                     for y in rows(b, p) {

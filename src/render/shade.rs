@@ -8,7 +8,7 @@
 
 use super::FrameView;
 use super::accel::{Accel, LANES, PacketHits, RayPacket};
-use super::light_grid::LightGrid;
+use super::light_grid::{CellGroups, LightGrid};
 use super::mesh::Mesh;
 use crate::scene::RenderSettings;
 use glam::Vec3A;
@@ -76,6 +76,66 @@ pub struct PacketDims<'a> {
     pub lights: &'a [[[f32; 2]; LANES]],
 }
 
+/// Camera samples traced up to their shadow rays towards lights with a
+/// grid, which wait here to be traced together (see
+/// [`LightGrid::occluded_many`]); the buffers are kept from batch to batch.
+#[derive(Default)]
+pub struct ShadingBatch {
+    /// Per sample, in the order added, what shading needs of its surface
+    /// (`None`: it sees nothing).
+    samples: Vec<Option<Lit>>,
+    /// Per sample and light (sample-major), the cosine at the surface of
+    /// the shadow ray towards the light where that ray gets through (so
+    /// far), else 0.
+    cosines: Vec<f32>,
+    /// Per light, the shadow rays waiting for its grid.
+    deferred: Vec<Deferred>,
+    groups: CellGroups,
+    occluded: Vec<bool>,
+}
+
+impl ShadingBatch {
+    /// An empty batch for a world with `lights` lights.
+    pub fn new(lights: usize) -> ShadingBatch {
+        ShadingBatch {
+            deferred: (0..lights).map(|_| Deferred::default()).collect(),
+            ..ShadingBatch::default()
+        }
+    }
+
+    /// How many samples the batch holds.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// Empty it, keeping the buffers.
+    pub fn clear(&mut self) {
+        self.samples.clear();
+        self.cosines.clear();
+    }
+}
+
+/// Shadow rays waiting for one light's grid: which sample each belongs to,
+/// and where it starts.
+#[derive(Default)]
+struct Deferred {
+    samples: Vec<u32>,
+    origins: Vec<Vec3A>,
+}
+
+/// What a sample's shading needs of its surface besides its light.
+#[derive(Clone, Copy)]
+struct Lit {
+    albedo: Vec3A,
+    sky: Vec3A,
+    weight: f32,
+    depth: f32,
+}
+
 /// A camera sample's visible surface point.
 #[derive(Clone, Copy)]
 struct Surface {
@@ -124,8 +184,11 @@ impl World {
     }
 
     /// Trace the first `lanes` camera samples of pixel `(x, y)` from the
-    /// camera of `view` along the unit `dirs`; the frame's screen bins, when
-    /// it has them, answer the camera rays (with the BVH's answer).
+    /// camera of `view` along the unit `dirs`, and add them to `batch`; the
+    /// frame's screen bins, when it has them, answer the camera rays (with
+    /// the BVH's answer). Shadow rays towards lights with a grid wait in the
+    /// batch for [`World::finish`]; the rest are traced now.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn sample_packet(
         &self,
@@ -135,7 +198,8 @@ impl World {
         lanes: usize,
         dims: &PacketDims,
         rays: &mut RayCounts,
-    ) -> [Sample; LANES] {
+        batch: &mut ShadingBatch,
+    ) {
         let (origin, forward) = (view.cam.origin, view.cam.forward());
         let mut primary = RayPacket::default();
         for (k, d) in dirs.iter().enumerate().take(lanes) {
@@ -153,7 +217,9 @@ impl World {
             surfaces[k] = self.surface_at(origin, dirs[k], forward, &hits, k);
         }
 
-        let mut irradiance = [Vec3A::ZERO; LANES];
+        let first = batch.samples.len();
+        let n_lights = self.settings.lights.len();
+        batch.cosines.resize((first + lanes) * n_lights, 0.0);
         for (i, (light, u)) in self.settings.lights.iter().zip(dims.lights).enumerate() {
             let mut shadow = RayPacket::default();
             let mut cosines = [0.0f32; LANES];
@@ -170,31 +236,91 @@ impl World {
                     rays.shadow += 1;
                 }
             }
-            let occluded = self.occluded_towards_light(i, &shadow);
-            for k in 0..LANES {
-                if cosines[k] > 0.0 && occluded & (1 << k) == 0 {
-                    irradiance[k] += Vec3A::from(light.irradiance) * cosines[k];
+            let occluded = if self.light_grids[i].is_some() {
+                // Traced with the rest of the batch's rays towards this light.
+                let deferred = &mut batch.deferred[i];
+                for (k, &cos) in cosines.iter().enumerate().take(lanes) {
+                    if cos > 0.0 {
+                        deferred.samples.push((first + k) as u32);
+                        deferred
+                            .origins
+                            .push(self.offset(surfaces[k].as_ref().expect("lit lanes have a surface")));
+                    }
+                }
+                0
+            } else {
+                self.accel.occluded_packet(&shadow)
+            };
+            for (k, &cos) in cosines.iter().enumerate().take(lanes) {
+                if occluded & (1 << k) == 0 {
+                    batch.cosines[(first + k) * n_lights + i] = cos;
                 }
             }
         }
         let sky = self.sky_radiance(&surfaces, &dims.sky, rays);
+        for k in 0..lanes {
+            batch.samples.push(surfaces[k].map(|s| Lit {
+                albedo: s.albedo,
+                sky: sky[k],
+                weight: s.weight,
+                depth: s.depth,
+            }));
+        }
+    }
 
-        let mut out = [Sample {
-            depth: f32::INFINITY,
-            ..Sample::default()
-        }; LANES];
-        for (k, s) in surfaces.iter().enumerate() {
-            // Lambert: radiance = albedo/π · irradiance; the sky term is the
-            // cosine-weighted estimate of albedo · ∫ L_sky V cos/π.
-            if let Some(s) = s {
-                out[k] = Sample {
-                    color: s.albedo * (irradiance[k] / PI + sky[k]) * s.weight,
-                    alpha: s.weight,
-                    depth: s.depth,
-                };
+    /// Trace the shadow rays that wait in `batch`; after this,
+    /// [`World::sample`] gives each of its samples.
+    pub fn finish(&self, batch: &mut ShadingBatch) {
+        let n_lights = self.settings.lights.len();
+        let ShadingBatch {
+            cosines,
+            deferred,
+            groups,
+            occluded,
+            ..
+        } = batch;
+        for (i, (grid, rays)) in self.light_grids.iter().zip(deferred.iter_mut()).enumerate() {
+            let Some(grid) = grid else { continue };
+            occluded.resize(rays.origins.len(), false);
+            grid.occluded_many(&self.accel, &rays.origins, groups, occluded);
+            for (&sample, &blocked) in rays.samples.iter().zip(occluded.iter()) {
+                if blocked {
+                    cosines[sample as usize * n_lights + i] = 0.0;
+                }
+            }
+            rays.samples.clear();
+            rays.origins.clear();
+        }
+    }
+
+    /// Sample `j` of a finished `batch`.
+    #[inline(always)]
+    pub fn sample(&self, batch: &ShadingBatch, j: usize) -> Sample {
+        let Some(s) = batch.samples[j] else {
+            return Sample {
+                depth: f32::INFINITY,
+                ..Sample::default()
+            };
+        };
+        let n_lights = self.settings.lights.len();
+        let mut irradiance = Vec3A::ZERO;
+        for (light, &cos) in self
+            .settings
+            .lights
+            .iter()
+            .zip(&batch.cosines[j * n_lights..(j + 1) * n_lights])
+        {
+            if cos > 0.0 {
+                irradiance += Vec3A::from(light.irradiance) * cos;
             }
         }
-        out
+        // Lambert: radiance = albedo/π · irradiance; the sky term is the
+        // cosine-weighted estimate of albedo · ∫ L_sky V cos/π.
+        Sample {
+            color: s.albedo * (irradiance / PI + s.sky) * s.weight,
+            alpha: s.weight,
+            depth: s.depth,
+        }
     }
 
     /// Per lane, whether the shadow ray towards light `light` is blocked:
@@ -206,6 +332,11 @@ impl World {
             Some(grid) => grid.occluded_packet(&self.accel, packet),
             None => self.accel.occluded_packet(packet),
         }
+    }
+
+    /// The grid that answers the shadow rays towards light `light`, if it has one.
+    pub fn light_grid(&self, light: usize) -> Option<&LightGrid> {
+        self.light_grids[light].as_ref()
     }
 
     /// Where a secondary ray from `s` starts: off the surface, on the viewer's side.
