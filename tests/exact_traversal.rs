@@ -12,7 +12,7 @@ mod common;
 use flyby::path::{CameraPose, level_frame};
 use flyby::render::accel::{Accel, LANES, RayPacket};
 use flyby::render::camera::PinholeCamera;
-use flyby::render::light_grid::LightGrid;
+use flyby::render::light_grid::{CellGroups, LightGrid};
 use flyby::render::mesh::Mesh;
 use flyby::render::screen_bins::ScreenBins;
 use glam::{DQuat, DVec3, Vec3A};
@@ -89,6 +89,8 @@ fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rng: &mut Rng) -> u
     let grid = LightGrid::build(accel, dir);
     let tris: Vec<_> = mesh.triangles().collect();
     let mut occluded = 0;
+    // All rounds' rays at once as well, grouped by cell as a tile's are.
+    let (mut origins, mut expected) = (Vec::new(), Vec::new());
     for round in 0..4000 {
         let mut p = RayPacket::default();
         for k in 0..LANES {
@@ -103,10 +105,17 @@ fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rng: &mut Rng) -> u
                 Vec3A::new(rng.next(), rng.next(), rng.next()) * 2.4 - 1.2
             };
             p.set(k, origin, dir, 0.0, f32::INFINITY);
+            origins.push(origin);
         }
         let (a, b) = (accel.occluded_packet(&p), grid.occluded_packet(accel, &p));
         assert_eq!(a, b, "round {round}: BVH {a:016b}, grid {b:016b}");
         occluded += a.count_ones() as usize;
+        expected.extend((0..LANES).map(|k| a >> k & 1 == 1));
+    }
+    let mut many = vec![false; origins.len()];
+    grid.occluded_many(accel, &origins, &mut CellGroups::default(), &mut many);
+    for (i, (&m, &e)) in many.iter().zip(&expected).enumerate() {
+        assert_eq!(m, e, "ray {i} from {:?}: BVH {e}, grouped grid {m}", origins[i]);
     }
     occluded
 }
