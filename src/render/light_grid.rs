@@ -309,9 +309,11 @@ pub struct CellGroups {
     cells: Vec<u32>,
     start: Vec<u32>,
     items: Vec<u32>,
-    /// Scratch: per item its group (or none); the table of `(key, group)`.
+    /// Scratch: per item its group (or none); the table of `(key, group)`;
+    /// each group's next free place while items are placed.
     group_of: Vec<u32>,
     table: Vec<(u32, u32)>,
+    next: Vec<u32>,
 }
 
 impl CellGroups {
@@ -363,11 +365,12 @@ impl CellGroups {
         self.start.push(at);
         self.items.clear();
         self.items.resize(at as usize, 0);
-        let mut next = self.start.clone();
+        self.next.clear();
+        self.next.extend_from_slice(&self.start);
         for (i, &g) in self.group_of.iter().enumerate() {
             if g != Self::EMPTY {
-                self.items[next[g as usize] as usize] = i as u32;
-                next[g as usize] += 1;
+                self.items[self.next[g as usize] as usize] = i as u32;
+                self.next[g as usize] += 1;
             }
         }
     }
