@@ -12,10 +12,10 @@
 //! are sorted by how far they reach towards the light (`v·L`), so a ray
 //! stops at the first one that lies wholly behind its origin.
 
+use super::accel::RtTriangle;
 use super::accel::{Accel, LANES, RayPacket};
 use super::shade::basis;
 use glam::Vec3A;
-use obvhs::rt_triangle::RtTriangle;
 use rayon::prelude::*;
 
 /// How much each projected box and height is widened, relative to the
@@ -167,7 +167,7 @@ impl LightGrid {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn occluded_packet_avx2(&self, tris: &[RtTriangle], packet: &RayPacket) -> u32 {
+    fn occluded_packet_avx2(&self, tris: &[RtTriangle], packet: &RayPacket) -> u32 {
         self.occluded_packet_any(tris, packet)
     }
 
@@ -257,7 +257,7 @@ impl LightGrid {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn occluded_many_avx2(
+    fn occluded_many_avx2(
         &self,
         tris: &[RtTriangle],
         origins: &[Vec3A],

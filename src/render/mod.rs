@@ -205,7 +205,7 @@ impl Renderer {
     /// multiply-add; every operation exactly rounded either way).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32, batch: &mut ShadingBatch) -> Tile {
+    fn tile_avx2(&self, frame: u64, view: FrameView, x0: u32, y0: u32, batch: &mut ShadingBatch) -> Tile {
         self.tile_any(frame, view, x0, y0, batch)
     }
 

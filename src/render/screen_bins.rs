@@ -109,7 +109,7 @@ impl ScreenBins {
         });
         bins.width = w;
         bins.forward = forward;
-        let place = |(i, t): (usize, &obvhs::rt_triangle::RtTriangle)| -> Option<Placed> {
+        let place = |(i, t): (usize, &super::accel::RtTriangle)| -> Option<Placed> {
             let vs = [t.v0, t.v0 - t.e1, t.v0 + t.e2];
             let mut z_min = f32::INFINITY;
             let mut z_max = f32::NEG_INFINITY;
@@ -301,7 +301,7 @@ impl ScreenBins {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn closest_packet_avx2(&self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket) -> PacketHits {
+    fn closest_packet_avx2(&self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket) -> PacketHits {
         self.closest_packet_any(accel, x, y, packet)
     }
 
