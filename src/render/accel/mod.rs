@@ -43,8 +43,12 @@ pub struct Hit {
 }
 
 impl Accel {
-    /// Build the BVH (obvhs' medium preset: PLOC with reinsertion; the best
-    /// traversal speed per build second measured for this use).
+    /// Build the BVH with obvhs' very fast preset (PLOC at its smallest
+    /// search distance, light reinsertion). Camera rays and the shadow rays
+    /// of lights without extent rarely reach the BVH (screen bins and light
+    /// grids answer them), so its quality shows only in soft shadows and sky
+    /// light: there the medium preset rendered no faster, in interleaved
+    /// runs, while building twice as long.
     /// The triangles come as an iterator, so that no copy of them but the
     /// builder's own is made (42 MB on the 871k dragon, at the peak).
     pub fn build(triangles: impl IntoIterator<Item = [Vec3A; 3]>) -> (Accel, Duration) {
@@ -53,7 +57,7 @@ impl Accel {
             .into_iter()
             .map(|[v0, v1, v2]| Triangle { v0, v1, v2 })
             .collect();
-        let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+        let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::very_fast_build(), &mut Duration::default());
         let ordered = bvh
             .primitive_indices
             .iter()
