@@ -83,7 +83,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     }
     let mesh_path = match args.mesh {
         Some(p) => p,
-        None => load_scene(std::path::Path::new("scenes/bunny.toml"))?.0.mesh.path,
+        None => load_scene(std::path::Path::new("scenes/bunny.toml"), &[])?.0.mesh.path,
     };
     let t = Instant::now();
     let (mut mesh, _) = Mesh::load(&mesh_path)?;

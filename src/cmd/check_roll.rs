@@ -38,6 +38,9 @@ pub struct CheckRollArgs {
     /// Print one JSON document instead of the table.
     #[arg(long)]
     json: bool,
+    /// With a scene as input: overrides of its keys.
+    #[command(flatten)]
+    overrides: super::SceneOverrides,
 }
 
 #[derive(Serialize)]
@@ -65,13 +68,22 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
             bail!("{name} {v}: a threshold is a number of degrees ≥ 0");
         }
     }
+    let overrides = args.overrides.list()?;
+    let is_scene = args.input.extension().is_some_and(|e| e == "toml");
+    if let (Some(o), false) = (overrides.first(), is_scene) {
+        bail!(
+            "{}: overrides a scene key, but {} is not a scene (.toml)",
+            o.label,
+            args.input.display()
+        );
+    }
     let (source, frames, net) = if args.input.is_dir() {
         let frames = from_images(&args.input)?;
         ("images", frames, None)
     } else {
         let (source, poses) = match args.input.extension().and_then(|e| e.to_str()) {
             Some("toml") => {
-                let (scene, path) = load_scene(&args.input)?;
+                let (scene, path) = load_scene(&args.input, &overrides)?;
                 let poses = frame_poses(&scene, &path)
                     .into_iter()
                     .map(|p| PoseSample {

@@ -13,6 +13,8 @@ use std::process::ExitCode;
 pub struct ExportArgs {
     /// The scene file (TOML).
     scene: PathBuf,
+    #[command(flatten)]
+    overrides: super::SceneOverrides,
     /// Write glTF 2.0 here: FILE.glb binary, FILE.gltf JSON with the buffer inline, "-" JSON to
     /// standard output. Default: SCENE_NAME.glb in the output directory.
     #[arg(long, value_name = "FILE")]
@@ -51,7 +53,7 @@ fn format_of(flag: &str, file: &Path) -> anyhow::Result<Format> {
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
-    let (scene, path) = load_scene(&args.scene)?;
+    let (scene, path) = load_scene(&args.scene, &args.overrides.list()?)?;
     let stem = scene
         .file
         .file_stem()

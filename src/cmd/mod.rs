@@ -13,12 +13,63 @@ use anyhow::Context;
 use flyby::batch::FingerprintBase;
 use flyby::path::CameraPath;
 use flyby::render::mesh::{Mesh, MeshError, Placement};
-use flyby::scene::{ImageFormat, Scene};
+use flyby::scene::{ImageFormat, Override, Scene};
 use std::path::Path;
 
-/// Load and validate a scene (errors carry file, line and column).
-pub fn load_scene(file: &Path) -> anyhow::Result<(Scene, CameraPath)> {
-    Ok(Scene::load(file)?)
+/// Scene keys set on the command line, for every command that reads a scene.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct SceneOverrides {
+    /// Set a scene key as if the file said so (repeatable): a dotted key and a TOML value, like render.samples=64, output.format=exr or camera.keyframe.1.roll_deg=5.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// The same as --set render.width=N.
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    width: Option<String>,
+    /// The same as --set render.height=N.
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    height: Option<String>,
+    /// The same as --set render.samples=N.
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    samples: Option<String>,
+}
+
+impl SceneOverrides {
+    /// The overrides in the order they apply (the shortcuts after every
+    /// --set), each labelled with the flag that gave it.
+    pub fn list(&self) -> anyhow::Result<Vec<Override>> {
+        let mut all = Vec::new();
+        for text in &self.set {
+            all.push(
+                Override::parse(text, format!("--set {text}"))
+                    .with_context(|| format!("--set {text}: expected KEY=VALUE, like render.samples=64"))?,
+            );
+        }
+        for (flag, key, value) in [
+            ("--width", "render.width", &self.width),
+            ("--height", "render.height", &self.height),
+            ("--samples", "render.samples", &self.samples),
+        ] {
+            if let Some(v) = value {
+                all.push(Override {
+                    key: key.to_string(),
+                    value: v.clone(),
+                    label: format!("{flag} {v}"),
+                });
+            }
+        }
+        Ok(all)
+    }
+}
+
+/// `key=value` texts of overrides, as a manifest records them.
+pub fn override_texts(overrides: &[Override]) -> Vec<String> {
+    overrides.iter().map(|o| format!("{}={}", o.key, o.value)).collect()
+}
+
+/// Load and validate a scene with command-line overrides (errors carry
+/// file, line and column, or the flag).
+pub fn load_scene(file: &Path, overrides: &[Override]) -> anyhow::Result<(Scene, CameraPath)> {
+    Ok(Scene::load_with(file, overrides)?)
 }
 
 /// Load the scene's mesh, placed and coloured as the scene says, and how it

@@ -10,6 +10,8 @@ use std::process::ExitCode;
 pub struct PathArgs {
     /// The scene file (TOML).
     scene: PathBuf,
+    #[command(flatten)]
+    overrides: super::SceneOverrides,
     /// Write the CSV here ("-" for standard output). Default: poses.csv in the output directory.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -22,7 +24,7 @@ pub struct PathArgs {
 }
 
 pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
-    let (scene, path) = load_scene(&args.scene)?;
+    let (scene, path) = load_scene(&args.scene, &args.overrides.list()?)?;
     let doc = PoseDocument::new(&scene, &path, scene_placement(&scene)?);
     let mut csv = Vec::new();
     write_csv(&mut csv, &doc.poses)?;

@@ -10,13 +10,15 @@ use std::process::ExitCode;
 pub struct PlotArgs {
     /// The scene file (TOML).
     scene: PathBuf,
+    #[command(flatten)]
+    overrides: super::SceneOverrides,
     /// Where to write spin.svg, tilt.svg and path.svg (default: the scene's output.directory).
     #[arg(long, short)]
     output: Option<PathBuf>,
 }
 
 pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
-    let (scene, path) = load_scene(&args.scene)?;
+    let (scene, path) = load_scene(&args.scene, &args.overrides.list()?)?;
     let dir = args.output.unwrap_or_else(|| scene.output.directory.clone());
     ensure_writable_dir(&dir, "plot folder")?;
     for (name, svg) in [

@@ -7,11 +7,10 @@ use flyby::output::{stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::ImageFormat;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::io::IsTerminal;
-use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -22,10 +21,10 @@ use std::time::{Duration, Instant};
 pub struct RenderArgs {
     /// The scene file (TOML).
     scene: PathBuf,
-    /// Frames to render: N, A..B (B excluded) or A..=B; frames count from 0. Default: all.
+    /// Frames to render, counted from 0: N, A..B (B excluded), A..=B, a range with a step (0..100:5), or a comma-separated list of these (0,5,9). Default: all.
     #[arg(long, value_name = "RANGE")]
     frames: Option<String>,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default: RAYON_NUM_THREADS if set, else all cores).
     #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
     /// Print nothing but warnings and errors.
@@ -57,6 +56,8 @@ pub struct RenderArgs {
     /// Report progress and the summary as JSON, one object per line on standard output.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    overrides: super::SceneOverrides,
 }
 
 /// The signals that stop a render after its frames in flight: SIGINT
@@ -84,37 +85,79 @@ fn watch_stop_signals() -> anyhow::Result<Arc<AtomicUsize>> {
     Ok(stop)
 }
 
-/// Parse `N`, `A..B` or `A..=B` against a scene of `frames` frames.
-pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Range<usize>> {
-    let num = |s: &str| -> anyhow::Result<usize> {
-        s.trim()
-            .parse()
-            .with_context(|| format!("--frames {text}: {s:?} is not a frame number"))
-    };
-    // Inclusive ends are checked before the + 1, which could overflow.
+/// Parse a frame selection against a scene of `frames` frames: items
+/// separated by commas, each `N`, `A..B` (B excluded) or `A..=B`, a range
+/// optionally with a step (`0..100:5`). The frames in increasing order,
+/// each once.
+pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Vec<usize>> {
     let outside = || anyhow::anyhow!("--frames {text}: the scene has {frames} frames, numbered 0..{frames}");
-    let range = if let Some((a, b)) = text.split_once("..=") {
-        let (a, b) = (num(a)?, num(b)?);
-        if b >= frames && b >= a {
+    let mut all = Vec::new();
+    for item in text.split(',').map(str::trim) {
+        let num = |s: &str| -> anyhow::Result<usize> {
+            s.trim()
+                .parse()
+                .with_context(|| format!("--frames {text}: {s:?} is not a frame number"))
+        };
+        let (span, step) = match item.split_once(':') {
+            Some((span, step)) => {
+                let step: usize = step
+                    .trim()
+                    .parse()
+                    .ok()
+                    .filter(|&s| s > 0)
+                    .with_context(|| format!("--frames {text}: the step {step:?} is not a whole number ≥ 1"))?;
+                if !span.contains("..") {
+                    bail!("--frames {text}: a step belongs to a range, like 0..100:{step}");
+                }
+                (span, step)
+            }
+            None => (item, 1),
+        };
+        // Inclusive ends are checked before the + 1, which could overflow.
+        let range = if let Some((a, b)) = span.split_once("..=") {
+            let (a, b) = (num(a)?, num(b)?);
+            if b >= frames && b >= a {
+                return Err(outside());
+            }
+            a..b + 1
+        } else if let Some((a, b)) = span.split_once("..") {
+            num(a)?..num(b)?
+        } else {
+            let n = num(span)?;
+            if n >= frames {
+                return Err(outside());
+            }
+            n..n + 1
+        };
+        if range.is_empty() {
+            match text.contains(',') {
+                true => bail!("--frames {text}: the range {span} is empty"),
+                false => bail!("--frames {text}: the range is empty"),
+            }
+        }
+        if range.end > frames {
             return Err(outside());
         }
-        a..b + 1
-    } else if let Some((a, b)) = text.split_once("..") {
-        num(a)?..num(b)?
-    } else {
-        let n = num(text)?;
-        if n >= frames {
-            return Err(outside());
-        }
-        n..n + 1
-    };
-    if range.is_empty() {
-        bail!("--frames {text}: the range is empty");
+        all.extend(range.step_by(step));
     }
-    if range.end > frames {
-        bail!("--frames {text}: the scene has {frames} frames, numbered 0..{frames}");
+    all.sort_unstable();
+    all.dedup();
+    Ok(all)
+}
+
+/// The thread count without `--threads`: `RAYON_NUM_THREADS` when set, as
+/// rayon reads it (0 or empty: all cores), else all cores. A value that is
+/// not a count is an error, where rayon would ignore it.
+fn threads_from_env(value: Option<&str>) -> anyhow::Result<usize> {
+    let all = || std::thread::available_parallelism().map_or(1, |n| n.get());
+    match value.map(str::trim) {
+        None | Some("") => Ok(all()),
+        Some(v) => match v.parse::<usize>() {
+            Ok(0) => Ok(all()),
+            Ok(n) if n <= 1024 => Ok(n),
+            _ => bail!("RAYON_NUM_THREADS={v}: expected a number of threads from 1 to 1024 (0 or empty: all cores)"),
+        },
     }
-    Ok(range)
 }
 
 /// The render manifest written beside the frames.
@@ -123,6 +166,9 @@ struct Manifest<'a> {
     flyby_version: &'static str,
     scene_file: String,
     scene_text: &'a str,
+    /// The command line's overrides of scene keys, `key=value`, in the
+    /// order they apply (`scene_text` has them written in).
+    overrides: Vec<String>,
     conventions: &'static flyby::poses::Conventions,
     intrinsics: flyby::render::camera::Intrinsics,
     mesh: MeshFacts,
@@ -156,12 +202,16 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // From the start: a signal during the mesh load or the BVH build stops
     // the run before its first frame, with a manifest.
     let stop = watch_stop_signals()?;
-    let (scene, path) = load_scene(&args.scene)?;
+    let overrides = args.overrides.list()?;
+    let (scene, path) = load_scene(&args.scene, &overrides)?;
     let cam = &scene.camera;
-    let range = match &args.frames {
+    let selected = match &args.frames {
         Some(f) => parse_frames(f, cam.frames)?,
-        None => 0..cam.frames,
+        None => (0..cam.frames).collect(),
     };
+    // The poses are solved over the selection's hull: their cost follows
+    // what is rendered.
+    let range = selected[0]..selected[selected.len() - 1] + 1;
     let shard = match (&args.shard, args.shard_from_env) {
         (Some(s), _) => Shard::parse(s).map_err(anyhow::Error::msg)?,
         (None, true) => shard_from_env(
@@ -170,6 +220,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         )
         .map_err(anyhow::Error::msg)?,
         (None, false) => Shard::WHOLE,
+    };
+    let threads = match args.threads {
+        Some(n) => n as usize,
+        None => threads_from_env(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?,
     };
     let mut output = scene.output.clone();
     if let Some(dir) = &args.output {
@@ -186,11 +240,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     for f in stale_temporary_files(&output.directory) {
         let _ = std::fs::remove_file(f);
     }
-    let mine: Vec<usize> = range.clone().filter(|&f| shard.owns(f)).collect();
-    let threads = args.threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |n| n as usize,
-    );
+    let mine: Vec<usize> = selected.iter().copied().filter(|&f| shard.owns(f)).collect();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     // A frame is kept only if it passes the check `verify` makes.
     let todo: Vec<usize> = if args.resume {
@@ -207,11 +257,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         mine.clone()
     };
 
-    // Only the range's poses: their cost follows what is rendered.
     let range_poses = frame_poses_of(&scene, &path, range.clone());
     let pose_of = |frame: usize| &range_poses[frame - range.start];
     let radius = mesh.bounding_radius();
-    warn_inside_bounding_sphere(&range_poses, radius);
+    let selected_poses: Vec<FramePose> = selected.iter().map(|&f| pose_of(f).clone()).collect();
+    warn_inside_bounding_sphere(&selected_poses, radius);
 
     let facts = MeshFacts {
         file: scene.mesh.path.display().to_string(),
@@ -305,6 +355,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             .display()
             .to_string(),
         scene_text: &scene.text,
+        overrides: super::override_texts(&overrides),
         conventions: &flyby::poses::CONVENTIONS,
         intrinsics: flyby::render::camera::Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
         mesh: facts,
@@ -441,8 +492,9 @@ impl Progress {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
             b.set_style(
-                ProgressStyle::with_template("{bar:40} {pos}/{len} frames  {elapsed} elapsed, ETA {eta}  {msg}")
-                    .expect("valid template"),
+                // The text is the message, cut to the terminal's width as it
+                // is drawn, so the bar never wraps onto a second line.
+                ProgressStyle::with_template("{bar:16} {wide_msg}").expect("valid template"),
             );
             b
         });
@@ -459,8 +511,14 @@ impl Progress {
         let done = self.done.get() + 1;
         self.done.set(done);
         let rate = total_rays(rays) / elapsed.as_secs_f64().max(1e-9) / 1e6;
+        let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;
         if let Some(bar) = &self.bar {
-            bar.set_message(format!("{rate:.1} Mrays/s"));
+            bar.set_message(format!(
+                "{done}/{} frames, {} elapsed, ETA {}, {rate:.1} Mrays/s",
+                self.total,
+                FormattedDuration(elapsed),
+                FormattedDuration(Duration::from_secs_f64(eta))
+            ));
             bar.set_position(done);
             return;
         }
@@ -471,7 +529,6 @@ impl Progress {
         let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
         if due || done == self.total {
             self.last_line.set(Some(now));
-            let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;
             eprintln!(
                 "frame {done}/{} done, {:.1} s elapsed, ETA {eta:.1} s, {rate:.1} Mrays/s",
                 self.total,
@@ -493,10 +550,11 @@ mod tests {
 
     #[test]
     fn frame_ranges() {
-        assert_eq!(parse_frames("3", 10).unwrap(), 3..4);
-        assert_eq!(parse_frames("2..5", 10).unwrap(), 2..5);
-        assert_eq!(parse_frames("2..=5", 10).unwrap(), 2..6);
-        assert_eq!(parse_frames("0..10", 10).unwrap(), 0..10);
+        let v = |a: std::ops::Range<usize>| a.collect::<Vec<_>>();
+        assert_eq!(parse_frames("3", 10).unwrap(), [3]);
+        assert_eq!(parse_frames("2..5", 10).unwrap(), v(2..5));
+        assert_eq!(parse_frames("2..=5", 10).unwrap(), v(2..6));
+        assert_eq!(parse_frames("0..10", 10).unwrap(), v(0..10));
         assert_eq!(
             parse_frames("5..11", 10).unwrap_err().to_string(),
             "--frames 5..11: the scene has 10 frames, numbered 0..10"
@@ -509,6 +567,38 @@ mod tests {
             parse_frames("a..5", 10).unwrap_err().to_string(),
             "--frames a..5: \"a\" is not a frame number"
         );
+    }
+
+    #[test]
+    fn threads_from_the_environment() {
+        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert_eq!(threads_from_env(None).unwrap(), all);
+        assert_eq!(threads_from_env(Some("0")).unwrap(), all);
+        assert_eq!(threads_from_env(Some("")).unwrap(), all);
+        assert_eq!(threads_from_env(Some("3")).unwrap(), 3);
+        assert_eq!(
+            threads_from_env(Some("two")).unwrap_err().to_string(),
+            "RAYON_NUM_THREADS=two: expected a number of threads from 1 to 1024 (0 or empty: all cores)"
+        );
+    }
+
+    #[test]
+    fn frame_lists_and_steps() {
+        assert_eq!(parse_frames("0,5,9", 10).unwrap(), [0, 5, 9]);
+        assert_eq!(parse_frames("9, 0 ,5,5", 10).unwrap(), [0, 5, 9]);
+        assert_eq!(parse_frames("0..100:25", 100).unwrap(), [0, 25, 50, 75]);
+        assert_eq!(parse_frames("0..=100:25", 101).unwrap(), [0, 25, 50, 75, 100]);
+        assert_eq!(parse_frames("1..7:3,2", 10).unwrap(), [1, 2, 4]);
+        for (text, message) in [
+            ("0..10:0", "--frames 0..10:0: the step \"0\" is not a whole number ≥ 1"),
+            ("0..10:x", "--frames 0..10:x: the step \"x\" is not a whole number ≥ 1"),
+            ("4:2", "--frames 4:2: a step belongs to a range, like 0..100:2"),
+            ("1,,2", "--frames 1,,2: \"\" is not a frame number"),
+            ("1,12", "--frames 1,12: the scene has 10 frames, numbered 0..10"),
+            ("1,4..2", "--frames 1,4..2: the range 4..2 is empty"),
+        ] {
+            assert_eq!(parse_frames(text, 10).unwrap_err().to_string(), message);
+        }
     }
 
     #[test]

@@ -7,7 +7,7 @@ use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, check_frame};
 use flyby::output::write_bytes_atomically;
-use flyby::scene::ImageFormat;
+use flyby::scene::{ImageFormat, Override};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -23,6 +23,9 @@ pub struct VerifyArgs {
     /// Print one JSON document instead of the summary.
     #[arg(long)]
     json: bool,
+    /// Overrides of the scene's keys, as given to the render (default: those the manifest records).
+    #[command(flatten)]
+    overrides: super::SceneOverrides,
 }
 
 #[derive(Serialize)]
@@ -74,7 +77,19 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
             args.dir.display()
         ),
     };
-    let (scene, _) = load_scene(&scene_file)?;
+    let mut overrides = args.overrides.list()?;
+    if overrides.is_empty()
+        && let Some(recorded) = first.and_then(|m| m["overrides"].as_array())
+    {
+        for v in recorded {
+            let text = v.as_str().context("the manifest's overrides are not strings")?;
+            overrides.push(
+                Override::parse(text, format!("the manifest's override {text}"))
+                    .with_context(|| format!("the manifest's override {text:?} is not KEY=VALUE"))?,
+            );
+        }
+    }
+    let (scene, _) = load_scene(&scene_file, &overrides)?;
     let format = match first.and_then(|m| m["format"].as_str()) {
         Some("exr") => ImageFormat::Exr,
         Some("png") | None => scene.output.format,

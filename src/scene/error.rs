@@ -10,6 +10,8 @@ pub struct SceneError {
     pub file: PathBuf,
     /// 1-based line and column, and the text of that line.
     pub place: Option<Place>,
+    /// The override (see [`super::Override`]) the error is in, by its label.
+    pub overridden_by: Option<String>,
     pub message: String,
 }
 
@@ -44,6 +46,7 @@ impl SceneError {
         SceneError {
             file: file.to_path_buf(),
             place: Some(Place::of(source, span)),
+            overridden_by: None,
             message: message.into(),
         }
     }
@@ -52,6 +55,17 @@ impl SceneError {
         SceneError {
             file: file.to_path_buf(),
             place: None,
+            overridden_by: None,
+            message: message.into(),
+        }
+    }
+
+    /// An error in the override labelled `label`, applied to `file`.
+    pub fn overridden(file: &Path, label: &str, message: impl Into<String>) -> SceneError {
+        SceneError {
+            file: file.to_path_buf(),
+            place: None,
+            overridden_by: Some(label.to_string()),
             message: message.into(),
         }
     }
@@ -59,6 +73,9 @@ impl SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let Some(label) = &self.overridden_by {
+            return write!(f, "{label}: {}", self.message);
+        }
         match &self.place {
             None => write!(f, "{}: {}", self.file.display(), self.message),
             Some(p) => {

@@ -5,9 +5,11 @@
 
 mod error;
 mod file;
+mod overrides;
 
 pub use error::{Place, SceneError};
 pub use file::{ImageFormat, OrientationKind};
+pub use overrides::Override;
 
 use crate::path::{
     CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec,
@@ -229,6 +231,21 @@ impl Scene {
             )
         })?;
         Scene::parse(file, text)
+    }
+
+    /// [`Scene::load`] with `overrides` written into the file's text first:
+    /// validated as if the file said so. The scene's `text` is the edited
+    /// text, so manifests and fingerprints follow the overrides.
+    pub fn load_with(file: &Path, overrides: &[Override]) -> Result<(Scene, CameraPath), SceneError> {
+        if overrides.is_empty() {
+            return Scene::load(file);
+        }
+        let text = std::fs::read_to_string(file).ok();
+        match text.map(|t| overrides::apply(file, &t, overrides)).transpose()? {
+            Some(Some(edited)) => Scene::parse(file, edited.text.clone()).map_err(|e| edited.relocate(e, overrides)),
+            // Unreadable or not TOML: the plain load says what is wrong.
+            _ => Scene::load(file),
+        }
     }
 
     /// Validate scene text; `file` names it in errors and anchors relative paths.
