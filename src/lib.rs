@@ -28,7 +28,7 @@
 //!   [`export`] states a unit as one metre.
 //! - **Precision**: camera math in f64; ray tracing in f32, converted once
 //!   per frame in [`render::camera`].
-//! - **Images**: pixel (0, 0) is the top-left; PNG is 8-bit sRGB, EXR is
+//! - **Images**: pixel (0, 0) is the top-left; PNG is sRGB (8 or 16 bits), EXR is
 //!   linear.
 
 pub mod batch;

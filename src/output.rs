@@ -1,4 +1,4 @@
-//! Frame files: PNG (8-bit sRGB over the background) and EXR (linear f32
+//! Frame files: PNG (sRGB, 8 or 16 bits, over the background or with alpha) and EXR (linear f32
 //! RGBA, premultiplied, coverage alpha, plus depth `Z`). Every file is
 //! written to a temporary name in the same folder and renamed, so a reader
 //! never sees a truncated frame under the final name.
@@ -9,7 +9,7 @@
 //! host that has ended, and any older than [`STALE_TEMPORARY_AGE`].
 
 use crate::render::FrameImage;
-use crate::scene::{ImageFormat, MAX_IMAGE_SIDE};
+use crate::scene::{Background, ImageFormat, MAX_IMAGE_SIDE};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -170,19 +170,88 @@ pub fn srgb8(linear: f32) -> u8 {
 /// another, or replaced by any other image, is told by it.
 pub const FINGERPRINT_KEY: &str = "flyby-fingerprint";
 
-/// Encode a frame as 8-bit sRGB RGB PNG composited over `background`, with
-/// its fingerprint in a `tEXt` chunk.
-pub fn png_bytes(image: &FrameImage, background: [f32; 3], fingerprint: &str) -> anyhow::Result<Vec<u8>> {
-    let rgb: Vec<u8> = image.over(background).flat_map(|p| p.map(srgb8)).collect();
+/// How a frame becomes PNG pixels: what lies behind it, and the bits per
+/// channel (8 or 16).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PngStyle {
+    pub background: Background,
+    pub bits: u8,
+}
+
+impl PngStyle {
+    /// 8-bit RGB over `background`.
+    pub fn over(background: [f32; 3]) -> PngStyle {
+        PngStyle {
+            background: Background::Color(background),
+            bits: 8,
+        }
+    }
+}
+
+/// Encode a frame as sRGB PNG, with the `sRGB` chunk (and the `gAMA` and
+/// `cHRM` values PNG 3 §11.3.2.5 gives for readers that know only those)
+/// and its fingerprint in a `tEXt` chunk. Over a colour: RGB composited
+/// over it. Transparent: RGBA with straight (unassociated) alpha, as PNG
+/// defines it: the colour is the premultiplied colour divided by the
+/// coverage, then sRGB-encoded; the alpha stays linear. A straight colour
+/// above 1 (a bright, partly covered edge) clips, as in any integer PNG.
+pub fn png_bytes(image: &FrameImage, style: PngStyle, fingerprint: &str) -> anyhow::Result<Vec<u8>> {
+    let max = if style.bits == 16 { 65535.0 } else { 255.0 };
+    let quantize = |x: f32| (x * max + 0.5) as u16;
+    let samples: Vec<u16> = match style.background {
+        Background::Color(bg) => image
+            .over(bg)
+            .flat_map(|p| p.map(|c| quantize(srgb_encode(c))))
+            .collect(),
+        Background::Transparent => image
+            .rgba
+            .iter()
+            .flat_map(|p| {
+                let a = if p[3].is_nan() { 0.0 } else { p[3].clamp(0.0, 1.0) };
+                let colour = |c: f32| if a > 0.0 { quantize(srgb_encode(c / a)) } else { 0 };
+                [colour(p[0]), colour(p[1]), colour(p[2]), quantize(a)]
+            })
+            .collect(),
+    };
+    let bytes: Vec<u8> = if style.bits == 16 {
+        samples.iter().flat_map(|s| s.to_be_bytes()).collect()
+    } else {
+        samples.iter().map(|&s| s as u8).collect()
+    };
     let mut out = Vec::new();
     let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_color(match style.background {
+        Background::Color(_) => png::ColorType::Rgb,
+        Background::Transparent => png::ColorType::Rgba,
+    });
+    encoder.set_depth(if style.bits == 16 {
+        png::BitDepth::Sixteen
+    } else {
+        png::BitDepth::Eight
+    });
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    encoder.set_source_gamma(png::ScaledFloat::from_scaled(SRGB_GAMA));
+    encoder.set_source_chromaticities(srgb_chromaticities());
     encoder.add_text_chunk(FINGERPRINT_KEY.into(), fingerprint.into())?;
     let mut writer = encoder.write_header()?;
-    writer.write_image_data(&rgb)?;
+    writer.write_image_data(&bytes)?;
     writer.finish()?;
     Ok(out)
+}
+
+/// The `gAMA` value that stands for sRGB (1/2.2 × 100000, PNG 3 §11.3.2.5).
+const SRGB_GAMA: u32 = 45455;
+
+/// The `cHRM` values that stand for sRGB: the Rec. 709 primaries and D65
+/// white point, × 100000 (PNG 3 §11.3.2.5).
+fn srgb_chromaticities() -> png::SourceChromaticities {
+    let xy = |x: u32, y: u32| (png::ScaledFloat::from_scaled(x), png::ScaledFloat::from_scaled(y));
+    png::SourceChromaticities {
+        white: xy(31270, 32900),
+        red: xy(64000, 33000),
+        green: xy(30000, 60000),
+        blue: xy(15000, 6000),
+    }
 }
 
 /// Write a frame file in `format` (atomically), carrying `fingerprint`.
@@ -190,11 +259,11 @@ pub fn write_frame(
     path: &Path,
     format: ImageFormat,
     image: &FrameImage,
-    background: [f32; 3],
+    png: PngStyle,
     fingerprint: &str,
 ) -> anyhow::Result<()> {
     match format {
-        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, background, fingerprint)?),
+        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, png, fingerprint)?),
         ImageFormat::Exr => write_atomically(path, |tmp| write_exr(tmp, image, fingerprint)),
     }
 }

@@ -87,7 +87,7 @@ fn settings() -> RenderSettings {
         width: 160,
         height: 90,
         samples: 16,
-        background: [1.0; 3],
+        background: flyby::scene::Background::Color([1.0; 3]),
         sky: [0.5; 3],
         ambient_occlusion: false,
         ground: false,

@@ -16,7 +16,7 @@
 mod common;
 
 use flyby::image_roll::GrayFrame;
-use flyby::output::{png_bytes, read_fingerprint_from, write_frame};
+use flyby::output::{PngStyle, png_bytes, read_fingerprint_from, write_frame};
 use flyby::pose_file::{self, Convention};
 use flyby::render::FrameImage;
 use flyby::render::accel::Accel;
@@ -473,7 +473,7 @@ fn tiny_frame() -> FrameImage {
 
 #[test]
 fn fuzz_png_frames() {
-    let png = png_bytes(&tiny_frame(), [0.1, 0.2, 0.3], "abc123").unwrap();
+    let png = png_bytes(&tiny_frame(), PngStyle::over([0.1, 0.2, 0.3]), "abc123").unwrap();
     fuzz("png", vec![png], false, |input| {
         let _ = GrayFrame::decode(input, Some(image::ImageFormat::Png));
         let _ = read_fingerprint_from(std::io::Cursor::new(input), ImageFormat::Png);
@@ -484,7 +484,14 @@ fn fuzz_png_frames() {
 fn fuzz_exr_frames() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("f.exr");
-    write_frame(&file, ImageFormat::Exr, &tiny_frame(), [0.0; 3], "abc123").unwrap();
+    write_frame(
+        &file,
+        ImageFormat::Exr,
+        &tiny_frame(),
+        PngStyle::over([0.0; 3]),
+        "abc123",
+    )
+    .unwrap();
     let exr = std::fs::read(&file).unwrap();
     fuzz("exr", vec![exr], false, |input| {
         let _ = GrayFrame::decode(input, Some(image::ImageFormat::OpenExr));

@@ -96,7 +96,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         width: args.width,
         height: args.height,
         samples: args.samples,
-        background: [0.0; 3],
+        background: flyby::scene::Background::Color([0.0; 3]),
         sky: [0.0; 3],
         ambient_occlusion: false,
         ground: false,

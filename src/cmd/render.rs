@@ -3,7 +3,7 @@
 use super::{ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, JournalEntry, Shard, check_frame, journal_append, shard_from_env};
-use flyby::output::{stale_temporary_files, write_bytes_atomically, write_frame};
+use flyby::output::{PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::ImageFormat;
@@ -279,7 +279,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
     let mut rays = RayCounts::default();
-    let background = scene.render.background;
+    let png_style = PngStyle {
+        background: scene.render.background,
+        bits: output.png_bits,
+    };
     // Frames are encoded and written on their own thread, so the renderer
     // goes on with the next frame meanwhile.
     let (send, receive) = mpsc::sync_channel::<(usize, FrameImage)>(1);
@@ -291,7 +294,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                 let name = output.file_name(frame);
                 let file = output.directory.join(&name);
                 let fingerprint = fingerprints.frame(frame);
-                write_frame(&file, format, &image, background, &fingerprint)?;
+                write_frame(&file, format, &image, png_style, &fingerprint)?;
                 // Recorded only once the frame is complete under its name.
                 let entry = JournalEntry {
                     frame,

@@ -87,8 +87,9 @@ pub struct RenderTable {
     pub height: Spanned<i64>,
     #[serde(default = "default_samples")]
     pub samples: Spanned<i64>,
+    /// A linear RGB colour, or "transparent".
     #[serde(default = "default_background")]
-    pub background: Spanned<Vec<f64>>,
+    pub background: Spanned<toml::Value>,
     #[serde(default = "default_sky")]
     pub sky: Spanned<Vec<f64>>,
     #[serde(default = "yes")]
@@ -138,6 +139,9 @@ pub struct OutputTable {
     pub format: ImageFormat,
     #[serde(default = "default_pattern")]
     pub pattern: Spanned<String>,
+    /// Bits per PNG channel: 8 or 16.
+    #[serde(default = "default_png_bits")]
+    pub png_bits: Spanned<i64>,
 }
 
 impl Default for OutputTable {
@@ -146,6 +150,7 @@ impl Default for OutputTable {
             directory: default_directory(),
             format: ImageFormat::default(),
             pattern: default_pattern(),
+            png_bits: default_png_bits(),
         }
     }
 }
@@ -154,7 +159,7 @@ impl Default for OutputTable {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum ImageFormat {
-    /// 8-bit sRGB RGB, composited over the background.
+    /// sRGB (8 or 16 bits), over the background or with alpha.
     #[default]
     Png,
     /// Linear f32 RGBA (premultiplied, coverage alpha) plus a depth channel Z.
@@ -176,6 +181,9 @@ impl ImageFormat {
 
 // Defaults not spanned in the file get an empty span at 0; they are valid by
 // construction, so no error ever points at them.
+fn default_png_bits() -> Spanned<i64> {
+    unspanned(8)
+}
 fn unspanned<T>(v: T) -> Spanned<T> {
     Spanned::new(0..0, v)
 }
@@ -206,8 +214,10 @@ fn default_height() -> Spanned<i64> {
 fn default_samples() -> Spanned<i64> {
     unspanned(16)
 }
-fn default_background() -> Spanned<Vec<f64>> {
-    unspanned(vec![0.85, 0.87, 0.9])
+fn default_background() -> Spanned<toml::Value> {
+    unspanned(toml::Value::Array(
+        [0.85, 0.87, 0.9].map(toml::Value::Float).into_iter().collect(),
+    ))
 }
 fn default_sky() -> Spanned<Vec<f64>> {
     unspanned(vec![0.45, 0.5, 0.55])

@@ -86,7 +86,7 @@ pub struct RenderSettings {
     pub width: u32,
     pub height: u32,
     pub samples: u32,
-    pub background: [f32; 3],
+    pub background: Background,
     pub sky: [f32; 3],
     pub ambient_occlusion: bool,
     pub ground: bool,
@@ -94,10 +94,30 @@ pub struct RenderSettings {
     pub lights: Vec<Light>,
 }
 
+/// What lies behind the object and the ground in a PNG frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Background {
+    /// A linear RGB colour, composited under the frame.
+    Color([f32; 3]),
+    /// None: the PNG keeps the coverage as its alpha channel.
+    Transparent,
+}
+
+impl Serialize for Background {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Background::Color(c) => c.serialize(s),
+            Background::Transparent => s.serialize_str("transparent"),
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct OutputSettings {
     pub directory: PathBuf,
     pub format: ImageFormat,
+    /// Bits per PNG channel: 8 or 16.
+    pub png_bits: u8,
     /// File stem with one run of `#` for the zero-padded frame number.
     pub pattern: String,
 }
@@ -318,6 +338,33 @@ impl Scene {
             output,
         };
         Ok((scene, path))
+    }
+}
+
+/// `render.background`: a colour, or "transparent".
+fn background(ctx: &Ctx, v: &Spanned<toml::Value>) -> Result<Background, SceneError> {
+    let wrong = |shown: &dyn std::fmt::Display| {
+        ctx.err(
+            v.span(),
+            format!("render.background = {shown}: a colour is three numbers (linear RGB), like [0.9, 0.9, 0.9], or \"transparent\""),
+        )
+    };
+    match v.get_ref() {
+        toml::Value::String(s) if s == "transparent" => Ok(Background::Transparent),
+        toml::Value::Array(items) => {
+            let numbers = items
+                .iter()
+                .map(|x| match x {
+                    toml::Value::Float(f) => Some(*f),
+                    toml::Value::Integer(i) => Some(*i as f64),
+                    _ => None,
+                })
+                .collect::<Option<Vec<f64>>>()
+                .ok_or_else(|| wrong(v.get_ref()))?;
+            let color = ctx.color(&Spanned::new(v.span(), numbers), "render.background")?;
+            Ok(Background::Color(color))
+        }
+        other => Err(wrong(other)),
     }
 }
 
@@ -599,7 +646,7 @@ fn render_settings(ctx: &Ctx, r: &file::RenderTable) -> Result<RenderSettings, S
         width,
         height,
         samples: ctx.integer(&r.samples, "render.samples", 1, MAX_SAMPLES)? as u32,
-        background: ctx.color(&r.background, "render.background")?,
+        background: background(ctx, &r.background)?,
         sky: ctx.color(&r.sky, "render.sky")?,
         ambient_occlusion: r.ambient_occlusion,
         ground: r.ground,
@@ -708,9 +755,17 @@ fn output_settings(ctx: &Ctx, o: &file::OutputTable, base: &Path, frames: usize)
             pattern.replace(&"#".repeat(run), &"#".repeat(digits))
         ));
     }
+    let png_bits = match *o.png_bits.get_ref() {
+        8 => 8,
+        16 => 16,
+        n => {
+            return Err(ctx.err(o.png_bits.span(), format!("output.png_bits = {n}: must be 8 or 16")));
+        }
+    };
     let settings = OutputSettings {
         directory: lexically_clean(&base.join(o.directory.get_ref())),
         format: o.format,
+        png_bits,
         pattern: pattern.clone(),
     };
     let longest = [ImageFormat::Png, ImageFormat::Exr]
