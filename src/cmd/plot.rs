@@ -21,12 +21,17 @@ pub fn run(args: PlotArgs) -> anyhow::Result<ExitCode> {
     let (scene, path) = load_scene(&args.scene, &args.overrides.list()?)?;
     let dir = args.output.unwrap_or_else(|| scene.output.directory.clone());
     ensure_writable_dir(&dir, "plot folder")?;
-    for (name, svg) in [
-        ("spin.svg", spin_svg(&path)),
-        ("tilt.svg", tilt_svg(&path)),
-        ("path.svg", three_view_svg(&path)),
+    let name = scene
+        .file
+        .file_stem()
+        .map_or_else(|| "scene".into(), |s| s.to_string_lossy().into_owned());
+    let ts: Vec<f64> = flyby::poses::frame_poses(&scene, &path).iter().map(|p| p.t).collect();
+    for (file, svg) in [
+        ("spin.svg", spin_svg(&name, &path, &ts)),
+        ("tilt.svg", tilt_svg(&name, &path, &ts)),
+        ("path.svg", three_view_svg(&name, &path)),
     ] {
-        let target = dir.join(name);
+        let target = dir.join(file);
         write_bytes_atomically(&target, svg.as_bytes())?;
         eprintln!("wrote {}", target.display());
     }
