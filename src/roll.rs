@@ -25,7 +25,7 @@ pub struct PoseSample {
     pub position: DVec3,
     /// World-from-camera rotation.
     pub orientation: DQuat,
-    /// The analytic spin `ω₁` (radians per unit t) and `t`, where known.
+    /// The analytic spin `ω₁` (radians per unit t), where known.
     pub omega1: Option<f64>,
 }
 
@@ -110,15 +110,7 @@ pub fn aim_error(position: DVec3, orientation: DQuat) -> f64 {
     forward.cross(to_object).length().atan2(forward.dot(to_object))
 }
 
-/// Wrap an angle into `(−π, π]`.
-pub fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
-}
+pub use crate::math::wrap;
 
 /// Per-frame measures from poses.
 pub fn from_poses(poses: &[PoseSample]) -> Vec<FrameRoll> {

@@ -284,10 +284,11 @@ fn plots_are_written_as_svg() {
     assert!(spin.starts_with("<svg ") && spin.trim_end().ends_with("</svg>"));
     assert!(spin.contains(">Euler–Rodrigues frame<") && spin.contains(">camera frame<"));
     let tilt = read("tilt.svg");
-    assert!(tilt.contains(">Horizon tilt<"));
-    // Three views, each with the path and 17 frames of three axes.
+    assert!(tilt.contains(">orbit: horizon tilt<"));
+    // Three views, each with the path and 17 frames of three axes, and the
+    // three strokes of the colour key.
     let three = read("path.svg");
-    assert_eq!(three.matches("<path ").count(), 3 * (1 + 17 * 3));
+    assert_eq!(three.matches("<path ").count(), 3 * (1 + 17 * 3) + 3);
 }
 
 #[test]

@@ -4,12 +4,14 @@
 //! Formulas follow `MATH.md` (the corrected form of Farouki, Giannelli and
 //! Sestini 2013 and of the seminar thesis it is drawn from).
 
+mod angle;
 mod bernstein;
 mod frame;
 mod optimize;
 mod quat;
 mod solve;
 
+pub use angle::wrap;
 pub use bernstein::{Bernstein, Coeff, binomial};
 pub use frame::{Frame, erf_spin, erf_spin_rational, norm_sq_poly, pcurve};
 pub use optimize::golden_section_min;

@@ -193,8 +193,8 @@ fn grid_minima(f: &(impl Fn(f64, f64) -> f64 + Sync)) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Minimise `f` over R² from `start` by Nelder–Mead with a 5° initial
-/// simplex (the grid step), to [`SIMPLEX_TOL`].
+/// Minimise `f` over R² from `start` by Nelder–Mead with a 10° initial
+/// simplex (the grid step, `TAU / GRID`), to [`SIMPLEX_TOL`].
 fn nelder_mead(f: impl Fn([f64; 2]) -> f64, start: [f64; 2]) -> [f64; 2] {
     let h = TAU / GRID as f64;
     let mut s: [([f64; 2], f64); 3] = [start, [start[0] + h, start[1]], [start[0], start[1] + h]].map(|x| (x, f(x)));

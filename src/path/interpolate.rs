@@ -16,7 +16,7 @@
 
 use super::segment::end_frame_quat;
 use super::{PathError, Segment};
-use crate::math::{Frame, Quat, golden_section_min, solve_a_i_abar};
+use crate::math::{Frame, Quat, golden_section_min, solve_a_i_abar, wrap};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
@@ -168,12 +168,6 @@ pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathEr
         segment: Segment::from_solutions(s0, s1, phi),
         branches,
     })
-}
-
-/// Wrap an angle into `(−π, π]`.
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w > PI { w - TAU } else { w }
 }
 
 pub(crate) struct Problem {

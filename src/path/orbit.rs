@@ -106,6 +106,5 @@ impl Orbit {
 /// The signed angle about +Y (right-handed) from `a` to `b`, seen from above.
 fn horizontal_angle(a: DVec3, b: DVec3) -> f64 {
     let (la, lb) = (a.x.atan2(a.z), b.x.atan2(b.z));
-    let d = (lb - la).rem_euclid(TAU);
-    if d > std::f64::consts::PI { d - TAU } else { d }
+    crate::math::wrap(lb - la)
 }

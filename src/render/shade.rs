@@ -210,8 +210,9 @@ impl World {
             Some(bins) => bins.closest_packet(&self.accel, x, y, &mut primary),
             None => self.accel.closest_packet(&primary),
         };
-        // Loops rather than `array::from_fn`: closures do not inherit the
-        // caller's `#[target_feature]`.
+        // A loop rather than `array::from_fn`: closures do not inherit the
+        // caller's `#[target_feature]`, and the surface work is the heavy
+        // part (cheap per-lane selections elsewhere may use closures).
         let mut surfaces: [Option<Surface>; LANES] = [None; LANES];
         for k in 0..lanes {
             surfaces[k] = self.surface_at(origin, dirs[k], forward, &hits, k);
