@@ -2,6 +2,13 @@
 //! message, exit code 2, nothing written).
 
 mod common;
+// Parts of this test binary kept in their own files (one binary links
+// faster than three).
+#[path = "cli/overrides.rs"]
+mod overrides;
+#[path = "cli/png_output.rs"]
+mod png_output;
+
 use common::*;
 use std::path::Path;
 use std::process::{Command, Stdio};

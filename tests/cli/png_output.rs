@@ -2,9 +2,7 @@
 //! 16-bit channels, and transparent frames that composite back to the
 //! opaque ones.
 
-mod common;
-
-use common::{bunny, render_ok, tiny_scene, write};
+use super::common::{bunny, render_ok, tiny_scene, write};
 use std::path::Path;
 
 /// The header facts a reader acts on.

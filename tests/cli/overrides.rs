@@ -2,9 +2,7 @@
 //! `--samples`), frame lists and steps, and `RAYON_NUM_THREADS`, used as a
 //! user would: through the binary.
 
-mod common;
-
-use common::{bunny, files, flyby, render_ok, stderr, tiny_scene, write};
+use super::common::{bunny, files, flyby, render_ok, stderr, tiny_scene, write};
 use std::process::Command;
 
 /// The manifest of a render folder.
