@@ -80,7 +80,6 @@ fn set(doc: &mut DocumentMut, o: &Override, marker: &str) -> Result<(), String> 
     }
     let mut value: Value = o.value.parse().unwrap_or_else(|_| Value::from(o.value.as_str()));
     value.decor_mut().set_prefix(" ");
-    value.decor_mut().set_suffix(format!(" {marker}"));
 
     let (last, parents) = parts.split_last().expect("split gives one part at least");
     let mut table: &mut dyn TableLike = doc.as_table_mut();
@@ -131,6 +130,16 @@ fn set(doc: &mut DocumentMut, o: &Override, marker: &str) -> Result<(), String> 
         };
         return Err(format!("{name} is a table: set one of its keys, like {name}.KEY=VALUE"));
     }
+    // The marker goes before what followed the old value (a comment, the
+    // space before an inline table's `}`), which stays when it is removed.
+    let after = table
+        .get(last)
+        .and_then(Item::as_value)
+        .and_then(|v| v.decor().suffix())
+        .and_then(|s| s.as_str())
+        .unwrap_or("")
+        .to_string();
+    value.decor_mut().set_suffix(format!(" {marker}{after}"));
     table.insert(last, Item::Value(value));
     Ok(())
 }
@@ -161,7 +170,8 @@ fn line_origins(original: &str, edited: &str, overrides: usize) -> Vec<Origin> {
     let mut next = None;
     for i in (0..origins.len()).rev() {
         let line = lines.get(i).copied().unwrap_or("");
-        if let Some(k) = markers.iter().position(|m| line.ends_with(m.as_str())) {
+        // Inside an inline table the marker is mid-line, before the `}`.
+        if let Some(k) = markers.iter().position(|m| line.contains(m.as_str())) {
             next = Some(Origin::Override(k));
             origins[i] = next;
         } else if origins[i].is_none() {
@@ -250,6 +260,18 @@ mod tests {
         );
         assert_eq!(Override::parse("samples", "x"), None);
         assert_eq!(Override::parse("=4", "x"), None);
+    }
+
+    #[test]
+    fn inline_tables_take_overrides_on_their_line() {
+        let text = "[camera]\norbit = { radius = 3 }\nframes = 4\n";
+        let overrides = [o("camera.orbit.radius=4"), o("camera.frames=5")];
+        let edited = apply(Path::new("s.toml"), text, &overrides).unwrap().unwrap();
+        assert_eq!(edited.text, "[camera]\norbit = { radius = 4 }\nframes = 5\n");
+        assert_eq!(
+            edited.origins,
+            [Origin::File(1), Origin::Override(0), Origin::Override(1)]
+        );
     }
 
     #[test]
