@@ -219,7 +219,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
         ordinal(step)
     );
     if let Some((target, version)) = ffmpeg {
-        write_atomically(target, |tmp| encode_mp4(tmp, &files, fps))?;
+        write_atomically(target, |tmp| encode_mp4(tmp, &images, fps))?;
         eprintln!(
             "wrote {} ({} frames, {fps} fps, {version})",
             target.display(),
@@ -262,10 +262,12 @@ fn ffmpeg_version() -> anyhow::Result<String> {
     }
 }
 
-/// Encode `files` (PNG, in order) into an H.264 MP4 at `tmp` with ffmpeg:
-/// frames piped in at `fps`, yuv420p (what players expect) with the size
-/// rounded down to even numbers, as the codec needs.
-fn encode_mp4(tmp: &Path, files: &[&PathBuf], fps: f64) -> anyhow::Result<()> {
+/// Encode `images` (in order, of one size) into an H.264 MP4 at `tmp` with
+/// ffmpeg: the decoded frames piped in as raw RGBA at `fps`, yuv420p (what
+/// players expect) with the size rounded down to even numbers, as the
+/// codec needs.
+fn encode_mp4(tmp: &Path, images: &[RgbaImage], fps: f64) -> anyhow::Result<()> {
+    let (w, h) = images[0].dimensions();
     let mut child = Command::new("ffmpeg")
         .args([
             "-hide_banner",
@@ -273,11 +275,13 @@ fn encode_mp4(tmp: &Path, files: &[&PathBuf], fps: f64) -> anyhow::Result<()> {
             "error",
             "-y",
             "-f",
-            "image2pipe",
-            "-c:v",
-            "png",
-            "-framerate",
+            "rawvideo",
+            "-pix_fmt",
+            "rgba",
+            "-s",
         ])
+        .arg(format!("{w}x{h}"))
+        .arg("-framerate")
         .arg(fps.to_string())
         .args([
             "-i",
@@ -296,10 +300,9 @@ fn encode_mp4(tmp: &Path, files: &[&PathBuf], fps: f64) -> anyhow::Result<()> {
         .spawn()
         .context("starting ffmpeg")?;
     let mut stdin = child.stdin.take().expect("stdin is piped");
-    let fed = files.iter().try_for_each(|f| -> anyhow::Result<()> {
-        let bytes = std::fs::read(f).with_context(|| format!("{}: cannot read the frame", f.display()))?;
-        stdin.write_all(&bytes).context("piping frames to ffmpeg")
-    });
+    let fed = images
+        .iter()
+        .try_for_each(|img| stdin.write_all(img.as_raw()).context("piping frames to ffmpeg"));
     drop(stdin);
     let out = child.wait_with_output().context("waiting for ffmpeg")?;
     if !out.status.success() {

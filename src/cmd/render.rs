@@ -25,7 +25,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "RANGE")]
     frames: Option<String>,
     /// Worker threads (default: RAYON_NUM_THREADS if set, else all cores).
-    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(long, short = 'j', value_name = "N", value_parser = clap::value_parser!(u32).range(1..=MAX_THREADS as i64))]
     threads: Option<u32>,
     /// Print nothing but warnings and errors.
     #[arg(long, short)]
@@ -145,17 +145,21 @@ pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Vec<usize>> {
     Ok(all)
 }
 
+/// The most worker threads `--threads` or `RAYON_NUM_THREADS` may ask for.
+const MAX_THREADS: u32 = 1024;
+
 /// The thread count without `--threads`: `RAYON_NUM_THREADS` when set, as
 /// rayon reads it (0 or empty: all cores), else all cores. A value that is
 /// not a count is an error, where rayon would ignore it.
 fn threads_from_env(value: Option<&str>) -> anyhow::Result<usize> {
+    let max = MAX_THREADS as usize;
     let all = || std::thread::available_parallelism().map_or(1, |n| n.get());
     match value.map(str::trim) {
         None | Some("") => Ok(all()),
         Some(v) => match v.parse::<usize>() {
             Ok(0) => Ok(all()),
-            Ok(n) if n <= 1024 => Ok(n),
-            _ => bail!("RAYON_NUM_THREADS={v}: expected a number of threads from 1 to 1024 (0 or empty: all cores)"),
+            Ok(n) if n <= max => Ok(n),
+            _ => bail!("RAYON_NUM_THREADS={v}: expected a number of threads from 1 to {max} (0 or empty: all cores)"),
         },
     }
 }
@@ -260,8 +264,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let range_poses = frame_poses_of(&scene, &path, range.clone());
     let pose_of = |frame: usize| &range_poses[frame - range.start];
     let radius = mesh.bounding_radius();
-    let selected_poses: Vec<FramePose> = selected.iter().map(|&f| pose_of(f).clone()).collect();
-    warn_inside_bounding_sphere(&selected_poses, radius);
+    warn_inside_bounding_sphere(selected.iter().map(|&f| pose_of(f)), radius);
 
     let facts = MeshFacts {
         file: scene.mesh.path.display().to_string(),
@@ -447,9 +450,8 @@ fn total_rays(r: &RayCounts) -> f64 {
 }
 
 /// Warn, naming the frames, where the camera is inside the mesh's bounding sphere.
-fn warn_inside_bounding_sphere(poses: &[FramePose], radius: f32) {
+fn warn_inside_bounding_sphere<'a>(poses: impl Iterator<Item = &'a FramePose>, radius: f32) {
     let inside: Vec<usize> = poses
-        .iter()
         .filter(|p| p.distance < f64::from(radius))
         .map(|p| p.frame)
         .collect();
