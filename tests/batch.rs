@@ -527,4 +527,26 @@ fn previews_as_mp4_with_ffmpeg() {
         String::from_utf8_lossy(&p.stdout),
         "codec_name=h264\nwidth=64\nheight=36\npix_fmt=yuv420p\nr_frame_rate=12/1\nnb_frames=6\n"
     );
+
+    // Faster than a GIF can play: the MP4 at the rate asked for, the GIF at its most.
+    let o = flyby(&[
+        "preview",
+        out_dir.to_str().unwrap(),
+        "--mp4",
+        mp4.to_str().unwrap(),
+        "--fps",
+        "60",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).starts_with("warning: the GIF plays at 50 fps, the most a GIF can, not 60\n"),
+        "{}",
+        stderr(&o)
+    );
+    let rate = std::process::Command::new("ffprobe")
+        .args(["-v", "error", "-show_entries", "stream=r_frame_rate", "-of", "csv=p=0"])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&rate.stdout), "60/1\n");
 }

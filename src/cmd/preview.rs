@@ -27,7 +27,7 @@ pub struct PreviewArgs {
     /// Thumbnails per row of the contact sheet.
     #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=64))]
     columns: u32,
-    /// Frames per second of the GIF and the MP4 (default: the manifest's camera.fps, else 24).
+    /// Frames per second of the GIF (at most 50) and the MP4 (at most 240; default: the manifest's camera.fps, else 24).
     #[arg(long)]
     fps: Option<f64>,
     /// Show every N-th frame on the contact sheet (default: at most 48 thumbnails).
@@ -112,6 +112,8 @@ fn frames(dir: &Path, manifest: Option<&serde_json::Value>) -> anyhow::Result<Ve
 /// The fastest a GIF plays everywhere: delays are whole hundredths of a
 /// second, and browsers slow delays under 2/100 s down to 1/10 s.
 const GIF_MAX_FPS: f64 = 50.0;
+/// The fastest MP4 accepted: above it a typo is likelier than intent.
+const MP4_MAX_FPS: f64 = 240.0;
 
 /// GIF delays in hundredths of a second for `n` frames at `fps`: frame k
 /// ends at `round((k + 1)·100/fps)`, so the delays alternate (4, 4, 5, … at
@@ -131,22 +133,26 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
         .and_then(|b| serde_json::from_slice(&b).ok());
     let shown = frames(&args.dir, manifest.as_ref())?;
     let files: Vec<&PathBuf> = shown.iter().map(|s| &s.file).collect();
+    // The MP4 plays at the rate asked for; the GIF at most at GIF_MAX_FPS.
+    let max_fps = if args.mp4.is_some() { MP4_MAX_FPS } else { GIF_MAX_FPS };
     let fps = match args.fps {
-        Some(f) if f.is_finite() && f > 0.0 && f <= GIF_MAX_FPS => f,
+        Some(f) if f.is_finite() && f > 0.0 && f <= max_fps => f,
+        Some(f) if args.mp4.is_some() => {
+            bail!("--fps {f}: must be a number of frames per second above 0 and at most {MP4_MAX_FPS}")
+        }
         Some(f) => {
             bail!("--fps {f}: must be a number of frames per second above 0 and at most {GIF_MAX_FPS} (a GIF's limit)")
         }
-        None => {
-            let f = manifest
-                .as_ref()
-                .and_then(|m| m["camera"]["fps"].as_f64())
-                .unwrap_or(24.0);
-            if f > GIF_MAX_FPS {
-                eprintln!("warning: the GIF plays at {GIF_MAX_FPS} fps, the most a GIF can, not the scene's {f}");
-            }
-            f.min(GIF_MAX_FPS)
-        }
+        None => manifest
+            .as_ref()
+            .and_then(|m| m["camera"]["fps"].as_f64())
+            .unwrap_or(24.0)
+            .min(max_fps),
     };
+    let gif_fps = fps.min(GIF_MAX_FPS);
+    if gif_fps < fps {
+        eprintln!("warning: the GIF plays at {GIF_MAX_FPS} fps, the most a GIF can, not {fps}");
+    }
     let ffmpeg = match &args.mp4 {
         Some(target) => Some((target, ffmpeg_version()?)),
         None => None,
@@ -177,7 +183,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
     {
         let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(&mut bytes, 10);
         encoder.set_repeat(image::codecs::gif::Repeat::Infinite)?;
-        for (img, centis) in images.iter().zip(gif_delays(images.len(), fps)) {
+        for (img, centis) in images.iter().zip(gif_delays(images.len(), gif_fps)) {
             let small = image::imageops::resize(img, gw, gh, FilterType::Triangle);
             let delay = Delay::from_numer_denom_ms(u32::from(centis) * 10, 1);
             encoder.encode_frame(Frame::from_parts(small, 0, 0, delay))?;
@@ -210,7 +216,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
     image::DynamicImage::ImageRgba8(canvas).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
     write_named(&sheet, &png)?;
     eprintln!(
-        "wrote {} ({} frames, {gw}×{gh}, {fps} fps) and {} ({} of {} frames, every {})",
+        "wrote {} ({} frames, {gw}×{gh}, {gif_fps} fps) and {} ({} of {} frames, every {})",
         gif.display(),
         images.len(),
         sheet.display(),
