@@ -4,6 +4,8 @@
 mod common;
 // Parts of this test binary kept in their own files (one binary links
 // faster than three).
+#[path = "cli/exr_output.rs"]
+mod exr_output;
 #[path = "cli/overrides.rs"]
 mod overrides;
 #[path = "cli/png_output.rs"]
@@ -106,32 +108,6 @@ fn vector_width_does_not_change_the_frames() {
         std::fs::read(out.join("frame_0001.png")).unwrap()
     };
     assert_eq!(render("sse2", "sse2"), render("best", "best"));
-}
-
-#[test]
-fn exr_has_linear_rgba_and_depth() {
-    let dir = tempfile::tempdir().unwrap();
-    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 1, "", "format = \"exr\""));
-    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let img = exr::prelude::read_all_flat_layers_from_file(dir.path().join("out/frame_0000.exr")).unwrap();
-    let layer = &img.layer_data[0];
-    let names: Vec<String> = layer.channel_data.list.iter().map(|c| c.name.to_string()).collect();
-    assert_eq!(names, ["A", "B", "G", "R", "Z"]);
-    let values = |i: usize| {
-        layer.channel_data.list[i]
-            .sample_data
-            .values_as_f32()
-            .collect::<Vec<f32>>()
-    };
-    let (a, z) = (values(0), values(4));
-    assert_eq!(a.len(), 64 * 36);
-    assert!(a.iter().all(|&x| (0.0..=1.0).contains(&x)));
-    assert!(a.contains(&1.0) && a.iter().any(|&x| x < 1.0));
-    // Depth is finite exactly where something covers the pixel.
-    for (&alpha, &depth) in a.iter().zip(&z) {
-        assert_eq!(alpha > 0.0, depth.is_finite(), "alpha {alpha}, depth {depth}");
-    }
 }
 
 #[test]

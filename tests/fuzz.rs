@@ -16,7 +16,9 @@
 mod common;
 
 use flyby::image_roll::GrayFrame;
-use flyby::output::{PngStyle, png_bytes, read_fingerprint_from, write_frame};
+use flyby::output::{
+    ExrCompression, FrameEncoding, FrameFacts, PngStyle, png_bytes, read_fingerprint_from, write_frame,
+};
 use flyby::pose_file::{self, Convention};
 use flyby::render::FrameImage;
 use flyby::render::accel::Accel;
@@ -468,6 +470,7 @@ fn tiny_frame() -> FrameImage {
         depth: (0..n)
             .map(|i| if i % 5 == 0 { f32::INFINITY } else { i as f32 })
             .collect(),
+        passes: Vec::new(),
     }
 }
 
@@ -484,14 +487,19 @@ fn fuzz_png_frames() {
 fn fuzz_exr_frames() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("f.exr");
-    write_frame(
-        &file,
-        ImageFormat::Exr,
-        &tiny_frame(),
-        PngStyle::over([0.0; 3]),
-        "abc123",
-    )
-    .unwrap();
+    let encoding = FrameEncoding {
+        format: ImageFormat::Exr,
+        png: PngStyle::over([0.0; 3]),
+        exr_compression: ExrCompression::Zip,
+    };
+    let facts = FrameFacts {
+        frame: 3,
+        fps: 24.0,
+        world_to_camera: std::array::from_fn(|k| f64::from(u8::from(k % 5 == 0))),
+        world_to_ndc: std::array::from_fn(|k| f64::from(u8::from(k % 5 == 0))),
+        fov_deg: [60.0, 40.0],
+    };
+    write_frame(&file, &encoding, &tiny_frame(), &facts, "abc123").unwrap();
     let exr = std::fs::read(&file).unwrap();
     fuzz("exr", vec![exr], false, |input| {
         let _ = GrayFrame::decode(input, Some(image::ImageFormat::OpenExr));

@@ -3,8 +3,9 @@
 use super::{ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, JournalEntry, Shard, check_frame, journal_append, shard_from_env};
-use flyby::output::{PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
+use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
+use flyby::render::camera::Intrinsics;
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::ImageFormat;
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -277,27 +278,33 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         },
         placement,
     };
-    let renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
+    let mut renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
+    // EXR frames carry the compositing passes; PNG frames need none.
+    renderer.keep_passes(output.format == ImageFormat::Exr);
 
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
     let mut rays = RayCounts::default();
-    let png_style = PngStyle {
-        background: scene.render.background,
-        bits: output.png_bits,
+    let encoding = FrameEncoding {
+        format: output.format,
+        png: PngStyle {
+            background: scene.render.background,
+            view: output.view_transform,
+            bits: output.png_bits,
+        },
+        exr_compression: output.exr_compression,
     };
     // Frames are encoded and written on their own thread, so the renderer
     // goes on with the next frame meanwhile.
-    let (send, receive) = mpsc::sync_channel::<(usize, FrameImage)>(1);
-    let format = output.format;
+    let (send, receive) = mpsc::sync_channel::<(usize, FrameImage, FrameFacts)>(1);
     let writer = {
         let (output, fingerprints) = (output.clone(), fingerprints.clone());
         std::thread::spawn(move || -> anyhow::Result<()> {
-            for (frame, image) in receive {
+            for (frame, image, facts) in receive {
                 let name = output.file_name(frame);
                 let file = output.directory.join(&name);
                 let fingerprint = fingerprints.frame(frame);
-                write_frame(&file, format, &image, png_style, &fingerprint)?;
+                write_frame(&file, &encoding, &image, &facts, &fingerprint)?;
                 // Recorded only once the frame is complete under its name.
                 let entry = JournalEntry {
                     frame,
@@ -314,10 +321,19 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         if stop.load(Ordering::SeqCst) != 0 {
             break;
         }
-        let pose = pose_of(frame);
-        let (image, counts) = pool.install(|| renderer.render(frame, path.pose(pose.t)));
+        let pose = path.pose(pose_of(frame).t);
+        let (image, counts) = pool.install(|| renderer.render(frame, pose));
         rays += counts;
-        if send.send((frame, image)).is_err() {
+        let camera = renderer.camera(pose);
+        let intrinsics = Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height);
+        let facts = FrameFacts {
+            frame,
+            fps: scene.camera.fps,
+            world_to_camera: camera.world_to_camera(),
+            world_to_ndc: camera.world_to_ndc(),
+            fov_deg: [intrinsics.fov_x_deg, intrinsics.fov_y_deg],
+        };
+        if send.send((frame, image, facts)).is_err() {
             break; // the writer failed; its error is reported below
         }
         done.push(frame);
@@ -363,7 +379,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         scene_text: &scene.text,
         overrides: super::override_texts(&overrides),
         conventions: &flyby::poses::CONVENTIONS,
-        intrinsics: flyby::render::camera::Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
+        intrinsics: Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
         mesh: facts,
         camera: cam,
         render: &scene.render,

@@ -79,7 +79,8 @@ impl GrayFrame {
 
     /// Decode a frame's bytes, in `format` (else the one its first bytes
     /// say), within the `image` crate's default memory limits, so that a
-    /// header claiming a huge image is refused.
+    /// header claiming a huge image is refused (an EXR's blocks too, which
+    /// its decoder allocates before those limits apply).
     pub fn decode(bytes: &[u8], format: Option<image::ImageFormat>) -> Result<GrayFrame, ImageRollError> {
         let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
         match format {
@@ -89,6 +90,10 @@ impl GrayFrame {
                     .with_guessed_format()
                     .map_err(|e| ImageRollError::Unreadable(e.to_string()))?
             }
+        }
+        if reader.format() == Some(image::ImageFormat::OpenExr) {
+            crate::output::exr_frame::check_header(std::io::Cursor::new(bytes))
+                .map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
         }
         let img = reader.decode().map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
         Ok(GrayFrame::from_image(&img))

@@ -1,5 +1,6 @@
-//! Frame files: PNG (sRGB, 8 or 16 bits, over the background or with alpha) and EXR (linear f32
-//! RGBA, premultiplied, coverage alpha, plus depth `Z`). Every file is
+//! Frame files: PNG ([`png_frame`]: display-encoded through a view
+//! transform ([`view`]), 8 or 16 bits, over the background or with alpha)
+//! and EXR ([`exr_frame`]: linear f32 passes that compositors read). Every file is
 //! written to a temporary name in the same folder and renamed, so a reader
 //! never sees a truncated frame under the final name.
 //!
@@ -8,8 +9,16 @@
 //! leftovers that no live process will finish: those of a process of this
 //! host that has ended, and any older than [`STALE_TEMPORARY_AGE`].
 
+pub mod exr_frame;
+pub mod png_frame;
+pub mod view;
+
+pub use exr_frame::{ExrCompression, FrameFacts};
+pub use png_frame::{PngStyle, png_bytes};
+pub use view::{ViewTransform, srgb_encode, srgb8};
+
 use crate::render::FrameImage;
-use crate::scene::{Background, ImageFormat, MAX_IMAGE_SIDE};
+use crate::scene::ImageFormat;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -150,121 +159,33 @@ pub fn write_named(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     }
 }
 
-/// Linear to sRGB-encoded (IEC 61966-2-1), clamped to 0 ..= 1; NaN is 0.
-pub fn srgb_encode(linear: f32) -> f32 {
-    let c = if linear.is_nan() { 0.0 } else { linear.clamp(0.0, 1.0) };
-    if c <= 0.0031308 {
-        12.92 * c
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// Linear to sRGB-encoded 8 bit, clamped.
-pub fn srgb8(linear: f32) -> u8 {
-    (srgb_encode(linear) * 255.0 + 0.5) as u8
-}
-
 /// The key under which a frame file carries its fingerprint: a PNG `tEXt`
 /// chunk's keyword, an EXR header attribute's name. A frame swapped with
 /// another, or replaced by any other image, is told by it.
 pub const FINGERPRINT_KEY: &str = "flyby-fingerprint";
 
-/// How a frame becomes PNG pixels: what lies behind it, and the bits per
-/// channel (8 or 16).
+/// How frames are encoded: the file format and each format's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PngStyle {
-    pub background: Background,
-    pub bits: u8,
+pub struct FrameEncoding {
+    pub format: ImageFormat,
+    pub png: PngStyle,
+    pub exr_compression: ExrCompression,
 }
 
-impl PngStyle {
-    /// 8-bit RGB over `background`.
-    pub fn over(background: [f32; 3]) -> PngStyle {
-        PngStyle {
-            background: Background::Color(background),
-            bits: 8,
-        }
-    }
-}
-
-/// Encode a frame as sRGB PNG, with the `sRGB` chunk (and the `gAMA` and
-/// `cHRM` values PNG 3 §11.3.2.5 gives for readers that know only those)
-/// and its fingerprint in a `tEXt` chunk. Over a colour: RGB composited
-/// over it. Transparent: RGBA with straight (unassociated) alpha, as PNG
-/// defines it: the colour is the premultiplied colour divided by the
-/// coverage, then sRGB-encoded; the alpha stays linear. A straight colour
-/// above 1 (a bright, partly covered edge) clips, as in any integer PNG.
-pub fn png_bytes(image: &FrameImage, style: PngStyle, fingerprint: &str) -> anyhow::Result<Vec<u8>> {
-    let max = if style.bits == 16 { 65535.0 } else { 255.0 };
-    let quantize = |x: f32| (x * max + 0.5) as u16;
-    let samples: Vec<u16> = match style.background {
-        Background::Color(bg) => image
-            .over(bg)
-            .flat_map(|p| p.map(|c| quantize(srgb_encode(c))))
-            .collect(),
-        Background::Transparent => image
-            .rgba
-            .iter()
-            .flat_map(|p| {
-                let a = if p[3].is_nan() { 0.0 } else { p[3].clamp(0.0, 1.0) };
-                let colour = |c: f32| if a > 0.0 { quantize(srgb_encode(c / a)) } else { 0 };
-                [colour(p[0]), colour(p[1]), colour(p[2]), quantize(a)]
-            })
-            .collect(),
-    };
-    let bytes: Vec<u8> = if style.bits == 16 {
-        samples.iter().flat_map(|s| s.to_be_bytes()).collect()
-    } else {
-        samples.iter().map(|&s| s as u8).collect()
-    };
-    let mut out = Vec::new();
-    let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
-    encoder.set_color(match style.background {
-        Background::Color(_) => png::ColorType::Rgb,
-        Background::Transparent => png::ColorType::Rgba,
-    });
-    encoder.set_depth(if style.bits == 16 {
-        png::BitDepth::Sixteen
-    } else {
-        png::BitDepth::Eight
-    });
-    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-    encoder.set_source_gamma(png::ScaledFloat::from_scaled(SRGB_GAMA));
-    encoder.set_source_chromaticities(srgb_chromaticities());
-    encoder.add_text_chunk(FINGERPRINT_KEY.into(), fingerprint.into())?;
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(&bytes)?;
-    writer.finish()?;
-    Ok(out)
-}
-
-/// The `gAMA` value that stands for sRGB (1/2.2 × 100000, PNG 3 §11.3.2.5).
-const SRGB_GAMA: u32 = 45455;
-
-/// The `cHRM` values that stand for sRGB: the Rec. 709 primaries and D65
-/// white point, × 100000 (PNG 3 §11.3.2.5).
-fn srgb_chromaticities() -> png::SourceChromaticities {
-    let xy = |x: u32, y: u32| (png::ScaledFloat::from_scaled(x), png::ScaledFloat::from_scaled(y));
-    png::SourceChromaticities {
-        white: xy(31270, 32900),
-        red: xy(64000, 33000),
-        green: xy(30000, 60000),
-        blue: xy(15000, 6000),
-    }
-}
-
-/// Write a frame file in `format` (atomically), carrying `fingerprint`.
+/// Write a frame file (atomically) as `encoding` says, carrying
+/// `fingerprint`; an EXR's header also records `facts`.
 pub fn write_frame(
     path: &Path,
-    format: ImageFormat,
+    encoding: &FrameEncoding,
     image: &FrameImage,
-    png: PngStyle,
+    facts: &FrameFacts,
     fingerprint: &str,
 ) -> anyhow::Result<()> {
-    match format {
-        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, png, fingerprint)?),
-        ImageFormat::Exr => write_atomically(path, |tmp| write_exr(tmp, image, fingerprint)),
+    match encoding.format {
+        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, encoding.png, fingerprint)?),
+        ImageFormat::Exr => write_atomically(path, |tmp| {
+            exr_frame::write(tmp, image, encoding.exr_compression, facts, fingerprint)
+        }),
     }
 }
 
@@ -298,17 +219,12 @@ pub fn read_fingerprint_from(
             // reading a pixel, so a file flyby cannot have written is refused
             // here, and one without the fingerprint needs no pixels read.
             let mut input = input;
-            let meta = exr::meta::MetaData::read_from_buffered(&mut input, false)?;
+            let meta = exr_frame::check_header(&mut input)?;
             let [header] = meta.headers.as_slice() else {
                 anyhow::bail!("{} layers; a flyby frame has one", meta.headers.len());
             };
-            let (w, h) = (header.layer_size.x(), header.layer_size.y());
-            let side = MAX_IMAGE_SIDE as usize;
-            if w > side || h > side || header.channels.list.len() > EXR_CHANNELS {
-                anyhow::bail!(
-                    "{w}×{h} pixels of {} channels: not a frame flyby writes",
-                    header.channels.list.len()
-                );
+            if header.channels.list.len() > exr_frame::CHANNELS {
+                anyhow::bail!("{} channels: not a frame flyby writes", header.channels.list.len());
             }
             let fingerprint = match header.own_attributes.other.get(&Text::from(FINGERPRINT_KEY)) {
                 Some(exr::meta::attribute::AttributeValue::Text(t)) => t.to_string(),
@@ -321,43 +237,5 @@ pub fn read_fingerprint_from(
             image::ImageReader::with_format(input, image::ImageFormat::OpenExr).decode()?;
             Ok(Some(fingerprint))
         }
-    }
-}
-
-/// The channels of a flyby EXR frame: R, G, B, A and Z.
-const EXR_CHANNELS: usize = 5;
-
-fn write_exr(path: &Path, image: &FrameImage, fingerprint: &str) -> anyhow::Result<()> {
-    use exr::prelude::*;
-    let w = image.width as usize;
-    let channels = SpecificChannels::build()
-        .with_channel("R")
-        .with_channel("G")
-        .with_channel("B")
-        .with_channel("A")
-        .with_channel("Z")
-        .with_pixel_fn(|Vec2(x, y): Vec2<usize>| {
-            let p = image.rgba[y * w + x];
-            (p[0], p[1], p[2], p[3], image.depth[y * w + x])
-        });
-    let mut exr = Image::from_channels((w, image.height as usize), channels);
-    exr.layer_data.attributes.other.insert(
-        Text::from(FINGERPRINT_KEY),
-        exr::meta::attribute::AttributeValue::Text(Text::from(fingerprint)),
-    );
-    exr.write().non_parallel().to_file(path)?;
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn srgb_endpoints_and_midpoint() {
-        assert_eq!(srgb8(0.0), 0);
-        assert_eq!(srgb8(1.0), 255);
-        assert_eq!(srgb8(2.0), 255);
-        assert_eq!(srgb8(0.214_041_14), 128); // linear 0.21404 is sRGB 0.5
     }
 }

@@ -20,6 +20,10 @@ pub struct Mesh {
     pub material: Vec<u32>,
     /// Whether the normals came from the file (else computed, area-weighted).
     pub file_normals: bool,
+    /// Per triangle, its index among the file's triangles (faces in file
+    /// order, polygons fanned into triangles) where loading dropped some;
+    /// empty when it kept them all (then the two indices agree).
+    pub source_triangle: Vec<u32>,
 }
 
 /// How [`Mesh::place`] moved the OBJ file's coordinates into flyby's world:
@@ -176,6 +180,7 @@ impl Mesh {
             palette,
             material: Vec::new(),
             file_normals: true,
+            source_triangle: Vec::new(),
         };
         for m in &models {
             let base = mesh.positions.len() as u32;
@@ -260,8 +265,15 @@ impl Mesh {
             self.indices.retain(|_| *k.next().expect("one flag per triangle"));
             let mut k = keep.iter();
             self.material.retain(|_| *k.next().expect("one flag per triangle"));
+            self.source_triangle = (0..keep.len() as u32).filter(|&i| keep[i as usize]).collect();
         }
         (degenerate, duplicate)
+    }
+
+    /// The index among the file's triangles of triangle `t` (see
+    /// [`Mesh::source_triangle`]).
+    pub fn source_index(&self, t: usize) -> u32 {
+        self.source_triangle.get(t).copied().unwrap_or(t as u32)
     }
 
     /// Area-weighted vertex normals (a face's cross product is twice its area).

@@ -18,7 +18,7 @@ use mesh::Mesh;
 use rayon::prelude::*;
 use screen_bins::ScreenBins;
 use shade::PacketDims;
-pub use shade::{RayCounts, ShadingBatch, World};
+pub use shade::{RayCounts, SampleFacts, ShadingBatch, World};
 use std::time::Duration;
 
 /// Whether the AVX2 builds of the hot loops run: when the CPU has AVX2 and
@@ -52,12 +52,23 @@ pub struct FrameView<'a> {
     pub bins: Option<&'a ScreenBins>,
 }
 
-/// A rendered tile: `(premultiplied RGBA, depth)` per pixel, row-major
-/// within the tile, and its rays.
-type Tile = (Vec<([f32; 4], f32)>, RayCounts);
+/// A rendered pixel: premultiplied RGBA, depth, and (when the renderer
+/// keeps them) its passes.
+type Pixel = ([f32; 4], f32, PassPixel);
 
-/// A rendered frame in linear light: RGB premultiplied by alpha (no
-/// background), coverage alpha, and view-axis depth (∞ where nothing is).
+/// A rendered tile: its pixels, row-major within the tile, and its rays.
+type Tile = (Vec<Pixel>, RayCounts);
+
+/// A rendered frame in linear light. Each of a pixel's camera samples sees
+/// the mesh (coverage 1), the ground (coverage: its fade) or nothing
+/// (coverage 0); the pixel's values are over its samples:
+/// - `rgba`: RGB premultiplied by alpha (no background), alpha the mean
+///   coverage;
+/// - `depth`: the view-axis distance, coverage-weighted mean over the
+///   samples that see a surface (∞ where none does); a mean, so that it
+///   converges as samples grow, where the nearest sample's would creep
+///   towards the camera;
+/// - `passes`, when asked for: see [`PassPixel`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameImage {
     pub width: u32,
@@ -65,6 +76,42 @@ pub struct FrameImage {
     /// Row-major, top row first: `[r, g, b, a]`.
     pub rgba: Vec<[f32; 4]>,
     pub depth: Vec<f32>,
+    /// Per pixel as `rgba`, or empty when the renderer keeps no passes.
+    pub passes: Vec<PassPixel>,
+}
+
+/// A pixel's compositing passes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PassPixel {
+    /// The mesh alone: RGB premultiplied by its coverage, and that coverage
+    /// (the fraction of samples that hit the mesh).
+    pub object: [f32; 4],
+    /// What the ground's shadows leave of a background behind the
+    /// object: the mean, over the samples that miss the mesh, of
+    /// `1 − fade · (1 − lit fraction)` (1 off the ground). Composite the
+    /// object over anything as `object + (1 − object alpha) · shadow · background`.
+    pub shadow: [f32; 3],
+    /// World-space shading normal (facing the viewer) and albedo,
+    /// coverage-weighted means over the samples that see a surface, like
+    /// `depth` (0 where none does); the normal is not renormalised.
+    pub normal: [f32; 3],
+    pub albedo: [f32; 3],
+    /// 1 + the index among the mesh file's triangles of the triangle that
+    /// most of the pixel's samples hit (the lowest such index on a tie); 0
+    /// where none hits the mesh.
+    pub triangle: u32,
+}
+
+impl Default for PassPixel {
+    fn default() -> PassPixel {
+        PassPixel {
+            object: [0.0; 4],
+            shadow: [1.0; 3],
+            normal: [0.0; 3],
+            albedo: [0.0; 3],
+            triangle: 0,
+        }
+    }
 }
 
 impl FrameImage {
@@ -74,6 +121,19 @@ impl FrameImage {
             .iter()
             .map(move |p| [0, 1, 2].map(|c| p[c] + (1.0 - p[3]) * background[c]))
     }
+}
+
+/// The value that occurs most often in `values` (the lowest on a tie);
+/// sorts them.
+fn most_hit(values: &mut [u32]) -> Option<u32> {
+    values.sort_unstable();
+    let mut best: Option<(u32, usize)> = None;
+    for run in values.chunk_by(|a, b| a == b) {
+        if best.is_none_or(|(_, count)| run.len() > count) {
+            best = Some((run[0], run.len()));
+        }
+    }
+    best.map(|(value, _)| value)
 }
 
 /// Hand the memory freed so far back to the system. The OBJ text, the
@@ -116,6 +176,11 @@ impl Renderer {
         }
     }
 
+    /// Make the frames carry their compositing passes ([`FrameImage::passes`]) or not.
+    pub fn keep_passes(&mut self, on: bool) {
+        self.world.keep_passes(on);
+    }
+
     /// The mesh back, for a next renderer without a copy.
     pub fn into_mesh(self) -> Mesh {
         self.world.mesh
@@ -137,23 +202,36 @@ impl Renderer {
         let cam = self.camera(pose);
         let recycled = self.recycled_bins.lock().ok().and_then(|mut b| b.take());
         let bins = ScreenBins::build(&self.world.accel, &cam, self.world.bounding_radius(), recycled);
+        let passes = self.world.passes();
         let mut image = FrameImage {
             width: w,
             height: h,
             rgba: vec![[0.0; 4]; (w * h) as usize],
             depth: vec![f32::INFINITY; (w * h) as usize],
+            passes: if passes {
+                vec![PassPixel::default(); (w * h) as usize]
+            } else {
+                Vec::new()
+            },
         };
         // Bands of TILE rows, and the tiles of a band, in parallel: tiles
         // keep the work finely divided among the threads, and each band
         // copies its tiles straight into the frame, so that the frame's
         // pixels are not held twice.
         let band = (w * TILE) as usize;
+        // Without passes, each band gets an empty slice of them.
+        let pass_bands: Vec<&mut [PassPixel]> = if passes {
+            image.passes.chunks_mut(band).collect()
+        } else {
+            (0..h.div_ceil(TILE)).map(|_| &mut [][..]).collect()
+        };
         let rays = image
             .rgba
             .par_chunks_mut(band)
             .zip(image.depth.par_chunks_mut(band))
+            .zip(pass_bands)
             .enumerate()
-            .map(|(b, (rgba, depth))| {
+            .map(|(b, ((rgba, depth), pass))| {
                 let view = FrameView {
                     cam: &cam,
                     bins: bins.as_ref(),
@@ -172,10 +250,13 @@ impl Renderer {
                     rays += counts;
                     let x0 = tx as u32 * TILE;
                     let tw = TILE.min(w - x0);
-                    for (i, (c, d)) in pixels.into_iter().enumerate() {
+                    for (i, (c, d, p)) in pixels.into_iter().enumerate() {
                         let k = ((i as u32 / tw) * w + x0 + i as u32 % tw) as usize;
                         rgba[k] = c;
                         depth[k] = d;
+                        if let Some(slot) = pass.get_mut(k) {
+                            *slot = p;
+                        }
                     }
                 }
                 rays
@@ -226,25 +307,88 @@ impl Renderer {
             }
         }
         self.world.finish(batch);
+        let passes = self.world.passes();
+        let mut triangles = Vec::new();
         let out = traced
             .into_iter()
             .map(|first| {
                 let Some(first) = first else {
-                    return ([0.0; 4], f32::INFINITY);
+                    return ([0.0; 4], f32::INFINITY, PassPixel::default());
                 };
-                let (mut color, mut alpha, mut depth) = (Vec3A::ZERO, 0.0, f32::INFINITY);
+                let (mut color, mut alpha, mut weighted_depth) = (Vec3A::ZERO, 0.0, 0.0);
                 for j in first..first + n {
                     let sample = self.world.sample(batch, j);
                     color += sample.color;
                     alpha += sample.alpha;
-                    depth = depth.min(sample.depth);
+                    if sample.alpha > 0.0 {
+                        weighted_depth += sample.alpha * sample.depth;
+                    }
                 }
                 let inv = 1.0 / n as f32;
                 let c = color * inv;
-                ([c.x, c.y, c.z, alpha * inv], depth)
+                let depth = if alpha > 0.0 {
+                    weighted_depth / alpha
+                } else {
+                    f32::INFINITY
+                };
+                let pass = if passes {
+                    self.pass_pixel(batch, first..first + n, &mut triangles)
+                } else {
+                    PassPixel::default()
+                };
+                ([c.x, c.y, c.z, alpha * inv], depth, pass)
             })
             .collect();
         (out, rays)
+    }
+
+    /// The passes of the pixel whose samples are `samples` of a finished
+    /// `batch`; `triangles` is scratch space.
+    fn pass_pixel(&self, batch: &ShadingBatch, samples: std::ops::Range<usize>, triangles: &mut Vec<u32>) -> PassPixel {
+        let n = samples.len() as f32;
+        let (mut object, mut object_hits) = (Vec3A::ZERO, 0u32);
+        let (mut shadow, mut misses) = (Vec3A::ZERO, 0u32);
+        let (mut normal, mut albedo, mut coverage) = (Vec3A::ZERO, Vec3A::ZERO, 0.0);
+        triangles.clear();
+        for j in samples {
+            let sample = self.world.sample(batch, j);
+            let Some(facts) = self.world.facts(batch, j) else {
+                shadow += Vec3A::ONE;
+                misses += 1;
+                continue;
+            };
+            normal += facts.normal * sample.alpha;
+            albedo += facts.albedo * sample.alpha;
+            coverage += sample.alpha;
+            match facts.triangle {
+                Some(t) => {
+                    object += sample.color;
+                    object_hits += 1;
+                    triangles.push(t);
+                }
+                None => {
+                    shadow += Vec3A::ONE - (Vec3A::ONE - facts.lit_fraction) * sample.alpha;
+                    misses += 1;
+                }
+            }
+        }
+        let shadow = if misses > 0 { shadow / misses as f32 } else { Vec3A::ONE };
+        let (normal, albedo) = if coverage > 0.0 {
+            (normal / coverage, albedo / coverage)
+        } else {
+            (Vec3A::ZERO, Vec3A::ZERO)
+        };
+        // As the beauty's mean: times 1/n, so that a pixel the mesh covers
+        // has the beauty's very values.
+        let inv = 1.0 / n;
+        let object = object * inv;
+        PassPixel {
+            object: [object.x, object.y, object.z, object_hits as f32 * inv],
+            shadow: shadow.to_array(),
+            normal: normal.to_array(),
+            albedo: albedo.to_array(),
+            triangle: most_hit(triangles).map_or(0, |t| self.world.mesh.source_index(t as usize) + 1),
+        }
     }
 
     /// Trace pixel `(x, y)`'s samples into `batch`: the index of its first
@@ -302,5 +446,18 @@ impl Renderer {
             self.world.sample_packet(view, (x, y), &dirs, lanes, &dims, rays, batch);
         }
         Some(first_sample)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::most_hit;
+
+    #[test]
+    fn most_hit_takes_the_commonest_and_the_lowest_on_a_tie() {
+        assert_eq!(most_hit(&mut []), None);
+        assert_eq!(most_hit(&mut [7]), Some(7));
+        assert_eq!(most_hit(&mut [9, 3, 9, 3, 5, 9]), Some(9));
+        assert_eq!(most_hit(&mut [9, 3, 5, 3, 9]), Some(3));
     }
 }

@@ -40,6 +40,8 @@ pub struct World {
     /// Per light, the grid that answers its shadow rays when they all share
     /// one direction (a light without extent); else the BVH does.
     light_grids: Vec<Option<LightGrid>>,
+    /// Whether samples keep what the compositing passes need ([`World::facts`]).
+    passes: bool,
 }
 
 /// One camera sample's result.
@@ -51,6 +53,22 @@ pub struct Sample {
     pub alpha: f32,
     /// Distance along the view axis to the nearest surface (∞ for none).
     pub depth: f32,
+}
+
+/// What the compositing passes need of a camera sample's surface.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleFacts {
+    /// The shading normal, facing the viewer (world space, unit).
+    pub normal: Vec3A,
+    /// Linear RGB albedo.
+    pub albedo: Vec3A,
+    /// The mesh triangle seen (an index into the mesh's triangles); `None`
+    /// on the ground.
+    pub triangle: Option<u32>,
+    /// On the ground, the fraction of the light an unshadowed ground would
+    /// send that arrives (per channel; 1 where the ground receives no
+    /// light at all); 1 on the mesh.
+    pub lit_fraction: Vec3A,
 }
 
 /// Rays traced, by kind.
@@ -92,6 +110,8 @@ pub struct ShadingBatch {
     deferred: Vec<Deferred>,
     groups: CellGroups,
     occluded: Vec<bool>,
+    /// Per sample, when the world keeps passes, what they need beyond `samples`.
+    extras: Vec<Extra>,
 }
 
 impl ShadingBatch {
@@ -116,6 +136,7 @@ impl ShadingBatch {
     pub fn clear(&mut self) {
         self.samples.clear();
         self.cosines.clear();
+        self.extras.clear();
     }
 }
 
@@ -125,6 +146,16 @@ impl ShadingBatch {
 struct Deferred {
     samples: Vec<u32>,
     origins: Vec<Vec3A>,
+}
+
+/// What the passes need of a sample besides [`Lit`].
+#[derive(Clone, Copy, Default)]
+struct Extra {
+    normal: Vec3A,
+    /// The triangle seen, or `u32::MAX` for the ground.
+    triangle: u32,
+    /// The irradiance from the lights were nothing in the way.
+    open_irradiance: Vec3A,
 }
 
 /// What a sample's shading needs of its surface besides its light.
@@ -147,6 +178,8 @@ struct Surface {
     /// Coverage: 1 on the mesh, the fade on the ground.
     weight: f32,
     depth: f32,
+    /// The triangle seen, or `u32::MAX` for the ground.
+    triangle: u32,
 }
 
 impl World {
@@ -172,7 +205,19 @@ impl World {
             radius,
             ground_y,
             settings: settings.clone(),
+            passes: false,
         }
+    }
+
+    /// Make samples keep (or not) what [`World::facts`] gives; off by
+    /// default, since beauty alone needs none of it.
+    pub fn keep_passes(&mut self, on: bool) {
+        self.passes = on;
+    }
+
+    /// Whether samples keep what the passes need.
+    pub fn passes(&self) -> bool {
+        self.passes
     }
 
     pub fn settings(&self) -> &RenderSettings {
@@ -221,6 +266,7 @@ impl World {
         let first = batch.samples.len();
         let n_lights = self.settings.lights.len();
         batch.cosines.resize((first + lanes) * n_lights, 0.0);
+        let mut open_irradiance = [Vec3A::ZERO; LANES];
         for (i, (light, u)) in self.settings.lights.iter().zip(dims.lights).enumerate() {
             let mut shadow = RayPacket::default();
             let mut cosines = [0.0f32; LANES];
@@ -235,6 +281,11 @@ impl World {
                     shadow.set(k, from, d, 0.0, f32::INFINITY);
                     cosines[k] = cos;
                     rays.shadow += 1;
+                }
+            }
+            if self.passes {
+                for k in 0..lanes {
+                    open_irradiance[k] += Vec3A::from(light.irradiance) * cosines[k];
                 }
             }
             let occluded = if self.light_grids[i].is_some() {
@@ -266,6 +317,15 @@ impl World {
                 weight: s.weight,
                 depth: s.depth,
             }));
+        }
+        if self.passes {
+            for k in 0..lanes {
+                batch.extras.push(surfaces[k].map_or_else(Extra::default, |s| Extra {
+                    normal: s.ns,
+                    triangle: s.triangle,
+                    open_irradiance: open_irradiance[k],
+                }));
+            }
         }
     }
 
@@ -324,6 +384,41 @@ impl World {
         }
     }
 
+    /// What the passes need of sample `j` of a finished `batch` (`None`
+    /// where it sees nothing); only for a world that keeps passes.
+    pub fn facts(&self, batch: &ShadingBatch, j: usize) -> Option<SampleFacts> {
+        let s = batch.samples[j]?;
+        let e = batch.extras[j];
+        if e.triangle != u32::MAX {
+            return Some(SampleFacts {
+                normal: e.normal,
+                albedo: s.albedo,
+                triangle: Some(e.triangle),
+                lit_fraction: Vec3A::ONE,
+            });
+        }
+        let n_lights = self.settings.lights.len();
+        let irradiance: Vec3A = self
+            .settings
+            .lights
+            .iter()
+            .zip(&batch.cosines[j * n_lights..(j + 1) * n_lights])
+            .map(|(light, &cos)| Vec3A::from(light.irradiance) * cos)
+            .sum();
+        // The ground's albedo cancels: lit / unshadowed radiance. Its
+        // unoccluded sky estimate is the sky itself (cosine-weighted mean
+        // of a uniform sky).
+        let lit = irradiance / PI + s.sky;
+        let open = e.open_irradiance / PI + Vec3A::from(self.settings.sky);
+        let fraction = Vec3A::select(open.cmpgt(Vec3A::ZERO), lit / open, Vec3A::ONE);
+        Some(SampleFacts {
+            normal: e.normal,
+            albedo: s.albedo,
+            triangle: None,
+            lit_fraction: fraction.min(Vec3A::ONE),
+        })
+    }
+
     /// Per lane, whether the shadow ray towards light `light` is blocked:
     /// by its grid where it has one (the same answer as the BVH's), else by
     /// the BVH.
@@ -360,6 +455,7 @@ impl World {
                 albedo: Vec3A::from(self.settings.ground_color),
                 weight: fade,
                 depth: dir.dot(forward) * t,
+                triangle: u32::MAX,
             });
         }
         if !mesh_t.is_finite() {
@@ -386,6 +482,7 @@ impl World {
             albedo: Vec3A::from(self.mesh.palette[self.mesh.material[triangle] as usize]),
             weight: 1.0,
             depth: dir.dot(forward) * mesh_t,
+            triangle: triangle as u32,
         })
     }
 

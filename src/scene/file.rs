@@ -1,6 +1,7 @@
 //! The scene file as written: TOML, every table closed to unknown keys.
 //! [`super::Scene::load`] validates it into settings.
 
+use crate::output::{ExrCompression, ViewTransform};
 use crate::path::{Branch, Distance, Ease, OrientationMode, Spacing};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
@@ -142,6 +143,10 @@ pub struct OutputTable {
     /// Bits per PNG channel: 8 or 16.
     #[serde(default = "default_png_bits")]
     pub png_bits: Spanned<i64>,
+    #[serde(default)]
+    pub exr_compression: ExrCompression,
+    #[serde(default)]
+    pub view_transform: ViewTransform,
 }
 
 impl Default for OutputTable {
@@ -151,6 +156,8 @@ impl Default for OutputTable {
             format: ImageFormat::default(),
             pattern: default_pattern(),
             png_bits: default_png_bits(),
+            exr_compression: ExrCompression::default(),
+            view_transform: ViewTransform::default(),
         }
     }
 }

@@ -11,6 +11,7 @@ pub use error::{Place, SceneError};
 pub use file::{ImageFormat, OrientationKind};
 pub use overrides::Override;
 
+use crate::output::{ExrCompression, ViewTransform};
 use crate::path::{
     CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec,
     RawPair, Spacing,
@@ -118,6 +119,9 @@ pub struct OutputSettings {
     pub format: ImageFormat,
     /// Bits per PNG channel: 8 or 16.
     pub png_bits: u8,
+    /// How PNG frames show linear light.
+    pub view_transform: ViewTransform,
+    pub exr_compression: ExrCompression,
     /// File stem with one run of `#` for the zero-padded frame number.
     pub pattern: String,
 }
@@ -148,6 +152,9 @@ pub const MAX_FRAMES: i64 = 1_000_000;
 /// depth (20 B) for the frame being rendered and for the one being written,
 /// and the encoded copy.
 pub const BYTES_PER_PIXEL_IN_FLIGHT: u64 = 64;
+/// The same for EXR frames, which carry their passes (56 B more per pixel,
+/// twice) and are copied channel by channel (76 B) for encoding.
+pub const BYTES_PER_EXR_PIXEL_IN_FLIGHT: u64 = 256;
 
 struct Ctx<'a> {
     file: &'a Path,
@@ -325,7 +332,7 @@ impl Scene {
             fov_y: fov.to_radians(),
         };
         // The cheap checks first: the path solve can take seconds.
-        let render = render_settings(&ctx, &raw.render)?;
+        let render = render_settings(&ctx, &raw.render, raw.output.format)?;
         let output = output_settings(&ctx, &raw.output, base, frames)?;
         let path = CameraPath::with_mode(&camera.spec, camera.distance, camera.orientation)
             .map_err(|e| path_error(&ctx, cam, e))?;
@@ -620,10 +627,14 @@ fn path_error(ctx: &Ctx, cam: &file::CameraTable, e: PathError) -> SceneError {
     ctx.err(span, e.to_string())
 }
 
-fn render_settings(ctx: &Ctx, r: &file::RenderTable) -> Result<RenderSettings, SceneError> {
+fn render_settings(ctx: &Ctx, r: &file::RenderTable, format: ImageFormat) -> Result<RenderSettings, SceneError> {
     let width = ctx.integer(&r.width, "render.width", 1, MAX_IMAGE_SIDE)? as u32;
     let height = ctx.integer(&r.height, "render.height", 1, MAX_IMAGE_SIDE)? as u32;
-    let need = u64::from(width) * u64::from(height) * BYTES_PER_PIXEL_IN_FLIGHT;
+    let per_pixel = match format {
+        ImageFormat::Png => BYTES_PER_PIXEL_IN_FLIGHT,
+        ImageFormat::Exr => BYTES_PER_EXR_PIXEL_IN_FLIGHT,
+    };
+    let need = u64::from(width) * u64::from(height) * per_pixel;
     if let Some(available) = available_memory()
         && need > available
     {
@@ -766,6 +777,8 @@ fn output_settings(ctx: &Ctx, o: &file::OutputTable, base: &Path, frames: usize)
         directory: lexically_clean(&base.join(o.directory.get_ref())),
         format: o.format,
         png_bits,
+        view_transform: o.view_transform,
+        exr_compression: o.exr_compression,
         pattern: pattern.clone(),
     };
     let longest = [ImageFormat::Png, ImageFormat::Exr]
