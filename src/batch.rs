@@ -16,11 +16,12 @@
 //!   watch a run by. What a frame is worth is decided by the file itself
 //!   ([`check_frame`]), so a journal may be lost or torn.
 
+use crate::output::ImageFormat;
 use crate::output::read_fingerprint;
-use crate::scene::ImageFormat;
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::Path;
+use thiserror::Error;
 
 /// One shard of a frame sequence.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,14 +34,13 @@ impl Shard {
     pub const WHOLE: Shard = Shard { index: 0, count: 1 };
 
     /// Parse `I/N` (`0 ≤ I < N`).
-    pub fn parse(text: &str) -> Result<Shard, String> {
-        let fail = || format!("--shard {text}: expected INDEX/COUNT with 0 ≤ INDEX < COUNT, like 0/4");
-        let (i, n) = text.split_once('/').ok_or_else(fail)?;
+    pub fn parse(text: &str) -> Result<Shard, ShardError> {
+        let (i, n) = text.split_once('/').ok_or(ShardError::Syntax)?;
         let (index, count) = (
-            i.trim().parse().map_err(|_| fail())?,
-            n.trim().parse().map_err(|_| fail())?,
+            i.trim().parse().map_err(|_| ShardError::Syntax)?,
+            n.trim().parse().map_err(|_| ShardError::Syntax)?,
         );
-        Shard::new(index, count).ok_or_else(fail)
+        Shard::new(index, count).ok_or(ShardError::Syntax)
     }
 
     pub fn new(index: usize, count: usize) -> Option<Shard> {
@@ -62,37 +62,58 @@ impl Shard {
 /// `SLURM_ARRAY_TASK_COUNT` counts only the current submission's tasks: a
 /// stepped array or a resubmitted subset would get it wrong.) A Slurm task
 /// id is the shard index itself, so `--array=1,3` resubmits shards 1 and 3.
-pub fn shard_from_env(var: impl Fn(&str) -> Option<String>, count: Option<usize>) -> Result<Shard, String> {
-    let number = |name: &str| -> Result<Option<usize>, String> {
+pub fn shard_from_env(var: impl Fn(&str) -> Option<String>, count: Option<usize>) -> Result<Shard, ShardError> {
+    let number = |name: &'static str| -> Result<Option<usize>, ShardError> {
         match var(name) {
             None => Ok(None),
             Some(v) => v
                 .trim()
                 .parse()
                 .map(Some)
-                .map_err(|_| format!("--shard-from-env: {name}={v:?} is not a whole number")),
+                .map_err(|_| ShardError::NotANumber { name, value: v }),
         }
     };
-    let Some((name, index)) = ["FLYBY_SHARD_INDEX", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"]
+    let Some((name, index)) = SHARD_INDEX_VARIABLES
         .into_iter()
         .map(|name| number(name).map(|v| v.map(|v| (name, v))))
         .find_map(Result::transpose)
         .transpose()?
     else {
-        return Err(
-            "--shard-from-env: none of FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX is set".into(),
-        );
+        return Err(ShardError::NoIndex);
     };
     let count = match count {
         Some(c) => c,
-        None => number("FLYBY_SHARD_COUNT")?.ok_or(format!(
-            "--shard-from-env: {name} gives the shard index but nothing gives the shard count: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
-        ))?,
+        None => number("FLYBY_SHARD_COUNT")?.ok_or(ShardError::NoCount { index_from: name })?,
     };
-    Shard::new(index, count).ok_or(format!(
-        "--shard-from-env: {name}={index} with a shard count of {count}: shard indices run from 0 to {}",
-        count.saturating_sub(1)
-    ))
+    Shard::new(index, count).ok_or(ShardError::OutOfRange {
+        index_from: name,
+        index,
+        count,
+    })
+}
+
+/// Where [`shard_from_env`] looks for the shard index, in order.
+pub const SHARD_INDEX_VARIABLES: [&str; 3] = ["FLYBY_SHARD_INDEX", "SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"];
+
+/// Why a shard cannot be had.
+#[derive(Debug, Error, PartialEq, Eq)]
+pub enum ShardError {
+    #[error("expected INDEX/COUNT with 0 ≤ INDEX < COUNT, like 0/4")]
+    Syntax,
+    #[error("{name}={value:?} is not a whole number")]
+    NotANumber { name: &'static str, value: String },
+    #[error("none of FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX is set")]
+    NoIndex,
+    /// The index is known, the count given neither by the caller nor by
+    /// `FLYBY_SHARD_COUNT`.
+    #[error("{index_from} gives the shard index but nothing gives the shard count")]
+    NoCount { index_from: &'static str },
+    #[error("{index_from}={index} with a shard count of {count}: shard indices run from 0 to {}", count.saturating_sub(1))]
+    OutOfRange {
+        index_from: &'static str,
+        index: usize,
+        count: usize,
+    },
 }
 
 /// What every frame of one scene's run shares in its fingerprint.
@@ -235,21 +256,23 @@ mod tests {
         assert_eq!(env(&subset, Some(5)), Ok(Shard { index: 3, count: 5 }));
         assert_eq!(
             env(&stepped, None).unwrap_err(),
-            "--shard-from-env: SLURM_ARRAY_TASK_ID gives the shard index but nothing gives the shard count: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
+            ShardError::NoCount {
+                index_from: "SLURM_ARRAY_TASK_ID"
+            }
         );
         assert_eq!(
-            env(&stepped, Some(6)).unwrap_err(),
-            "--shard-from-env: SLURM_ARRAY_TASK_ID=6 with a shard count of 6: shard indices run from 0 to 5"
+            env(&stepped, Some(6)).unwrap_err().to_string(),
+            "SLURM_ARRAY_TASK_ID=6 with a shard count of 6: shard indices run from 0 to 5"
         );
         assert_eq!(
             env(&[("JOB_COMPLETION_INDEX", "0"), ("FLYBY_SHARD_COUNT", "2")], None),
             Ok(Shard { index: 0, count: 2 })
         );
         assert_eq!(
-            env(&[("SLURM_ARRAY_TASK_ID", "x")], Some(2)).unwrap_err(),
-            "--shard-from-env: SLURM_ARRAY_TASK_ID=\"x\" is not a whole number"
+            env(&[("SLURM_ARRAY_TASK_ID", "x")], Some(2)).unwrap_err().to_string(),
+            "SLURM_ARRAY_TASK_ID=\"x\" is not a whole number"
         );
-        assert!(env(&[], Some(3)).unwrap_err().starts_with("--shard-from-env: none of"));
+        assert_eq!(env(&[], Some(3)), Err(ShardError::NoIndex));
         assert!(env(&[("FLYBY_SHARD_INDEX", "0")], Some(0)).is_err());
     }
 

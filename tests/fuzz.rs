@@ -16,6 +16,7 @@
 mod common;
 
 use flyby::image_roll::GrayFrame;
+use flyby::output::ImageFormat;
 use flyby::output::{
     ExrCompression, FrameEncoding, FrameFacts, PngStyle, png_bytes, read_fingerprint_from, write_frame,
 };
@@ -23,7 +24,7 @@ use flyby::pose_file::{self, Convention};
 use flyby::render::FrameImage;
 use flyby::render::accel::Accel;
 use flyby::render::mesh::Mesh;
-use flyby::scene::{ImageFormat, Scene};
+use flyby::scene::Scene;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::sync::Mutex;

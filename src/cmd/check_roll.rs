@@ -1,11 +1,11 @@
 //! `flyby check-roll`: roll stability of a scene's camera, a pose file or
 //! a rendered frame sequence.
 
-use super::load_scene;
+use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
 use flyby::frame_files;
 use flyby::image_roll::{GrayFrame, Prepared};
-use flyby::pose_file::{self, Convention};
+use flyby::pose_file;
 use flyby::poses::frame_poses;
 use flyby::roll::{self, FrameRoll, PoseSample, RollSummary, Thresholds, Violation};
 use glam::{DQuat, DVec3};
@@ -33,8 +33,8 @@ pub struct CheckRollArgs {
     #[arg(long)]
     max_net_roll_deg: Option<f64>,
     /// Camera axes of a pose file from another tool.
-    #[arg(long, value_enum, default_value_t = Convention::Gl)]
-    convention: Convention,
+    #[arg(long, value_enum, default_value_t = ConventionFlag::Gl)]
+    convention: ConventionFlag,
     /// Print one JSON document instead of the table.
     #[arg(long)]
     json: bool,
@@ -100,7 +100,7 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
                     .collect::<Vec<_>>();
                 ("scene", poses)
             }
-            _ => ("poses", pose_file::read(&args.input, args.convention)?),
+            _ => ("poses", pose_file::read(&args.input, args.convention.into())?),
         };
         (source, roll::from_poses(&poses), roll::net_roll(&poses))
     };

@@ -11,9 +11,10 @@ pub mod verify;
 
 use anyhow::Context;
 use flyby::batch::FingerprintBase;
+use flyby::output::ImageFormat;
 use flyby::path::CameraPath;
 use flyby::render::mesh::{Mesh, MeshError, Placement};
-use flyby::scene::{ImageFormat, Override, Scene};
+use flyby::scene::{Override, Scene};
 use std::path::Path;
 
 /// Scene keys set on the command line, for every command that reads a scene.
@@ -132,5 +133,41 @@ pub fn ensure_parent(target: &Path, what: &str) -> anyhow::Result<()> {
         Some(dir) if target.as_os_str() != "-" && !dir.is_dir() => std::fs::create_dir_all(dir)
             .with_context(|| format!("{what} {}: cannot create the directory", dir.display())),
         _ => Ok(()),
+    }
+}
+
+/// `--format`: the library's [`ImageFormat`] as the command line names it.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum FormatFlag {
+    /// sRGB (8 or 16 bits), over the background or with alpha.
+    Png,
+    /// Linear f32 passes (beauty RGBA, depth, object, shadow, normal, albedo, id).
+    Exr,
+}
+
+impl From<FormatFlag> for ImageFormat {
+    fn from(f: FormatFlag) -> ImageFormat {
+        match f {
+            FormatFlag::Png => ImageFormat::Png,
+            FormatFlag::Exr => ImageFormat::Exr,
+        }
+    }
+}
+
+/// `--convention`: the library's [`flyby::pose_file::Convention`] as the command line names it.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum ConventionFlag {
+    /// +X right, +Y up, looking along −Z (flyby, glTF, OpenGL, Blender).
+    Gl,
+    /// +X right, +Y down, looking along +Z (OpenCV, COLMAP).
+    Cv,
+}
+
+impl From<ConventionFlag> for flyby::pose_file::Convention {
+    fn from(c: ConventionFlag) -> Self {
+        match c {
+            ConventionFlag::Gl => Self::Gl,
+            ConventionFlag::Cv => Self::Cv,
+        }
     }
 }

@@ -1,13 +1,13 @@
 //! `flyby render SCENE`: render every frame (or a range) to image files.
 
-use super::{ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
+use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{FrameState, JournalEntry, Shard, check_frame, journal_append, shard_from_env};
+use flyby::batch::{FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env};
+use flyby::output::ImageFormat;
 use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::camera::Intrinsics;
 use flyby::render::{FrameImage, RayCounts, Renderer};
-use flyby::scene::ImageFormat;
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -36,7 +36,7 @@ pub struct RenderArgs {
     output: Option<PathBuf>,
     /// Image format (default: the scene's output.format).
     #[arg(long, value_enum)]
-    format: Option<ImageFormat>,
+    format: Option<FormatFlag>,
     /// Render only shard INDEX of COUNT (frames f with f mod COUNT = INDEX), within --frames.
     #[arg(
         long,
@@ -218,12 +218,17 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // what is rendered.
     let range = selected[0]..selected[selected.len() - 1] + 1;
     let shard = match (&args.shard, args.shard_from_env) {
-        (Some(s), _) => Shard::parse(s).map_err(anyhow::Error::msg)?,
+        (Some(s), _) => Shard::parse(s).map_err(|e| anyhow::anyhow!("--shard {s}: {e}"))?,
         (None, true) => shard_from_env(
             |k| std::env::var(k).ok(),
             args.shard_count.map(|n| usize::try_from(n).unwrap_or(usize::MAX)),
         )
-        .map_err(anyhow::Error::msg)?,
+        .map_err(|e| match e {
+            ShardError::NoCount { .. } => anyhow::anyhow!(
+                "--shard-from-env: {e}: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
+            ),
+            e => anyhow::anyhow!("--shard-from-env: {e}"),
+        })?,
         (None, false) => Shard::WHOLE,
     };
     let threads = match args.threads {
@@ -235,7 +240,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         output.directory = dir.clone();
     }
     if let Some(f) = args.format {
-        output.format = f;
+        output.format = f.into();
     }
     let (mesh, placement) = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;

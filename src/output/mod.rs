@@ -18,7 +18,6 @@ pub use png_frame::{PngStyle, png_bytes};
 pub use view::{ViewTransform, srgb_encode, srgb8};
 
 use crate::render::FrameImage;
-use crate::scene::ImageFormat;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -163,6 +162,27 @@ pub fn write_named(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 /// chunk's keyword, an EXR header attribute's name. A frame swapped with
 /// another, or replaced by any other image, is told by it.
 pub const FINGERPRINT_KEY: &str = "flyby-fingerprint";
+
+/// The frame file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImageFormat {
+    /// Display-encoded (a view transform), 8 or 16 bits, over the background or with alpha.
+    #[default]
+    Png,
+    /// Linear f32 passes: beauty RGBA (premultiplied), depth, object, shadow, normal, albedo, id.
+    Exr,
+}
+
+impl ImageFormat {
+    /// The file name extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Png => "png",
+            ImageFormat::Exr => "exr",
+        }
+    }
+}
 
 /// How frames are encoded: the file format and each format's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]

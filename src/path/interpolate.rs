@@ -71,9 +71,10 @@ pub struct Solution {
 const ANGLE_SCAN_STEPS: usize = 72;
 /// How finely `δ` is scanned for roots of the end-orientation equation.
 const ROOT_SCAN_STEPS: usize = 720;
-/// Below this `sin` of the angle between the view axis and world Y, "level"
-/// is undefined: the camera looks straight up or down.
-const LEVEL_POLE_SIN: f64 = 1e-9;
+/// Below this `sin` of the angle between the view axis and world Y the
+/// level frame is undefined: image up would be normalised from round-off
+/// (the camera looks straight up or down, to 1e-9 rad).
+pub const LEVEL_UNDEFINED_SIN: f64 = 1e-9;
 /// Refinement tolerance for the free angles (radians).
 const ANGLE_TOL: f64 = 1e-11;
 
@@ -89,7 +90,7 @@ pub fn level_roll(s: Quat) -> Option<f64> {
 /// perpendicular to `e₁`, `e₂ = e₃ × e₁` (image right).
 pub fn level_frame(e1: DVec3) -> Option<Frame> {
     let up = DVec3::Y.reject_from_normalized(e1);
-    if up.length() < LEVEL_POLE_SIN {
+    if up.length() < LEVEL_UNDEFINED_SIN {
         return None;
     }
     let e3 = up.normalize();

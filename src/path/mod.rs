@@ -300,7 +300,7 @@ impl CameraPath {
                     let (tau, s) = segment::minimize_on_unit_interval(|tau| {
                         path.segments[k].position(tau).normalize().cross(DVec3::Y).length()
                     });
-                    if s < LEVEL_POLE_SIN {
+                    if s < LEVEL_POLE_MARGIN_SIN {
                         return Err(PathError::LevelPole {
                             t: (k as f64 + tau) / n,
                         });
@@ -585,9 +585,11 @@ fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> Result<Vec<S
     Ok(segments)
 }
 
-/// Below this `sin` of the angle between the view axis and world Y, `level`
-/// is undefined.
-const LEVEL_POLE_SIN: f64 = 1e-6;
+/// A `level` path is refused when its view axis comes within this `sin` of
+/// world Y (0.2 millidegrees): there the level frame, though still defined
+/// (down to [`interpolate::LEVEL_UNDEFINED_SIN`]), turns about the view axis
+/// at a rate of order 1/sin, so the image would spin by huge angles.
+const LEVEL_POLE_MARGIN_SIN: f64 = 1e-6;
 
 fn check_rolls(orientations: &[Orientation]) -> Result<(), PathError> {
     for (i, o) in orientations.iter().enumerate() {

@@ -14,7 +14,7 @@
 
 use super::accel::RtTriangle;
 use super::accel::{Accel, LANES, RayPacket};
-use super::shade::basis;
+use super::warp::basis;
 use glam::Vec3A;
 use rayon::prelude::*;
 

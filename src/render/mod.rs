@@ -8,6 +8,7 @@ pub mod mesh;
 pub mod sampler;
 pub mod screen_bins;
 pub mod shade;
+pub mod warp;
 
 use crate::path::CameraPose;
 use crate::scene::RenderSettings;

@@ -1,7 +1,7 @@
 //! The scene file as written: TOML, every table closed to unknown keys.
 //! [`super::Scene::load`] validates it into settings.
 
-use crate::output::{ExrCompression, ViewTransform};
+use crate::output::{ExrCompression, ImageFormat, ViewTransform};
 use crate::path::{Branch, Distance, Ease, OrientationMode, Spacing};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
@@ -158,26 +158,6 @@ impl Default for OutputTable {
             png_bits: default_png_bits(),
             exr_compression: ExrCompression::default(),
             view_transform: ViewTransform::default(),
-        }
-    }
-}
-
-/// The frame file format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Deserialize, Serialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum ImageFormat {
-    /// sRGB (8 or 16 bits), over the background or with alpha.
-    #[default]
-    Png,
-    /// Linear f32 RGBA (premultiplied, coverage alpha) plus a depth channel Z.
-    Exr,
-}
-
-impl ImageFormat {
-    pub fn extension(self) -> &'static str {
-        match self {
-            ImageFormat::Png => "png",
-            ImageFormat::Exr => "exr",
         }
     }
 }

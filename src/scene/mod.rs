@@ -8,10 +8,10 @@ mod file;
 mod overrides;
 
 pub use error::{Place, SceneError};
-pub use file::{ImageFormat, OrientationKind};
+pub use file::OrientationKind;
 pub use overrides::Override;
 
-use crate::output::{ExrCompression, ViewTransform};
+use crate::output::{ExrCompression, ImageFormat, ViewTransform};
 use crate::path::{
     CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec,
     RawPair, Spacing,
