@@ -30,6 +30,47 @@
 //!   per frame in [`render::camera`].
 //! - **Images**: pixel (0, 0) is the top-left; PNG is sRGB (8 or 16 bits), EXR is
 //!   linear.
+//!
+//! # Example
+//!
+//! Solve a scene's camera path and render a frame into memory:
+//!
+//! ```
+//! use flyby::render::{Renderer, mesh::Mesh};
+//! use flyby::scene::Scene;
+//! use std::path::Path;
+//!
+//! // A regular tetrahedron about the origin, as OBJ text (no material library).
+//! let obj = "v 1 1 1\nv -1 -1 1\nv -1 1 -1\nv 1 -1 -1\nf 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n";
+//! let no_library = |_: &Path| Err(std::io::ErrorKind::NotFound.into());
+//! let (mesh, _warnings) = Mesh::from_obj_text(Path::new("tetra.obj"), obj, no_library)?;
+//!
+//! let scene_text = r#"
+//!     [mesh]
+//!     path = "tetra.obj"
+//!     [camera]
+//!     frames = 12
+//!     [[camera.keyframe]]
+//!     position = [4, 1, 0]
+//!     [[camera.keyframe]]
+//!     position = [0, 1, 4]
+//!     [render]
+//!     width = 64
+//!     height = 36
+//!     samples = 4
+//! "#;
+//! let (scene, path) = Scene::parse(Path::new("scene.toml"), scene_text.to_string())?;
+//!
+//! // Halfway along the path the camera still looks exactly at the object.
+//! let pose = path.pose(0.5);
+//! assert!((pose.forward() + pose.position.normalize()).length() < 1e-12);
+//!
+//! let renderer = Renderer::new(mesh, &scene.render, scene.camera.fov_y);
+//! let (frame, _rays) = renderer.render(6, pose);
+//! assert_eq!((frame.width, frame.height), (64, 36));
+//! assert!(frame.rgba.iter().any(|p| p[3] == 1.0), "the tetrahedron covers pixels");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod batch;
 pub mod export;

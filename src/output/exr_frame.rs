@@ -37,7 +37,9 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ExrCompression {
+    /// Uncompressed.
     None,
+    /// Run-length encoding: fast, for flat images.
     Rle,
     /// zlib, one scan line per block.
     Zips,
@@ -63,10 +65,13 @@ impl ExrCompression {
 /// What an EXR frame's header records of how it was made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameFacts {
+    /// The frame number (`imageCounter`).
     pub frame: usize,
+    /// The sequence's frames per second (`framesPerSecond`).
     pub fps: f64,
     /// Row-major, for row vectors (see [`crate::render::camera::PinholeCamera::world_to_camera`]).
     pub world_to_camera: [f64; 16],
+    /// Row-major, for row vectors (see [`crate::render::camera::PinholeCamera::world_to_ndc`]).
     pub world_to_ndc: [f64; 16],
     /// Horizontal and vertical field of view, degrees.
     pub fov_deg: [f64; 2],

@@ -187,8 +187,11 @@ impl ImageFormat {
 /// How frames are encoded: the file format and each format's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameEncoding {
+    /// The file format.
     pub format: ImageFormat,
+    /// How PNG frames are made.
     pub png: PngStyle,
+    /// How EXR frames are compressed.
     pub exr_compression: ExrCompression,
 }
 

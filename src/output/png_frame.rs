@@ -10,8 +10,11 @@ use crate::scene::Background;
 /// transform, and the bits per channel (8 or 16).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PngStyle {
+    /// What the frame is composited over: a colour, or nothing (RGBA).
     pub background: Background,
+    /// How linear light becomes display code values.
     pub view: ViewTransform,
+    /// Bits per channel: 8 or 16.
     pub bits: u8,
 }
 

@@ -19,17 +19,26 @@ const RISE_MARGIN: f64 = 1e-5;
 /// `cy = height / 2`, and `fov_x = 2 atan(tan(fov_y / 2) · width / height)`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Intrinsics {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// Vertical field of view, degrees.
     pub fov_y_deg: f64,
+    /// Horizontal field of view, degrees.
     pub fov_x_deg: f64,
+    /// Focal length in pixels, horizontally.
     pub fx: f64,
+    /// Focal length in pixels, vertically (= `fx`).
     pub fy: f64,
+    /// Principal point, pixels from the left edge.
     pub cx: f64,
+    /// Principal point, pixels from the top edge.
     pub cy: f64,
 }
 
 impl Intrinsics {
+    /// The pinhole of a `width × height` image with vertical field of view `fov_y` (radians).
     pub fn new(fov_y: f64, width: u32, height: u32) -> Intrinsics {
         let (w, h) = (f64::from(width), f64::from(height));
         let half_h = (0.5 * fov_y).tan();
@@ -51,6 +60,7 @@ impl Intrinsics {
 /// `fov_y`. Pixel `(x, y)` covers `[x, x+1) × [y, y+1)` with `y` downwards.
 #[derive(Clone, Copy, Debug)]
 pub struct PinholeCamera {
+    /// The eye (the pinhole) in world coordinates.
     pub origin: Vec3A,
     right: Vec3A,
     up: Vec3A,
@@ -66,6 +76,7 @@ pub struct PinholeCamera {
 }
 
 impl PinholeCamera {
+    /// The camera at `pose` for a `width × height` image, vertical field of view `fov_y` (radians).
     pub fn new(pose: CameraPose, fov_y: f64, width: u32, height: u32) -> Self {
         let half_h = (0.5 * fov_y).tan();
         let half_w = half_h * f64::from(width) / f64::from(height);

@@ -49,7 +49,9 @@ pub const TILE: u32 = 16;
 /// bins when the frame has them (else the BVH answers).
 #[derive(Clone, Copy)]
 pub struct FrameView<'a> {
+    /// The frame's camera.
     pub cam: &'a PinholeCamera,
+    /// The frame's screen bins, when it has them.
     pub bins: Option<&'a ScreenBins>,
 }
 
@@ -72,10 +74,13 @@ type Tile = (Vec<Pixel>, RayCounts);
 /// - `passes`, when asked for: see [`PassPixel`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameImage {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Row-major, top row first: `[r, g, b, a]`.
     pub rgba: Vec<[f32; 4]>,
+    /// Per pixel as `rgba`: the view-axis depth (see above).
     pub depth: Vec<f32>,
     /// Per pixel as `rgba`, or empty when the renderer keeps no passes.
     pub passes: Vec<PassPixel>,
@@ -96,6 +101,7 @@ pub struct PassPixel {
     /// coverage-weighted means over the samples that see a surface, like
     /// `depth` (0 where none does); the normal is not renormalised.
     pub normal: [f32; 3],
+    /// See `normal`.
     pub albedo: [f32; 3],
     /// 1 + the index among the mesh file's triangles of the triangle that
     /// most of the pixel's samples hit (the lowest such index on a tie); 0
@@ -150,7 +156,9 @@ fn release_free_memory() {
     }
 }
 
+/// The renderer of one mesh: its BVH, built once, and the frame settings; renders frames from camera poses.
 pub struct Renderer {
+    /// The mesh, its BVH and its surroundings.
     pub world: World,
     fov_y: f64,
     /// How long the BVH build took.
@@ -187,6 +195,7 @@ impl Renderer {
         self.world.mesh
     }
 
+    /// The pinhole camera of `pose` for this renderer's frames.
     pub fn camera(&self, pose: CameraPose) -> PinholeCamera {
         PinholeCamera::new(
             pose,
