@@ -15,7 +15,7 @@
 //! | `id.V` (u32) | 1 + the file's index of the triangle most samples hit; 0 for none |
 //!
 //! Depth is `depth.Z` rather than a bare `Z`, and the object's coverage
-//! `object.alpha` rather than `object.A`, because Mitsuba 3 (3.6) reads a
+//! `object.alpha` rather than `object.A`, because Mitsuba 3 (3.9) reads a
 //! bare `Z` into the beauty (five channels, no longer RGBA) and refuses a
 //! layer alpha named `A`; Blender reads both names as these do (`alpha` is
 //! its A, as in Nuke's own layer names).
