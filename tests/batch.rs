@@ -512,19 +512,19 @@ fn previews_as_mp4_with_ffmpeg() {
         "12",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let p = std::process::Command::new("ffprobe")
-        .args([
-            "-v",
-            "error",
-            "-show_entries",
-            "stream=codec_name,pix_fmt,width,height,r_frame_rate,nb_frames",
-        ])
-        .args(["-of", "default=noprint_wrappers=1"])
-        .arg(&mp4)
-        .output()
-        .unwrap();
+    let ffprobe = |entries: &str, format: &str| {
+        let p = std::process::Command::new("ffprobe")
+            .args(["-v", "error", "-show_entries", entries, "-of", format])
+            .arg(&mp4)
+            .output()
+            .unwrap();
+        String::from_utf8_lossy(&p.stdout).into_owned()
+    };
     assert_eq!(
-        String::from_utf8_lossy(&p.stdout),
+        ffprobe(
+            "stream=codec_name,pix_fmt,width,height,r_frame_rate,nb_frames",
+            "default=noprint_wrappers=1"
+        ),
         "codec_name=h264\nwidth=64\nheight=36\npix_fmt=yuv420p\nr_frame_rate=12/1\nnb_frames=6\n"
     );
 
@@ -543,10 +543,5 @@ fn previews_as_mp4_with_ffmpeg() {
         "{}",
         stderr(&o)
     );
-    let rate = std::process::Command::new("ffprobe")
-        .args(["-v", "error", "-show_entries", "stream=r_frame_rate", "-of", "csv=p=0"])
-        .arg(&mp4)
-        .output()
-        .unwrap();
-    assert_eq!(String::from_utf8_lossy(&rate.stdout), "60/1\n");
+    assert_eq!(ffprobe("stream=r_frame_rate", "csv=p=0"), "60/1\n");
 }

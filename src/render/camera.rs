@@ -307,17 +307,25 @@ mod tests {
         assert!(rising > 200 && rising < 64 * 48 - 200, "{rising}");
     }
 
-    /// The intrinsics say where the camera model puts a point: `u = fx·x/z +
-    /// cx`, `v = cy − fy·y/z` in camera coordinates (`z` the depth).
-    #[test]
-    fn intrinsics_agree_with_the_projection() {
+    /// A tilted camera off the origin, 640×360 with a 40° field of view.
+    fn tilted_camera() -> (CameraPose, Intrinsics, PinholeCamera) {
         let pose = CameraPose {
             position: DVec3::new(0.3, 0.2, 4.0),
             orientation: DQuat::from_rotation_y(0.2) * DQuat::from_rotation_x(-0.1),
         };
-        let (fov, w, h) = (40f64.to_radians(), 640, 360);
-        let k = Intrinsics::new(fov, w, h);
-        let cam = PinholeCamera::new(pose, fov, w, h);
+        let fov = 40f64.to_radians();
+        (
+            pose,
+            Intrinsics::new(fov, 640, 360),
+            PinholeCamera::new(pose, fov, 640, 360),
+        )
+    }
+
+    /// The intrinsics say where the camera model puts a point: `u = fx·x/z +
+    /// cx`, `v = cy − fy·y/z` in camera coordinates (`z` the depth).
+    #[test]
+    fn intrinsics_agree_with_the_projection() {
+        let (pose, k, cam) = tilted_camera();
         assert_eq!(k.fx, k.fy);
         assert!((k.fov_x_deg - 65.810435017).abs() < 1e-8, "{}", k.fov_x_deg);
         for world in [DVec3::ZERO, DVec3::new(0.5, -0.4, 0.2), DVec3::new(-0.7, 0.3, -0.5)] {
@@ -336,13 +344,7 @@ mod tests {
     /// the pixel position.
     #[test]
     fn openexr_matrices_agree_with_the_intrinsics() {
-        let pose = CameraPose {
-            position: DVec3::new(0.3, 0.2, 4.0),
-            orientation: DQuat::from_rotation_y(0.2) * DQuat::from_rotation_x(-0.1),
-        };
-        let (fov, w, h) = (40f64.to_radians(), 640, 360);
-        let k = Intrinsics::new(fov, w, h);
-        let cam = PinholeCamera::new(pose, fov, w, h);
+        let (pose, k, cam) = tilted_camera();
         let times = |p: DVec3, m: &[f64; 16]| -> [f64; 4] {
             std::array::from_fn(|j| p.x * m[j] + p.y * m[4 + j] + p.z * m[8 + j] + m[12 + j])
         };
@@ -354,7 +356,7 @@ mod tests {
                 assert!((got - want).abs() < 1e-12, "{camera:?} vs {:?}", [x, y, z]);
             }
             let ndc = times(world, &cam.world_to_ndc());
-            let (u, v) = (ndc[0] / ndc[3] * f64::from(w), ndc[1] / ndc[3] * f64::from(h));
+            let (u, v) = (ndc[0] / ndc[3] * 640.0, ndc[1] / ndc[3] * 360.0);
             assert!((u - (k.fx * x / z + k.cx)).abs() < 1e-9, "{u}");
             assert!((v - (k.cy - k.fy * y / z)).abs() < 1e-9, "{v}");
         }
