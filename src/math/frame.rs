@@ -1,4 +1,4 @@
-//! Directed frames of quaternion polynomials and their spin (MATH §4).
+//! Directed frames of quaternion polynomials and their spin ([§4](crate::math)).
 //!
 //! The Euler–Rodrigues frame (ERF) of a non-zero quaternion `A` is
 //! `eₖ = A uₖ Ā / |A|²` for `uₖ = i, j, k`: orthonormal, right-handed, and
@@ -69,7 +69,7 @@ pub fn norm_sq_poly(a: &Bernstein<Quat>) -> Bernstein<f64> {
     a.product(a, |x, y| x.dot(y))
 }
 
-/// The P-curve `p = A i Ā` in Bernstein form (MATH §2):
+/// The P-curve `p = A i Ā` in Bernstein form ([§2](crate::math)):
 /// `pₖ = Σ_{i+j=k} C(n,i)C(n,j)/C(2n,k) · Aᵢ i Āⱼ`.
 pub fn pcurve(a: &Bernstein<Quat>) -> Bernstein<DVec3> {
     // Each symmetric pair AᵢiĀⱼ + AⱼiĀᵢ is pure, so the scalar parts cancel

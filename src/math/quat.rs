@@ -72,7 +72,7 @@ impl Quat {
         (self * Quat::pure(u) * self.conj()).v
     }
 
-    /// `A i Ā`: the P-curve map (MATH §2).
+    /// `A i Ā`: the P-curve map ([§2](crate::math)).
     pub fn sandwich_i(self) -> DVec3 {
         self.sandwich(DVec3::X)
     }
@@ -120,7 +120,7 @@ impl Neg for Quat {
     }
 }
 
-/// Hamilton product `(a,𝐚)(b,𝐛) = (ab − 𝐚·𝐛, a𝐛 + b𝐚 + 𝐚×𝐛)` (MATH §1).
+/// Hamilton product `(a,𝐚)(b,𝐛) = (ab − 𝐚·𝐛, a𝐛 + b𝐚 + 𝐚×𝐛)` ([§1](crate::math)).
 impl Mul for Quat {
     type Output = Quat;
     fn mul(self, o: Quat) -> Quat {

@@ -1,4 +1,4 @@
-//! Solving `A i Ā = C` for the quaternion `A` (MATH §3).
+//! Solving `A i Ā = C` for the quaternion `A` ([§3](crate::math)).
 //!
 //! For a pure, non-zero `C` with `c = C/|C|`, every solution is
 //! `A(φ) = √|C| · (c + i)/|c + i| · U(φ)`; [`solve_a_i_abar`] returns the one

@@ -2,7 +2,7 @@
 //! joined without a jump in position or orientation.
 //!
 //! Each segment after the first starts with the frame the previous one ended
-//! with, which fixes its `φ₀` (MATH §6: the start frame is the ERF of
+//! with, which fixes its `φ₀` ([§6](crate::math): the start frame is the ERF of
 //! `solve(P₀)` rolled by `2φ₀`). That leaves `δ = φ₂ − φ₀` and the shape
 //! angle `σ = φ₁ − φ₀`. With a prescribed roll at the segment's end, `δ` is
 //! a root of the end-orientation equation and `σ` alone is free; with a free
@@ -21,13 +21,10 @@ use rayon::prelude::*;
 use std::f64::consts::TAU;
 
 /// The weight of the squared kink (radians²) against the distance
-/// deviation `E`. Exact continuity is possible with a free end (two angles
-/// match a direction), but then each segment inherits the last one's error
-/// and a chain wanders off: an 8-keyframe orbit strayed 10–90° from its
-/// circle. Weighing both keeps every segment near its own best shape: at
-/// 100 the kinks are 1/100 of the distance-only choice's (about 0.001° on
-/// an 8-keyframe orbit) and chains as stable as with `E` alone, while at
-/// 10⁴ a 16-keyframe orbit already went astray.
+/// deviation `E`. Exact continuity would make each segment inherit the last
+/// one's error, so that a chain wanders off; weighing the two keeps every
+/// segment near its own best shape with kinks about 1/100 of the
+/// distance-only choice's, and much larger weights bring the wandering back.
 pub const KINK_WEIGHT: f64 = 100.0;
 /// The grid over `(δ, σ)` for a free end: 10° steps, finer than any basin
 /// of the objective (it changes smoothly with the angles).

@@ -1,4 +1,4 @@
-//! Two-keyframe interpolation with prescribed end orientations (MATH §6).
+//! Two-keyframe interpolation with prescribed end orientations ([§6](crate::math)).
 //!
 //! A segment's path depends only on `δ = φ₂ − φ₀` and the *shape angle*
 //! `σ = φ₁ − φ₀`; adding ψ to all three angles rolls every frame by 2ψ and
@@ -101,7 +101,7 @@ pub fn level_frame(e1: DVec3) -> Option<Frame> {
     })
 }
 
-/// Solve a two-keyframe problem (MATH §5–6); keyframes are numbered
+/// Solve a two-keyframe problem ([§5–6](crate::math)); keyframes are numbered
 /// `first` and `first + 1` in errors.
 pub fn interpolate(pair: &KeyframePair, first: usize) -> Result<Solution, PathError> {
     let s0 = solve_a_i_abar(pair.start).ok_or(PathError::AtObject { keyframe: first })?;

@@ -26,7 +26,7 @@ use thiserror::Error;
 /// and at zero the frame is undefined; a fly-by never wants it.
 pub const MIN_CLEARANCE_FRACTION: f64 = 0.05;
 
-/// Two keyframes of a single segment given as the thesis does (MATH §5).
+/// Two keyframes of a single segment given as the thesis does ([§5](crate::math)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RawPair {
     pub start: DVec3,
@@ -53,7 +53,7 @@ pub enum PathSpec {
 pub enum OrientationMode {
     /// The rotation-minimizing directed frame: no spin about the view axis
     /// at all; the horizon may tilt (by the keyframes' rolls and by the
-    /// path's geometry, MATH §7).
+    /// path's geometry, [§7](crate::math)).
     #[default]
     Rmdf,
     /// World-up look-at: the horizon stays level, and the image spins about
@@ -80,7 +80,7 @@ pub struct Junction {
 
 /// How the camera's distance to the object varies along the path. Every
 /// profile keeps the direction `o(t) = p(t)/|p(t)|` and hence the same RMDF
-/// (MATH §6).
+/// ([§6](crate::math)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Distance {
@@ -533,9 +533,8 @@ impl CameraPath {
 }
 
 /// Passes over a closed chain: each re-solves the first segment to continue
-/// the direction in which the last one arrived, and the rest after it. The
-/// closing kink of an 8-keyframe orbit fell from 12.5° to below 0.001° in
-/// two.
+/// the direction in which the last one arrived, and the rest after it; two
+/// bring the closing kink down to the open joins' size.
 const CLOSING_PASSES: usize = 2;
 
 /// Solve a chain of three or more keyframes (see [`chain`](self)).

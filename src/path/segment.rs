@@ -1,5 +1,5 @@
 //! One quartic P-curve segment between two camera positions with its rational
-//! rotation-minimizing directed frame (MATH §5).
+//! rotation-minimizing directed frame ([§5](crate::math)).
 //!
 //! Given `P₀, P₁` and the angles `φ₀, φ₁, φ₂`:
 //!
@@ -50,7 +50,7 @@ pub enum SegmentError {
 }
 
 impl Segment {
-    /// The segment from `P₀` to `P₁` with free angles `[φ₀, φ₁, φ₂]` (MATH §5).
+    /// The segment from `P₀` to `P₁` with free angles `[φ₀, φ₁, φ₂]` ([§5](crate::math)).
     pub fn new(p0: DVec3, p1: DVec3, phi: [f64; 3]) -> Result<Segment, SegmentError> {
         if !phi.iter().all(|x| x.is_finite()) {
             return Err(SegmentError::BadAngle);
