@@ -3,11 +3,15 @@
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env};
-use flyby::output::ImageFormat;
-use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
+use flyby::output::{
+    FrameEncoding, FrameFacts, ImageFormat, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
+};
+use flyby::path::CameraPath;
+use flyby::path::CameraPose;
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::camera::Intrinsics;
 use flyby::render::{FrameImage, RayCounts, Renderer};
+use flyby::scene::{OutputSettings, Override, Scene};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -217,20 +221,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // The poses are solved over the selection's hull: their cost follows
     // what is rendered.
     let range = selected[0]..selected[selected.len() - 1] + 1;
-    let shard = match (&args.shard, args.shard_from_env) {
-        (Some(s), _) => Shard::parse(s).map_err(|e| anyhow::anyhow!("--shard {s}: {e}"))?,
-        (None, true) => shard_from_env(
-            |k| std::env::var(k).ok(),
-            args.shard_count.map(|n| usize::try_from(n).unwrap_or(usize::MAX)),
-        )
-        .map_err(|e| match e {
-            ShardError::NoCount { .. } => anyhow::anyhow!(
-                "--shard-from-env: {e}: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
-            ),
-            e => anyhow::anyhow!("--shard-from-env: {e}"),
-        })?,
-        (None, false) => Shard::WHOLE,
-    };
+    let shard = shard_of(&args)?;
     let threads = match args.threads {
         Some(n) => n as usize,
         None => threads_from_env(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?,
@@ -329,16 +320,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         let pose = path.pose(pose_of(frame).t);
         let (image, counts) = pool.install(|| renderer.render(frame, pose));
         rays += counts;
-        let camera = renderer.camera(pose);
-        let intrinsics = Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height);
-        let facts = FrameFacts {
-            frame,
-            fps: scene.camera.fps,
-            world_to_camera: camera.world_to_camera(),
-            world_to_ndc: camera.world_to_ndc(),
-            fov_deg: [intrinsics.fov_x_deg, intrinsics.fov_y_deg],
-        };
-        if send.send((frame, image, facts)).is_err() {
+        if send
+            .send((frame, image, frame_facts(&renderer, &scene, frame, pose)))
+            .is_err()
+        {
             break; // the writer failed; its error is reported below
         }
         done.push(frame);
@@ -374,74 +359,21 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let wall = start.elapsed();
     progress.finish();
 
-    let manifest = Manifest {
-        flyby_version: env!("CARGO_PKG_VERSION"),
-        // Absolute, so that `verify` finds it from any folder.
-        scene_file: std::fs::canonicalize(&scene.file)
-            .unwrap_or_else(|_| scene.file.clone())
-            .display()
-            .to_string(),
-        scene_text: &scene.text,
-        overrides: super::override_texts(&overrides),
-        conventions: &flyby::poses::CONVENTIONS,
-        intrinsics: Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
-        mesh: facts,
-        camera: cam,
-        render: &scene.render,
-        format: output.format,
-        path: summary(&scene, &path),
-        frames: rendered,
-    };
-    let manifest_name = if shard == Shard::WHOLE {
-        "manifest.json".to_string()
-    } else {
-        format!("manifest.shard-{}-of-{}.json", shard.index, shard.count)
-    };
-    write_bytes_atomically(
-        &output.directory.join(manifest_name),
-        &serde_json::to_vec_pretty(&manifest)?,
-    )?;
-
-    let r = &scene.render;
-    let samples = done.len() as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
-    let secs = wall.as_secs_f64();
-    if args.json {
-        json_line(&serde_json::json!({
-            "event": "summary",
-            "rendered": done.len(),
-            "kept": mine.len() - todo.len(),
-            "interrupted": interrupted,
-            "wall_s": secs,
-            "frames_per_s": done.len() as f64 / secs,
-            "m_camera_samples_per_s": samples / secs / 1e6,
-            "mrays_per_s": total_rays(&rays) / secs / 1e6,
-            "bvh_build_ms": renderer.build_time.as_secs_f64() * 1e3,
-            "output": output.directory.display().to_string(),
-        }));
-    } else if !args.quiet && todo.is_empty() {
-        eprintln!(
-            "nothing to render: {} frames up to date -> {}",
-            mine.len(),
-            output.directory.display()
-        );
-    } else if !args.quiet {
-        eprintln!(
-            "rendered {} frames{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
-            done.len(),
-            match mine.len() - todo.len() {
-                0 => String::new(),
-                kept => format!(" ({kept} up to date, kept)"),
-            },
-            r.width,
-            r.height,
-            r.samples,
-            done.len() as f64 / secs,
-            samples / secs / 1e6,
-            total_rays(&rays) / secs / 1e6,
-            renderer.build_time.as_secs_f64() * 1e3,
-            output.directory.display()
-        );
-    }
+    write_manifest(&scene, &path, &overrides, &output, shard, facts, rendered)?;
+    report(
+        &args,
+        &scene,
+        &Tally {
+            rendered: done.len(),
+            kept: mine.len() - todo.len(),
+            interrupted,
+            wall,
+            rays,
+            build: renderer.build_time,
+            threads,
+        },
+        &output.directory,
+    );
     if interrupted {
         let signal = stop.load(Ordering::SeqCst) as i32;
         let name = STOP_SIGNALS
@@ -456,6 +388,133 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(u8::try_from(128 + signal).unwrap_or(1)));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Write the run's manifest beside its frames (one per shard).
+fn write_manifest(
+    scene: &Scene,
+    path: &CameraPath,
+    overrides: &[Override],
+    output: &OutputSettings,
+    shard: Shard,
+    mesh: MeshFacts,
+    frames: Vec<ManifestFrame>,
+) -> anyhow::Result<()> {
+    let cam = &scene.camera;
+    let manifest = Manifest {
+        flyby_version: env!("CARGO_PKG_VERSION"),
+        // Absolute, so that `verify` finds it from any folder.
+        scene_file: std::fs::canonicalize(&scene.file)
+            .unwrap_or_else(|_| scene.file.clone())
+            .display()
+            .to_string(),
+        scene_text: &scene.text,
+        overrides: super::override_texts(overrides),
+        conventions: &flyby::poses::CONVENTIONS,
+        intrinsics: Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
+        mesh,
+        camera: cam,
+        render: &scene.render,
+        format: output.format,
+        path: summary(scene, path),
+        frames,
+    };
+    let manifest_name = if shard == Shard::WHOLE {
+        "manifest.json".to_string()
+    } else {
+        format!("manifest.shard-{}-of-{}.json", shard.index, shard.count)
+    };
+    write_bytes_atomically(
+        &output.directory.join(manifest_name),
+        &serde_json::to_vec_pretty(&manifest)?,
+    )
+}
+
+/// What a run did, for its report.
+struct Tally {
+    rendered: usize,
+    kept: usize,
+    interrupted: bool,
+    wall: Duration,
+    rays: RayCounts,
+    build: Duration,
+    threads: usize,
+}
+
+/// The run's last line (or JSON summary event) on the terminal.
+fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &std::path::Path) {
+    let r = &scene.render;
+    let samples = t.rendered as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
+    let secs = t.wall.as_secs_f64();
+    let threads = t.threads;
+    if args.json {
+        json_line(&serde_json::json!({
+            "event": "summary",
+            "rendered": t.rendered,
+            "kept": t.kept,
+            "interrupted": t.interrupted,
+            "wall_s": secs,
+            "frames_per_s": t.rendered as f64 / secs,
+            "m_camera_samples_per_s": samples / secs / 1e6,
+            "mrays_per_s": total_rays(&t.rays) / secs / 1e6,
+            "bvh_build_ms": t.build.as_secs_f64() * 1e3,
+            "output": directory.display().to_string(),
+        }));
+    } else if !args.quiet && t.rendered == 0 && !t.interrupted {
+        eprintln!(
+            "nothing to render: {} frames up to date -> {}",
+            t.kept,
+            directory.display()
+        );
+    } else if !args.quiet {
+        eprintln!(
+            "rendered {} frames{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
+            t.rendered,
+            match t.kept {
+                0 => String::new(),
+                kept => format!(" ({kept} up to date, kept)"),
+            },
+            r.width,
+            r.height,
+            r.samples,
+            t.rendered as f64 / secs,
+            samples / secs / 1e6,
+            total_rays(&t.rays) / secs / 1e6,
+            t.build.as_secs_f64() * 1e3,
+            directory.display()
+        );
+    }
+}
+
+/// The shard the flags ask for: `--shard I/N`, `--shard-from-env`, or the whole sequence.
+fn shard_of(args: &RenderArgs) -> anyhow::Result<Shard> {
+    Ok(match (&args.shard, args.shard_from_env) {
+        (Some(s), _) => Shard::parse(s).map_err(|e| anyhow::anyhow!("--shard {s}: {e}"))?,
+        (None, true) => shard_from_env(
+            |k| std::env::var(k).ok(),
+            args.shard_count.map(|n| usize::try_from(n).unwrap_or(usize::MAX)),
+        )
+        .map_err(|e| match e {
+            ShardError::NoCount { .. } => anyhow::anyhow!(
+                "--shard-from-env: {e}: pass --shard-count N or set FLYBY_SHARD_COUNT (the number of shards of the whole sequence)"
+            ),
+            e => anyhow::anyhow!("--shard-from-env: {e}"),
+        })?,
+        (None, false) => Shard::WHOLE,
+    })
+}
+
+/// What an EXR frame's header records of frame `frame`, seen from `pose`.
+fn frame_facts(renderer: &Renderer, scene: &Scene, frame: usize, pose: CameraPose) -> FrameFacts {
+    let camera = renderer.camera(pose);
+    let intrinsics = Intrinsics::new(scene.camera.fov_y, scene.render.width, scene.render.height);
+    FrameFacts {
+        frame,
+        fps: scene.camera.fps,
+        world_to_camera: camera.world_to_camera(),
+        world_to_ndc: camera.world_to_ndc(),
+        fov_deg: [intrinsics.fov_x_deg, intrinsics.fov_y_deg],
+    }
 }
 
 /// One JSON object on its own line of standard output, flushed.
