@@ -164,9 +164,13 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
     let mut previous: Option<(usize, Prepared)> = None;
     for start in (0..files.len()).step_by(WINDOW) {
         let end = (start + WINDOW).min(files.len());
+        // Collected whole, then the first error in file order: the same
+        // error whatever thread finished first.
         let window = files[start..end]
             .par_iter()
             .map(prepare)
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
         let (w, h) = previous.as_ref().map_or(window[0].size(), |(_, p)| p.size());
         if let Some((k, p)) = window.iter().enumerate().find(|(_, p)| p.size() != (w, h)) {
@@ -192,6 +196,8 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
                     )
                 })
             })
+            .collect::<Vec<_>>()
+            .into_iter()
             .collect::<anyhow::Result<Vec<f64>>>()?;
         spins.extend(turns);
         previous = window.into_iter().next_back().map(|p| (end - 1, p));
