@@ -2,9 +2,8 @@
 //! where the pinhole projection says, with the size it says.
 
 use flyby::path::{CameraPath, CameraPose, Distance, KeyframePair, Orientation, PathSpec, level_frame};
-use flyby::render::Renderer;
 use flyby::render::mesh::Mesh;
-use flyby::scene::{Light, RenderSettings};
+use flyby::render::{Background, Light, RenderSettings, Renderer};
 use glam::{DQuat, DVec3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -87,7 +86,7 @@ fn settings() -> RenderSettings {
         width: 160,
         height: 90,
         samples: 16,
-        background: flyby::scene::Background::Color([1.0; 3]),
+        background: Background::Color([1.0; 3]),
         sky: [0.5; 3],
         ambient_occlusion: false,
         ground: false,

@@ -14,10 +14,8 @@ use flyby::render::accel::{Accel, LANES, RayPacket};
 use flyby::render::light_grid::CellGroups;
 use flyby::render::mesh::Mesh;
 use flyby::render::screen_bins::ScreenBins;
-use flyby::render::{Renderer, TILE};
-use flyby::scene::{
-    BYTES_PER_PIXEL_IN_FLIGHT, GIB, Light, MAX_IMAGE_SIDE, MAX_SAMPLES, RenderSettings, available_memory,
-};
+use flyby::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings, Renderer, TILE};
+use flyby::scene::{BYTES_PER_PIXEL_IN_FLIGHT, GIB, MAX_SAMPLES, available_memory};
 use glam::{DQuat, DVec3, Vec3A};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -96,7 +94,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         width: args.width,
         height: args.height,
         samples: args.samples,
-        background: flyby::scene::Background::Color([0.0; 3]),
+        background: Background::Color([0.0; 3]),
         sky: [0.0; 3],
         ambient_occlusion: false,
         ground: false,

@@ -4,14 +4,15 @@ use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_finger
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env};
 use flyby::output::{
-    FrameEncoding, FrameFacts, ImageFormat, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
+    FrameEncoding, FrameFacts, ImageFormat, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically,
+    write_frame,
 };
 use flyby::path::CameraPath;
 use flyby::path::CameraPose;
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::camera::Intrinsics;
 use flyby::render::{FrameImage, RayCounts, Renderer};
-use flyby::scene::{OutputSettings, Override, Scene};
+use flyby::scene::{Override, Scene};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -182,7 +183,7 @@ struct Manifest<'a> {
     intrinsics: flyby::render::camera::Intrinsics,
     mesh: MeshFacts,
     camera: &'a flyby::scene::CameraSettings,
-    render: &'a flyby::scene::RenderSettings,
+    render: &'a flyby::render::RenderSettings,
     format: ImageFormat,
     path: PathSummary,
     frames: Vec<ManifestFrame>,

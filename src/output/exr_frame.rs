@@ -29,7 +29,7 @@
 
 use super::FINGERPRINT_KEY;
 use crate::render::FrameImage;
-use crate::scene::MAX_IMAGE_SIDE;
+use crate::render::MAX_IMAGE_SIDE;
 use exr::prelude::*;
 use std::path::Path;
 

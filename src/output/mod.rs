@@ -184,6 +184,39 @@ impl ImageFormat {
     }
 }
 
+/// Where and how frames are written.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct OutputSettings {
+    /// The folder of the frames and their manifest.
+    pub directory: PathBuf,
+    /// The frame file format.
+    pub format: ImageFormat,
+    /// Bits per PNG channel: 8 or 16.
+    pub png_bits: u8,
+    /// How PNG frames show linear light.
+    pub view_transform: ViewTransform,
+    /// How EXR frames are compressed.
+    pub exr_compression: ExrCompression,
+    /// File stem with one run of `#` for the zero-padded frame number.
+    pub pattern: String,
+}
+
+impl OutputSettings {
+    /// The file name of frame `index`: the pattern's `#` run replaced by the
+    /// number, zero-padded to the run's width (which validation makes wide
+    /// enough for every frame).
+    pub fn file_name(&self, index: usize) -> String {
+        let start = self.pattern.find('#').expect("validated pattern has #");
+        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
+        format!(
+            "{}{index:0width$}{}.{}",
+            &self.pattern[..start],
+            &self.pattern[start + width..],
+            self.format.extension()
+        )
+    }
+}
+
 /// How frames are encoded: the file format and each format's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameEncoding {

@@ -3,8 +3,8 @@
 
 use super::FINGERPRINT_KEY;
 use super::view::ViewTransform;
+use crate::render::Background;
 use crate::render::FrameImage;
-use crate::scene::Background;
 
 /// How a frame becomes PNG pixels: what lies behind it, the view
 /// transform, and the bits per channel (8 or 16).

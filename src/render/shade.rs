@@ -7,11 +7,11 @@
 //! ambient occlusion) one cosine-distributed sky ray.
 
 use super::FrameView;
+use super::RenderSettings;
 use super::accel::{Accel, LANES, PacketHits, RayPacket};
 use super::light_grid::{CellGroups, LightGrid};
 use super::mesh::Mesh;
 use super::warp::{cosine_hemisphere, sample_cone};
-use crate::scene::RenderSettings;
 use glam::Vec3A;
 use std::f32::consts::PI;
 

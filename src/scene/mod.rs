@@ -11,12 +11,13 @@ pub use error::{Place, SceneError};
 pub use file::OrientationKind;
 pub use overrides::Override;
 
-use crate::output::{ExrCompression, ImageFormat, ViewTransform};
+use crate::output::{ImageFormat, OutputSettings};
 use crate::path::{
     CameraPath, Distance, Ease, Keyframe, KeyframePair, Orbit, Orientation, OrientationMode, PathError, PathSpec,
     RawPair, Spacing,
 };
 use crate::render::SIZE_LIMITS;
+use crate::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings};
 use file::{KeyframeTable, LightTable, SceneFile};
 use glam::DVec3;
 use serde::Serialize;
@@ -71,79 +72,6 @@ fn degrees<S: serde::Serializer>(radians: &f64, s: S) -> Result<S::Ok, S::Error>
     s.serialize_f64(radians.to_degrees())
 }
 
-#[derive(Clone, Debug, Serialize)]
-pub struct Light {
-    /// Unit vector from the scene towards the light.
-    pub direction: [f32; 3],
-    /// Linear RGB irradiance (colour × intensity).
-    pub irradiance: [f32; 3],
-    /// Angular radius of the light's disc in radians (0: hard shadows).
-    #[serde(skip)]
-    pub angular_radius: f32,
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct RenderSettings {
-    pub width: u32,
-    pub height: u32,
-    pub samples: u32,
-    pub background: Background,
-    pub sky: [f32; 3],
-    pub ambient_occlusion: bool,
-    pub ground: bool,
-    pub ground_color: [f32; 3],
-    pub lights: Vec<Light>,
-}
-
-/// What lies behind the object and the ground in a PNG frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Background {
-    /// A linear RGB colour, composited under the frame.
-    Color([f32; 3]),
-    /// None: the PNG keeps the coverage as its alpha channel.
-    Transparent,
-}
-
-impl Serialize for Background {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            Background::Color(c) => c.serialize(s),
-            Background::Transparent => s.serialize_str("transparent"),
-        }
-    }
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct OutputSettings {
-    pub directory: PathBuf,
-    pub format: ImageFormat,
-    /// Bits per PNG channel: 8 or 16.
-    pub png_bits: u8,
-    /// How PNG frames show linear light.
-    pub view_transform: ViewTransform,
-    pub exr_compression: ExrCompression,
-    /// File stem with one run of `#` for the zero-padded frame number.
-    pub pattern: String,
-}
-
-impl OutputSettings {
-    /// The file name of frame `index`: the pattern's `#` run replaced by the
-    /// number, zero-padded to the run's width (which validation makes wide
-    /// enough for every frame).
-    pub fn file_name(&self, index: usize) -> String {
-        let start = self.pattern.find('#').expect("validated pattern has #");
-        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
-        format!(
-            "{}{index:0width$}{}.{}",
-            &self.pattern[..start],
-            &self.pattern[start + width..],
-            self.format.extension()
-        )
-    }
-}
-
-/// The largest image side accepted; beyond it a typo is more likely than intent.
-pub const MAX_IMAGE_SIDE: i64 = 32768;
 /// The most samples per pixel accepted.
 pub const MAX_SAMPLES: i64 = 65536;
 /// The most frames accepted in one scene.

@@ -1,0 +1,60 @@
+//! Render settings: what the renderer needs to know of a scene, validated by
+//! [`crate::scene`].
+
+use serde::Serialize;
+
+/// The largest image side accepted; beyond it a typo is more likely than intent.
+pub const MAX_IMAGE_SIDE: i64 = 32768;
+/// A directional light with a disc of some angular size.
+#[derive(Clone, Debug, Serialize)]
+pub struct Light {
+    /// Unit vector from the scene towards the light.
+    pub direction: [f32; 3],
+    /// Linear RGB irradiance (colour × intensity).
+    pub irradiance: [f32; 3],
+    /// Angular radius of the light's disc in radians (0: hard shadows).
+    #[serde(skip)]
+    pub angular_radius: f32,
+}
+
+/// How frames are rendered: their size and samples, and the world around
+/// the mesh.
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderSettings {
+    /// Frame width in pixels.
+    pub width: u32,
+    /// Frame height in pixels.
+    pub height: u32,
+    /// Camera samples per pixel.
+    pub samples: u32,
+    /// What PNG frames are composited over.
+    pub background: Background,
+    /// Linear RGB radiance of the uniform sky.
+    pub sky: [f32; 3],
+    /// Whether sky light is occluded (one sky ray per sample).
+    pub ambient_occlusion: bool,
+    /// Whether a ground plane under the mesh catches shadows.
+    pub ground: bool,
+    /// The ground's linear RGB albedo.
+    pub ground_color: [f32; 3],
+    /// Directional lights.
+    pub lights: Vec<Light>,
+}
+
+/// What lies behind the object and the ground in a PNG frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Background {
+    /// A linear RGB colour, composited under the frame.
+    Color([f32; 3]),
+    /// None: the PNG keeps the coverage as its alpha channel.
+    Transparent,
+}
+
+impl Serialize for Background {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Background::Color(c) => c.serialize(s),
+            Background::Transparent => s.serialize_str("transparent"),
+        }
+    }
+}
