@@ -503,15 +503,19 @@ fn previews_as_mp4_with_ffmpeg() {
         eprintln!("skipping the encode: ffmpeg/ffprobe are not installed");
         return;
     }
-    let o = flyby(&[
-        "preview",
-        out_dir.to_str().unwrap(),
-        "--mp4",
-        mp4.to_str().unwrap(),
-        "--fps",
-        "12",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let preview_at = |fps: &str| {
+        let o = flyby(&[
+            "preview",
+            out_dir.to_str().unwrap(),
+            "--mp4",
+            mp4.to_str().unwrap(),
+            "--fps",
+            fps,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    preview_at("12");
     let ffprobe = |entries: &str, format: &str| {
         let p = std::process::Command::new("ffprobe")
             .args(["-v", "error", "-show_entries", entries, "-of", format])
@@ -529,19 +533,10 @@ fn previews_as_mp4_with_ffmpeg() {
     );
 
     // Faster than a GIF can play: the MP4 at the rate asked for, the GIF at its most.
-    let o = flyby(&[
-        "preview",
-        out_dir.to_str().unwrap(),
-        "--mp4",
-        mp4.to_str().unwrap(),
-        "--fps",
-        "60",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let said = preview_at("60");
     assert!(
-        stderr(&o).starts_with("warning: the GIF plays at 50 fps, the most a GIF can, not 60\n"),
-        "{}",
-        stderr(&o)
+        said.starts_with("warning: the GIF plays at 50 fps, the most a GIF can, not 60\n"),
+        "{said}"
     );
     assert_eq!(ffprobe("stream=r_frame_rate", "csv=p=0"), "60/1\n");
 }
