@@ -105,7 +105,7 @@ fn tetrahedral(lut: &[[f64; 3]], at: [f64; 3]) -> [f64; 3] {
     v.to_array()
 }
 
-/// The AgX LUT, computed on first use (a few tenths of a second).
+/// The AgX LUT, computed on first use (about 0.1 s on two cores).
 fn agx_lut() -> &'static [[f64; 3]] {
     static LUT: OnceLock<Vec<[f64; 3]>> = OnceLock::new();
     LUT.get_or_init(|| {
