@@ -1,8 +1,9 @@
 //! EXR frames: one part of linear f32 passes, named as OpenEXR's
 //! conventions have them (the beauty in `R G B A`, other layers as
-//! `layer.channel`), which Blender's reader (4.x, 5.x) maps to passes of
-//! one render layer, Nuke to layers, and Mitsuba 3's `Bitmap.split()` to
-//! separate bitmaps (the beauty an RGBA one):
+//! `layer.channel`, the form Nuke's layers take), which Blender's reader
+//! (tested: 5.0.1) maps to passes of one render layer and Mitsuba 3's
+//! `Bitmap.split()` (tested: 3.9.1) to separate bitmaps, the beauty an
+//! RGBA one:
 //!
 //! | channels | pass ([`crate::render::FrameImage`], [`crate::render::PassPixel`]) |
 //! |---|---|
