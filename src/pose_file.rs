@@ -15,6 +15,7 @@
 //! Camera axes follow [`Convention`]: flyby's (and glTF's, OpenGL's,
 //! Blender's) by default; OpenCV/COLMAP files are converted.
 
+use crate::poses::column;
 use crate::roll::PoseSample;
 use glam::{DMat3, DQuat, DVec3};
 use std::path::{Path, PathBuf};
@@ -100,21 +101,21 @@ fn read_csv(text: &str) -> Result<Vec<PoseSample>, Failure> {
         .iter()
         .map(str::to_ascii_lowercase)
         .collect();
-    let column = |name: &str| headers.iter().position(|h| h == name);
-    let required = |names: &[&str]| names.iter().map(|n| column(n)).collect::<Option<Vec<usize>>>();
-    let position = required(&["x", "y", "z"]).ok_or((
+    let find = |name: &str| headers.iter().position(|h| h == name);
+    let required = |names: &[&str]| names.iter().map(|n| find(n)).collect::<Option<Vec<usize>>>();
+    let position = required(&column::POSITION).ok_or((
         Some(1),
         "the header has no columns x, y, z (the camera position)".to_string(),
     ))?;
-    let quaternion = required(&["qw", "qx", "qy", "qz"]);
-    let matrix = required(&["r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"]);
+    let quaternion = required(&column::QUATERNION);
+    let matrix = required(&column::MATRIX);
     if quaternion.is_none() && matrix.is_none() {
         return Err((
             Some(1),
             "the header has neither qw, qx, qy, qz nor r00 … r22 (the world-from-camera rotation)".into(),
         ));
     }
-    let (frame, omega1) = (column("frame"), column("omega1"));
+    let (frame, omega1) = (find(column::FRAME), find(column::OMEGA1));
     let mut poses = Vec::new();
     for (i, record) in reader.records().enumerate() {
         let record = record.map_err(|e| (e.position().map(|p| p.line()), e.to_string()))?;

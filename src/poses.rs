@@ -125,9 +125,25 @@ pub fn summary(scene: &Scene, path: &CameraPath) -> PathSummary {
     }
 }
 
-/// The CSV header; one row per frame follows, in this column order.
+/// The CSV header; one row per frame follows, in this column order. The
+/// columns a pose file reader looks for are named in [`column`].
 pub const CSV_HEADER: &str =
     "frame,t,time_s,x,y,z,qw,qx,qy,qz,r00,r01,r02,r10,r11,r12,r20,r21,r22,distance,omega1,omega1_erf";
+
+/// The names of the CSV columns that carry a pose, as [`CSV_HEADER`] writes
+/// them and [`crate::pose_file`] reads them (in any order and case).
+pub mod column {
+    /// The frame number.
+    pub const FRAME: &str = "frame";
+    /// The camera position.
+    pub const POSITION: [&str; 3] = ["x", "y", "z"];
+    /// The world-from-camera rotation as a unit quaternion `w, x, y, z`.
+    pub const QUATERNION: [&str; 4] = ["qw", "qx", "qy", "qz"];
+    /// The same rotation as a row-major matrix.
+    pub const MATRIX: [&str; 9] = ["r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"];
+    /// The spin about the view axis.
+    pub const OMEGA1: &str = "omega1";
+}
 
 /// Write poses as CSV (numbers in Rust's shortest round-trip form).
 pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<()> {
@@ -215,6 +231,29 @@ impl<'a> PoseDocument<'a> {
             placement,
             path: summary(scene, path),
             poses: frame_poses(scene, path),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_has_the_columns_readers_look_for() {
+        let header: Vec<&str> = CSV_HEADER.split(',').collect();
+        let at = |name: &str| {
+            header
+                .iter()
+                .position(|&h| h == name)
+                .unwrap_or_else(|| panic!("{name}"))
+        };
+        at(column::FRAME);
+        at(column::OMEGA1);
+        // Position, quaternion and matrix each in one run, in their order.
+        for run in [&column::POSITION[..], &column::QUATERNION, &column::MATRIX] {
+            let first = at(run[0]);
+            assert_eq!(&header[first..first + run.len()], run);
         }
     }
 }
