@@ -131,6 +131,81 @@ impl FrameImage {
     }
 }
 
+/// A pixel's samples summed for its passes (see [`PassPixel`]); the
+/// triangle list is kept from pixel to pixel.
+#[derive(Default)]
+struct PassSums {
+    object: Vec3A,
+    object_hits: u32,
+    shadow: Vec3A,
+    misses: u32,
+    normal: Vec3A,
+    albedo: Vec3A,
+    coverage: f32,
+    triangles: Vec<u32>,
+}
+
+impl PassSums {
+    /// Empty the sums for the next pixel, keeping the list's buffer.
+    fn clear(&mut self) {
+        let mut triangles = std::mem::take(&mut self.triangles);
+        triangles.clear();
+        *self = PassSums {
+            triangles,
+            ..PassSums::default()
+        };
+    }
+
+    /// Add a sample and what the passes need of its surface (`None`: it sees nothing).
+    #[inline(always)]
+    fn add(&mut self, sample: &shade::Sample, facts: Option<SampleFacts>) {
+        let Some(facts) = facts else {
+            self.shadow += Vec3A::ONE;
+            self.misses += 1;
+            return;
+        };
+        self.normal += facts.normal * sample.alpha;
+        self.albedo += facts.albedo * sample.alpha;
+        self.coverage += sample.alpha;
+        match facts.triangle {
+            Some(t) => {
+                self.object += sample.color;
+                self.object_hits += 1;
+                self.triangles.push(t);
+            }
+            None => {
+                self.shadow += Vec3A::ONE - (Vec3A::ONE - facts.lit_fraction) * sample.alpha;
+                self.misses += 1;
+            }
+        }
+    }
+
+    /// The pixel's passes from its `n` samples; triangle ids are `mesh`'s file indices.
+    fn finish(&mut self, n: usize, mesh: &Mesh) -> PassPixel {
+        let shadow = if self.misses > 0 {
+            self.shadow / self.misses as f32
+        } else {
+            Vec3A::ONE
+        };
+        let (normal, albedo) = if self.coverage > 0.0 {
+            (self.normal / self.coverage, self.albedo / self.coverage)
+        } else {
+            (Vec3A::ZERO, Vec3A::ZERO)
+        };
+        // As the beauty's mean: times 1/n, so that a pixel the mesh covers
+        // has the beauty's very values.
+        let inv = 1.0 / n as f32;
+        let object = self.object * inv;
+        PassPixel {
+            object: [object.x, object.y, object.z, self.object_hits as f32 * inv],
+            shadow: shadow.to_array(),
+            normal: normal.to_array(),
+            albedo: albedo.to_array(),
+            triangle: most_hit(&mut self.triangles).map_or(0, |t| mesh.source_index(t as usize) + 1),
+        }
+    }
+}
+
 /// The value that occurs most often in `values` (the lowest on a tie);
 /// sorts them.
 fn most_hit(values: &mut [u32]) -> Option<u32> {
@@ -319,7 +394,7 @@ impl Renderer {
         }
         self.world.finish(batch);
         let passes = self.world.passes();
-        let mut triangles = Vec::new();
+        let mut acc = PassSums::default();
         let out = traced
             .into_iter()
             .map(|first| {
@@ -327,12 +402,16 @@ impl Renderer {
                     return ([0.0; 4], f32::INFINITY, PassPixel::default());
                 };
                 let (mut color, mut alpha, mut weighted_depth) = (Vec3A::ZERO, 0.0, 0.0);
+                acc.clear();
                 for j in first..first + n {
                     let sample = self.world.sample(batch, j);
                     color += sample.color;
                     alpha += sample.alpha;
                     if sample.alpha > 0.0 {
                         weighted_depth += sample.alpha * sample.depth;
+                    }
+                    if passes {
+                        acc.add(&sample, self.world.facts(batch, j));
                     }
                 }
                 let inv = 1.0 / n as f32;
@@ -343,7 +422,7 @@ impl Renderer {
                     f32::INFINITY
                 };
                 let pass = if passes {
-                    self.pass_pixel(batch, first..first + n, &mut triangles)
+                    acc.finish(n, &self.world.mesh)
                 } else {
                     PassPixel::default()
                 };
@@ -351,55 +430,6 @@ impl Renderer {
             })
             .collect();
         (out, rays)
-    }
-
-    /// The passes of the pixel whose samples are `samples` of a finished
-    /// `batch`; `triangles` is scratch space.
-    fn pass_pixel(&self, batch: &ShadingBatch, samples: std::ops::Range<usize>, triangles: &mut Vec<u32>) -> PassPixel {
-        let n = samples.len() as f32;
-        let (mut object, mut object_hits) = (Vec3A::ZERO, 0u32);
-        let (mut shadow, mut misses) = (Vec3A::ZERO, 0u32);
-        let (mut normal, mut albedo, mut coverage) = (Vec3A::ZERO, Vec3A::ZERO, 0.0);
-        triangles.clear();
-        for j in samples {
-            let sample = self.world.sample(batch, j);
-            let Some(facts) = self.world.facts(batch, j) else {
-                shadow += Vec3A::ONE;
-                misses += 1;
-                continue;
-            };
-            normal += facts.normal * sample.alpha;
-            albedo += facts.albedo * sample.alpha;
-            coverage += sample.alpha;
-            match facts.triangle {
-                Some(t) => {
-                    object += sample.color;
-                    object_hits += 1;
-                    triangles.push(t);
-                }
-                None => {
-                    shadow += Vec3A::ONE - (Vec3A::ONE - facts.lit_fraction) * sample.alpha;
-                    misses += 1;
-                }
-            }
-        }
-        let shadow = if misses > 0 { shadow / misses as f32 } else { Vec3A::ONE };
-        let (normal, albedo) = if coverage > 0.0 {
-            (normal / coverage, albedo / coverage)
-        } else {
-            (Vec3A::ZERO, Vec3A::ZERO)
-        };
-        // As the beauty's mean: times 1/n, so that a pixel the mesh covers
-        // has the beauty's very values.
-        let inv = 1.0 / n;
-        let object = object * inv;
-        PassPixel {
-            object: [object.x, object.y, object.z, object_hits as f32 * inv],
-            shadow: shadow.to_array(),
-            normal: normal.to_array(),
-            albedo: albedo.to_array(),
-            triangle: most_hit(triangles).map_or(0, |t| self.world.mesh.source_index(t as usize) + 1),
-        }
     }
 
     /// Trace pixel `(x, y)`'s samples into `batch`: the index of its first
