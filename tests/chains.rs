@@ -301,8 +301,7 @@ fn mode_errors_name_the_problem() {
     let open = flyby_chain();
     let e = CameraPath::with_mode(&PathSpec::Chain(open), Distance::Curve, OrientationMode::RmdfClosed).unwrap_err();
     assert!(
-        e.to_string()
-            .starts_with("camera.orientation = \"rmdf-closed\" needs a closed path"),
+        e.to_string().starts_with("a closed orientation needs a closed path"),
         "{e}"
     );
     let mut repeated = flyby_chain();
@@ -310,6 +309,6 @@ fn mode_errors_name_the_problem() {
     let e = CameraPath::with_mode(&PathSpec::Chain(repeated), Distance::Curve, OrientationMode::Rmdf).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "camera.keyframe[1] is at the same position as camera.keyframe[2]: a segment needs two different places"
+        "keyframe 1 is at the same position as keyframe 2: a segment needs two different places"
     );
 }

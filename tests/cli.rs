@@ -178,6 +178,29 @@ fn fails(args: &[&str], message: &str, out_dir: &std::path::Path) {
     assert!(files(out_dir).is_empty(), "wrote {:?}", files(out_dir));
 }
 
+/// Only rendering allocates frame buffers: `path` takes a frame size whose
+/// buffers (with EXR passes, 256 B a pixel: 256 GiB at 32768²) fit in no
+/// memory this runs on, and `render` refuses it before writing anything.
+#[test]
+fn frames_beyond_memory_are_refused_by_render_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2, "", ""));
+    let s = scene.to_str().unwrap();
+    let huge = ["--width", "32768", "--height", "32768"];
+    let o = flyby(&[&["path", s][..], &huge, &["--csv", "-"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = dir.path().join("frames");
+    let prefix = format!(
+        "scene {s}: render.width × render.height = 32768 × 32768 needs 256.0 GiB of frame buffers, more than the "
+    );
+    let args = [
+        &["render", s, "-q", "--format", "exr", "--output", out.to_str().unwrap()][..],
+        &huge,
+    ]
+    .concat();
+    fails(&args, &prefix, &out);
+}
+
 #[test]
 fn bad_meshes_are_refused_before_anything_is_written() {
     let dir = tempfile::tempdir().unwrap();

@@ -28,14 +28,14 @@ fn keyframe_at_the_object_is_rejected() {
     );
     assert_eq!(
         msg,
-        "camera.keyframe[1].position is at the object (the origin): a camera there has no view direction"
+        "keyframe 1 is at the object (the origin): a camera there has no view direction"
     );
     let raw = RawPair {
         start: DVec3::ZERO,
         end: DVec3::X,
         phi: [0.0; 3],
     };
-    assert!(err(PathSpec::Raw(raw), Distance::Curve).starts_with("camera.keyframe[0].position is at the object"));
+    assert!(err(PathSpec::Raw(raw), Distance::Curve).starts_with("keyframe 0 is at the object"));
 }
 
 #[test]
@@ -68,7 +68,7 @@ fn path_through_the_object_is_rejected_with_where_and_how_close() {
     assert!(distance < MIN_CLEARANCE_FRACTION * reference);
     assert_eq!(reference, p0.length());
     let msg = e.to_string();
-    assert!(msg.starts_with(&format!("the camera path passes {distance:.6} from the object at t = {t:.6} (between camera.keyframe[0] and camera.keyframe[1]), closer than 5% of the nearer keyframe's distance 10.246951")), "{msg}");
+    assert!(msg.starts_with(&format!("the path passes {distance:.6} from the object at t = {t:.6} (between keyframes 0 and 1), closer than 5% of the nearer keyframe's distance 10.246951")), "{msg}");
 }
 
 #[test]
@@ -176,7 +176,7 @@ fn level_is_undefined_straight_above() {
     );
     assert_eq!(
         msg,
-        "camera.keyframe[0] is straight above or below the object, where a level horizon is undefined: set orientation = \"free\" for it, or move it off the vertical axis"
+        "keyframe 0 is straight above or below the object, where a level horizon is undefined"
     );
     // Free works there.
     let k = KeyframePair {
@@ -210,7 +210,7 @@ fn branch_errors_and_the_alternate_branch() {
     };
     assert_eq!(
         err(PathSpec::Keyframes(free_end), Distance::Curve),
-        "camera.branch = \"alternate\": 0 path(s) meet the orientations of camera.keyframe[0] and camera.keyframe[1] (an end is free, so there is no alternate branch)"
+        "the alternate branch: 0 path(s) meet the orientations of keyframes 0 and 1 (an end is free, so there is no alternate branch)"
     );
 }
 
@@ -219,7 +219,7 @@ fn constant_distance_needs_equal_distances_and_finite_numbers() {
     let k = level_pair(DVec3::new(0.0, 1.0, 3.0), DVec3::new(4.0, 1.0, 0.0));
     assert_eq!(
         err(PathSpec::Keyframes(k), Distance::Constant),
-        "camera.distance = \"constant\" needs the keyframes at one distance from the object, but camera.keyframe[0] is at 3.1622776601683795 and camera.keyframe[1] at 4.123105625617661"
+        "a constant distance needs the keyframes at one distance from the object, but keyframe 0 is at 3.1622776601683795 and keyframe 1 at 4.123105625617661"
     );
     let nan = KeyframePair {
         start: DVec3::new(f64::NAN, 0.0, 1.0),
@@ -227,7 +227,7 @@ fn constant_distance_needs_equal_distances_and_finite_numbers() {
     };
     assert_eq!(
         err(PathSpec::Keyframes(nan), Distance::Curve),
-        "camera.keyframe[0].position is not a finite number"
+        "keyframe 0's position is not a finite number"
     );
     let bad_roll = KeyframePair {
         end_orientation: Orientation::Roll(f64::INFINITY),
@@ -235,7 +235,14 @@ fn constant_distance_needs_equal_distances_and_finite_numbers() {
     };
     assert_eq!(
         err(PathSpec::Keyframes(bad_roll), Distance::Curve),
-        "camera.keyframe[1].roll_deg is not a finite number"
+        "keyframe 1's roll is not a finite number"
+    );
+    // The error is data: a scene (or any caller) names its own field from it.
+    assert_eq!(
+        CameraPath::new(&PathSpec::Keyframes(bad_roll), Distance::Curve).unwrap_err(),
+        PathError::NonFinite {
+            quantity: Quantity::Roll(1)
+        }
     );
     let raw = RawPair {
         start: k.start,
@@ -244,6 +251,6 @@ fn constant_distance_needs_equal_distances_and_finite_numbers() {
     };
     assert_eq!(
         err(PathSpec::Raw(raw), Distance::Curve),
-        "camera.phi_deg[1] is not a finite number"
+        "the angle φ1 is not a finite number"
     );
 }

@@ -131,8 +131,10 @@ fn values_out_of_range() {
         e.starts_with("scenes/test.toml:16:9: render.width = 0: must be from 1 to 32768"),
         "{e}"
     );
-    let e = parse(&format!("{GOOD}\n[render]\nwidth = 30000\nheight = 30000\n")).unwrap_err();
-    assert!(e.starts_with("scenes/test.toml:16:9: render.width × render.height = 30000 × 30000 needs 53.6 GiB of frame buffers, more than the "), "{e}");
+    // Whether the frame buffers fit in memory is the renderer's to check
+    // (tests/cli.rs), not the scene's: `flyby path` never allocates them.
+    let big = parse(&format!("{GOOD}\n[render]\nwidth = 30000\nheight = 30000\n")).unwrap();
+    assert_eq!((big.render.width, big.render.height), (30000, 30000));
     let e = parse(&format!("{GOOD}\n[render]\nsamples = 100000\n")).unwrap_err();
     assert!(
         e.starts_with("scenes/test.toml:16:11: render.samples = 100000: must be from 1 to 65536"),
@@ -174,11 +176,26 @@ fn path_errors_point_at_the_keyframe() {
         e,
         "scenes/test.toml:9:12: camera.keyframe[0].position is at the object (the origin): a camera there has no view direction\n  |\n9 | position = [0, 0, 0]\n  |            ^^^^^^^^^"
     );
-    let e = parse(&with("position = [0, 1, 4]", "position = [0, 4, 0]")).unwrap_err();
-    assert!(
-        e.starts_with("scenes/test.toml:9:12: camera.keyframe[0] is straight above or below the object"),
-        "{e}"
-    );
+    // Every way the path solve refuses, in the file's words: the keys named
+    // and placed (the path's own messages speak of keyframes 0, 1, …).
+    let thesis = "[camera]\nframes = 10\nphi_deg = [0, 180, 0]\n[[camera.keyframe]]\nposition = [1, 2, 10]\n[[camera.keyframe]]\nposition = [10, 5, 0]\n";
+    let cases = [
+        (with("position = [0, 1, 4]", "position = [0, 4, 0]"), "scenes/test.toml:9:12: camera.keyframe[0] is straight above or below the object, where a level horizon is undefined: set orientation = \"free\" for it, or move it off the vertical axis"),
+        (with("roll_deg = 5", "orientation = \"free\"").replace("frames = 10", "frames = 10\nbranch = \"alternate\""), "scenes/test.toml:9:1: camera.branch = \"alternate\": 0 path(s) meet the orientations of camera.keyframe[0] and camera.keyframe[1] (an end is free, so there is no alternate branch)"),
+        (GOOD.replace("[camera]\nframes = 10\n\n[[camera.keyframe]]\nposition = [0, 1, 4]\n\n[[camera.keyframe]]\nposition = [4, 1, 0]\nroll_deg = 5\n", thesis), "scenes/test.toml:8:1: the camera path passes 0.011353 from the object at t = 0.491697 (between camera.keyframe[0] and camera.keyframe[1]), closer than 5% of the nearer keyframe's distance 10.246951; change camera.shape_deg, camera.branch or the keyframes"),
+        (with("position = [4, 1, 0]", "position = [4, 1, 1]").replace("frames = 10", "frames = 10\ndistance = \"constant\""), "scenes/test.toml:13:12: camera.distance = \"constant\" needs the keyframes at one distance from the object, but camera.keyframe[0] is at 4.123105625617661 and camera.keyframe[1] at 4.242640687119285"),
+        (with("position = [4, 1, 0]", "position = [0, 1, 4]"), "scenes/test.toml:9:12: camera.keyframe[0] is at the same position as camera.keyframe[1]: a segment needs two different places"),
+        (with("roll_deg = 5", "").replace("frames = 10", "frames = 10\norientation = \"level\"").replace("[0, 1, 4]", "[0, 1, 0.0000001]").replace("[4, 1, 0]", "[0, 1, -0.0000001]"), "scenes/test.toml:9:1: camera.orientation = \"level\": the path passes straight above or below the object at t = 0.000000, where a level horizon is undefined; use orientation = \"rmdf\" or move the path off the vertical axis"),
+        (with("frames = 10", "frames = 10\norientation = \"rmdf-closed\""), "scenes/test.toml:9:1: camera.orientation = \"rmdf-closed\" needs a closed path (the last keyframe at the first one's position, or camera.orbit.sweep_deg = 360), but the path ends 5.656854 away from its start"),
+        (with("position = [0, 1, 4]", "position = [0, nan, 4]"), "scenes/test.toml:9:12: camera.keyframe[0].position = [0.0, NaN, 4.0]: every component must be a finite number"),
+        (with("roll_deg = 5", "roll_deg = inf"), "scenes/test.toml:13:12: camera.keyframe[1].roll_deg = inf: must be a finite number"),
+        (with("frames = 10", "frames = 10\nshape_deg = nan"), "scenes/test.toml:7:13: camera.shape_deg = NaN: must be a finite number"),
+        (with("roll_deg = 5", "").replace("frames = 10", "frames = 10\nphi_deg = [0, nan, 0]"), "scenes/test.toml:7:11: camera.phi_deg = [0.0, NaN, 0.0]: every angle must be a finite number"),
+    ];
+    for (text, want) in cases {
+        let e = parse(&text).map(|_| ()).unwrap_err();
+        assert_eq!(e.lines().next().unwrap(), want);
+    }
 }
 
 #[test]

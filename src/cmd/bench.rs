@@ -12,10 +12,11 @@ use super::load_scene;
 use flyby::path::{CameraPose, level_frame};
 use flyby::render::accel::{Accel, LANES, RayPacket};
 use flyby::render::light_grid::CellGroups;
+use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::mesh::Mesh;
 use flyby::render::screen_bins::ScreenBins;
 use flyby::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings, Renderer, TILE};
-use flyby::scene::{BYTES_PER_PIXEL_IN_FLIGHT, GIB, MAX_SAMPLES, available_memory};
+use flyby::scene::MAX_SAMPLES;
 use glam::{DQuat, DVec3, Vec3A};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -64,18 +65,8 @@ fn peak_rss() -> Option<u64> {
 const ROWS_PER_CHUNK: u32 = 8;
 
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
-    let need = u64::from(args.width) * u64::from(args.height) * BYTES_PER_PIXEL_IN_FLIGHT;
-    if let Some(available) = available_memory()
-        && need > available
-    {
-        anyhow::bail!(
-            "--width × --height = {} × {} needs {:.1} GiB of frame buffers, more than the {:.1} GiB of memory available",
-            args.width,
-            args.height,
-            need as f64 / GIB,
-            available as f64 / GIB
-        );
-    }
+    check_frame_memory(args.width, args.height, false, available_memory())
+        .map_err(|e| anyhow::anyhow!("--width × --height = {} × {} {e}", args.width, args.height))?;
     if cfg!(debug_assertions) {
         eprintln!("warning: this is a debug build; figures are meaningless (use cargo run --release)");
     }

@@ -11,6 +11,7 @@ use flyby::path::CameraPath;
 use flyby::path::CameraPose;
 use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
 use flyby::render::camera::Intrinsics;
+use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::{Override, Scene};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -234,6 +235,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if let Some(f) = args.format {
         output.format = f.into();
     }
+    let r = &scene.render;
+    check_frame_memory(r.width, r.height, output.format.carries_passes(), available_memory()).map_err(|e| {
+        anyhow::anyhow!(
+            "scene {}: render.width × render.height = {} × {} {e}",
+            scene.file.display(),
+            r.width,
+            r.height
+        )
+    })?;
     let (mesh, placement) = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;
     let fingerprints = scene_fingerprints(&scene, output.format)?;
@@ -277,7 +287,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let mut renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
     // EXR frames carry the compositing passes; PNG frames need none.
-    renderer.keep_passes(output.format == ImageFormat::Exr);
+    renderer.keep_passes(output.format.carries_passes());
 
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();

@@ -182,6 +182,12 @@ impl ImageFormat {
             ImageFormat::Exr => "exr",
         }
     }
+
+    /// Whether frames in this format carry the compositing passes, which the
+    /// renderer then computes.
+    pub fn carries_passes(self) -> bool {
+        self == ImageFormat::Exr
+    }
 }
 
 /// Where and how frames are written.

@@ -46,6 +46,16 @@ pub enum Branch {
     Alternate,
 }
 
+impl Branch {
+    /// Its name, as `serde` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Branch::Preferred => "preferred",
+            Branch::Alternate => "alternate",
+        }
+    }
+}
+
 /// A two-keyframe problem in the form users give it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KeyframePair {

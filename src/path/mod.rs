@@ -3,6 +3,7 @@
 //! exact per-frame poses.
 
 mod chain;
+mod error;
 mod interpolate;
 mod orbit;
 mod pose;
@@ -10,6 +11,7 @@ mod segment;
 mod timing;
 
 pub use chain::{KINK_WEIGHT, Keyframe, Motion, kink};
+pub use error::{PathError, Quantity};
 pub use interpolate::{Branch, KeyframePair, Orientation, Solution, interpolate, level_frame, level_roll};
 pub use orbit::{Orbit, OrbitDeviation};
 pub use pose::CameraPose;
@@ -18,7 +20,6 @@ pub use timing::{ArcLength, Ease, Spacing};
 
 use crate::math::Frame;
 use glam::DVec3;
-use thiserror::Error;
 
 /// The path may not come closer to the object than this fraction of the
 /// nearer keyframe's distance. Nearer than that the view direction swings
@@ -102,92 +103,6 @@ pub enum Distance {
 /// digits agree to this.
 pub const SAME_DISTANCE_REL_TOL: f64 = 1e-6;
 
-/// Why a path cannot be made. Messages name the scene field.
-#[derive(Clone, Debug, PartialEq, Error)]
-#[non_exhaustive]
-pub enum PathError {
-    #[error("camera.keyframe[{keyframe}].position is at the object (the origin): a camera there has no view direction")]
-    AtObject { keyframe: usize },
-    #[error(
-        "camera.keyframe[{keyframe}] is straight above or below the object, where a level horizon is undefined: \
-         set orientation = \"free\" for it, or move it off the vertical axis"
-    )]
-    LevelUndefined { keyframe: usize },
-    #[error(
-        "camera.branch = \"{}\": {found} path(s) meet the orientations of camera.keyframe[{keyframe}] and \
-         camera.keyframe[{}]{}",
-        branch_name(*.branch),
-        keyframe + 1,
-        if *.found == 0 { " (an end is free, so there is no alternate branch)" } else { "" }
-    )]
-    NoBranch {
-        keyframe: usize,
-        branch: Branch,
-        found: usize,
-    },
-    #[error(
-        "the camera path passes {distance:.6} from the object at t = {t:.6} (between camera.keyframe[{keyframe}] \
-         and camera.keyframe[{}]), closer than {:.0}% of the nearer keyframe's distance {reference:.6}; \
-         change camera.shape_deg, camera.branch or the keyframes",
-        keyframe + 1,
-        MIN_CLEARANCE_FRACTION * 100.0
-    )]
-    TooClose {
-        keyframe: usize,
-        t: f64,
-        distance: f64,
-        reference: f64,
-    },
-    #[error(
-        "camera.distance = \"constant\" needs the keyframes at one distance from the object, \
-         but camera.keyframe[{keyframe}] is at {r0} and camera.keyframe[{}] at {r1}",
-        keyframe + 1
-    )]
-    DistanceMismatch { keyframe: usize, r0: f64, r1: f64 },
-    #[error("{field} is not a finite number")]
-    NonFinite { field: String },
-    #[error("camera.keyframe[{keyframe}] is at the same position as camera.keyframe[{}]: a segment needs two different places", keyframe + 1)]
-    Repeated { keyframe: usize },
-    #[error(
-        "camera.orientation = \"level\": the path passes straight above or below the object at t = {t:.6}, \
-         where a level horizon is undefined; use orientation = \"rmdf\" or move the path off the vertical axis"
-    )]
-    LevelPole { t: f64 },
-    #[error(
-        "camera.orientation = \"rmdf-closed\" needs a closed path (the last keyframe at the first one's position, \
-         or camera.orbit.sweep_deg = 360), but the path ends {gap:.6} away from its start"
-    )]
-    NotClosed { gap: f64 },
-}
-
-impl PathError {
-    /// A segment's error with its own parameter turned into the path's
-    /// (segment `k` of `n`).
-    fn at_path_parameter(self, k: usize, n: f64) -> PathError {
-        match self {
-            PathError::TooClose {
-                keyframe,
-                t,
-                distance,
-                reference,
-            } => PathError::TooClose {
-                keyframe,
-                t: (k as f64 + t) / n,
-                distance,
-                reference,
-            },
-            e => e,
-        }
-    }
-}
-
-fn branch_name(b: Branch) -> &'static str {
-    match b {
-        Branch::Preferred => "preferred",
-        Branch::Alternate => "alternate",
-    }
-}
-
 /// A camera path: where the camera is at each `t ∈ [0, 1]` and how it is
 /// turned. Segment `k` of `n` covers `t ∈ [k/n, (k+1)/n]`; within each the
 /// orientation is exact (the rational RMDF, then the mode's correction).
@@ -222,7 +137,7 @@ impl CameraPath {
         for (k, p) in positions.iter().enumerate() {
             if !p.is_finite() {
                 return Err(PathError::NonFinite {
-                    field: format!("camera.keyframe[{k}].position"),
+                    quantity: Quantity::Position(k),
                 });
             }
         }
@@ -249,7 +164,7 @@ impl CameraPath {
             PathSpec::Raw(r) => {
                 if let Some(i) = r.phi.iter().position(|x| !x.is_finite()) {
                     return Err(PathError::NonFinite {
-                        field: format!("camera.phi_deg[{i}]"),
+                        quantity: Quantity::Phi(i),
                     });
                 }
                 let seg = Segment::new(r.start, r.end, r.phi).map_err(|e| match e {
@@ -264,7 +179,7 @@ impl CameraPath {
                     && !s.is_finite()
                 {
                     return Err(PathError::NonFinite {
-                        field: "camera.shape_deg".into(),
+                        quantity: Quantity::Shape,
                     });
                 }
                 let sol = interpolate(k, 0)?;
@@ -596,7 +511,7 @@ fn check_rolls(orientations: &[Orientation]) -> Result<(), PathError> {
             && !r.is_finite()
         {
             return Err(PathError::NonFinite {
-                field: format!("camera.keyframe[{i}].roll_deg"),
+                quantity: Quantity::Roll(i),
             });
         }
     }

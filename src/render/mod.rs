@@ -4,6 +4,7 @@
 pub mod accel;
 pub mod camera;
 pub mod light_grid;
+pub mod memory;
 pub mod mesh;
 pub mod sampler;
 pub mod screen_bins;
