@@ -14,7 +14,10 @@
 //! [`super::MIN_CLEARANCE_FRACTION`] allows.
 
 use super::interpolate::{Problem, minimize_periodic};
-use super::{MIN_CLEARANCE_FRACTION, Orientation, PathError, Segment, level_roll};
+use super::{
+    Branch, KeyframePair, MIN_CLEARANCE_FRACTION, Orientation, PathError, SAME_POSITION_REL_TOL, Segment,
+    check_clearance, check_rolls, interpolate, level_roll,
+};
 use crate::math::{Frame, Quat, solve_a_i_abar};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -229,6 +232,52 @@ fn nelder_mead(f: impl Fn([f64; 2]) -> f64, start: [f64; 2]) -> [f64; 2] {
     }
     s.sort_by(|a, b| a.1.total_cmp(&b.1));
     s[0].0
+}
+
+/// Passes over a closed chain: each re-solves the first segment to continue
+/// the direction in which the last one arrived, and the rest after it; two
+/// bring the closing kink down to the open joins' size.
+const CLOSING_PASSES: usize = 2;
+
+/// Solve a chain of three or more keyframes (see [`chain`](self)).
+pub(super) fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> Result<Vec<Segment>, PathError> {
+    check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
+    let n = (keys.len() - 1) as f64;
+    let first = KeyframePair {
+        start: keys[0].position,
+        end: keys[1].position,
+        start_orientation: keys[0].orientation,
+        end_orientation: keys[1].orientation,
+        shape: None,
+        branch: Branch::Preferred,
+    };
+    let first = interpolate(&first, 0)?.segment;
+    check_clearance(&first, 0, radii).map_err(|e| e.at_path_parameter(0, n))?;
+    let rest = |first: Segment| -> Result<Vec<Segment>, PathError> {
+        let mut segments = vec![first];
+        for k in 1..keys.len() - 1 {
+            let next = continue_chain(Arrival::after(&segments[k - 1]), &keys[k], &keys[k + 1], k, motion)
+                .map_err(|e| e.at_path_parameter(k, n))?;
+            segments.push(next);
+        }
+        Ok(segments)
+    };
+    let mut segments = rest(first)?;
+    let last = keys[keys.len() - 1].position;
+    let closed = (last - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
+    if closed {
+        for _ in 0..CLOSING_PASSES {
+            let arrival = Arrival {
+                // The first frame stays as the first keyframe asks.
+                frame: segments[0].rmdf(0.0),
+                velocity: segments.last().expect("a chain has segments").velocity(1.0),
+            };
+            let first =
+                continue_chain(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
+            segments = rest(first)?;
+        }
+    }
+    Ok(segments)
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@ mod interpolate;
 mod orbit;
 mod pose;
 mod segment;
+mod spec;
 mod timing;
 
 pub use chain::{KINK_WEIGHT, Keyframe, Motion, kink};
@@ -16,6 +17,7 @@ pub use interpolate::{Branch, KeyframePair, Orientation, Solution, interpolate, 
 pub use orbit::{Orbit, OrbitDeviation};
 pub use pose::CameraPose;
 pub use segment::{Segment, SegmentError};
+pub use spec::{Distance, OrientationMode, PathSpec, RawPair, SAME_DISTANCE_REL_TOL, SAME_POSITION_REL_TOL};
 pub use timing::{ArcLength, Ease, Spacing};
 
 use crate::math::Frame;
@@ -27,48 +29,6 @@ use glam::DVec3;
 /// and at zero the frame is undefined; a fly-by never wants it.
 pub const MIN_CLEARANCE_FRACTION: f64 = 0.05;
 
-/// Two keyframes of a single segment given as the thesis does ([§5](crate::math)).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RawPair {
-    pub start: DVec3,
-    pub end: DVec3,
-    /// `[φ₀, φ₁, φ₂]` in radians.
-    pub phi: [f64; 3],
-}
-
-/// How a path is specified.
-#[derive(Clone, Debug, PartialEq)]
-pub enum PathSpec {
-    /// One segment with the thesis' three angles.
-    Raw(RawPair),
-    /// Two keyframes, with the shape and branch choices of a single segment.
-    Keyframes(KeyframePair),
-    /// Three or more keyframes: a chain of segments (see [`chain`](self)).
-    Chain(Vec<Keyframe>),
-}
-
-/// How the camera is turned about its view axis along the path. Every mode
-/// aims exactly at the object.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum OrientationMode {
-    /// The rotation-minimizing directed frame: no spin about the view axis
-    /// at all; the horizon may tilt (by the keyframes' rolls and by the
-    /// path's geometry, [§7](crate::math)).
-    #[default]
-    Rmdf,
-    /// World-up look-at: the horizon stays level, and the image spins about
-    /// its centre as the view direction requires (`ω₁ = λ′ sin(elevation)`).
-    Level,
-    /// For closed loops: the RMDF plus the smallest constant spin that makes
-    /// the last frame equal the first, so that a looping video has no seam.
-    RmdfClosed,
-}
-
-/// Positions this close (relative to their distance) count as the same:
-/// a closed loop's last keyframe repeats its first.
-pub const SAME_POSITION_REL_TOL: f64 = 1e-9;
-
 /// A junction of two segments: where keyframe `keyframe` joins them.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Junction {
@@ -78,30 +38,6 @@ pub struct Junction {
     /// The angle between the directions of motion arriving and leaving, degrees.
     pub kink_deg: f64,
 }
-
-/// How the camera's distance to the object varies along the path. Every
-/// profile keeps the direction `o(t) = p(t)/|p(t)|` and hence the same RMDF
-/// ([§6](crate::math)).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Distance {
-    /// `|p(t)|`: the P-curve itself.
-    #[default]
-    Curve,
-    /// The keyframes' common distance (they must agree to
-    /// [`SAME_DISTANCE_REL_TOL`]; what difference there is, is spread
-    /// linearly so that both keyframes are met exactly).
-    Constant,
-    /// Linear in `t` from `|P₀|` to `|P₁|`.
-    Linear,
-    /// Smoothstep `3t² − 2t³` in `t` from `|P₀|` to `|P₁|`.
-    Eased,
-}
-
-/// Relative tolerance for "the keyframes are at the same distance" with
-/// [`Distance::Constant`]: coordinates typed with six or seven significant
-/// digits agree to this.
-pub const SAME_DISTANCE_REL_TOL: f64 = 1e-6;
 
 /// A camera path: where the camera is at each `t ∈ [0, 1]` and how it is
 /// turned. Segment `k` of `n` covers `t ∈ [k/n, (k+1)/n]`; within each the
@@ -185,7 +121,7 @@ impl CameraPath {
                 let sol = interpolate(k, 0)?;
                 (vec![sol.segment], sol.branches)
             }
-            PathSpec::Chain(keys) => (solve_chain(keys, motion, &radii)?, 0),
+            PathSpec::Chain(keys) => (chain::solve_chain(keys, motion, &radii)?, 0),
         };
         let n = segments.len() as f64;
         for (k, seg) in segments.iter().enumerate() {
@@ -447,65 +383,13 @@ impl CameraPath {
     }
 }
 
-/// Passes over a closed chain: each re-solves the first segment to continue
-/// the direction in which the last one arrived, and the rest after it; two
-/// bring the closing kink down to the open joins' size.
-const CLOSING_PASSES: usize = 2;
-
-/// Solve a chain of three or more keyframes (see [`chain`](self)).
-fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> Result<Vec<Segment>, PathError> {
-    check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
-    let n = (keys.len() - 1) as f64;
-    let first = KeyframePair {
-        start: keys[0].position,
-        end: keys[1].position,
-        start_orientation: keys[0].orientation,
-        end_orientation: keys[1].orientation,
-        shape: None,
-        branch: Branch::Preferred,
-    };
-    let first = interpolate(&first, 0)?.segment;
-    check_clearance(&first, 0, radii).map_err(|e| e.at_path_parameter(0, n))?;
-    let rest = |first: Segment| -> Result<Vec<Segment>, PathError> {
-        let mut segments = vec![first];
-        for k in 1..keys.len() - 1 {
-            let next = chain::continue_chain(
-                chain::Arrival::after(&segments[k - 1]),
-                &keys[k],
-                &keys[k + 1],
-                k,
-                motion,
-            )
-            .map_err(|e| e.at_path_parameter(k, n))?;
-            segments.push(next);
-        }
-        Ok(segments)
-    };
-    let mut segments = rest(first)?;
-    let last = keys[keys.len() - 1].position;
-    let closed = (last - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
-    if closed {
-        for _ in 0..CLOSING_PASSES {
-            let arrival = chain::Arrival {
-                // The first frame stays as the first keyframe asks.
-                frame: segments[0].rmdf(0.0),
-                velocity: segments.last().expect("a chain has segments").velocity(1.0),
-            };
-            let first =
-                chain::continue_chain(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
-            segments = rest(first)?;
-        }
-    }
-    Ok(segments)
-}
-
 /// A `level` path is refused when its view axis comes within this `sin` of
 /// world Y (0.2 millidegrees): there the level frame, though still defined
 /// (down to [`interpolate::LEVEL_UNDEFINED_SIN`]), turns about the view axis
 /// at a rate of order 1/sin, so the image would spin by huge angles.
 const LEVEL_POLE_MARGIN_SIN: f64 = 1e-6;
 
-fn check_rolls(orientations: &[Orientation]) -> Result<(), PathError> {
+pub(super) fn check_rolls(orientations: &[Orientation]) -> Result<(), PathError> {
     for (i, o) in orientations.iter().enumerate() {
         if let Orientation::Roll(r) = o
             && !r.is_finite()
@@ -518,7 +402,7 @@ fn check_rolls(orientations: &[Orientation]) -> Result<(), PathError> {
     Ok(())
 }
 
-fn check_clearance(seg: &Segment, k: usize, radii: &[f64]) -> Result<(), PathError> {
+pub(super) fn check_clearance(seg: &Segment, k: usize, radii: &[f64]) -> Result<(), PathError> {
     let (t, d) = seg.closest_approach();
     let reference = radii[k].min(radii[k + 1]);
     if d < MIN_CLEARANCE_FRACTION * reference {

@@ -1,0 +1,71 @@
+//! What a path is made from: the keyframes (as the thesis gives a segment,
+//! as a pair, or as a chain), the distance profile and the orientation mode.
+
+use super::{Keyframe, KeyframePair};
+use glam::DVec3;
+
+/// Two keyframes of a single segment given as the thesis does ([§5](crate::math)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RawPair {
+    pub start: DVec3,
+    pub end: DVec3,
+    /// `[φ₀, φ₁, φ₂]` in radians.
+    pub phi: [f64; 3],
+}
+
+/// How a path is specified.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PathSpec {
+    /// One segment with the thesis' three angles.
+    Raw(RawPair),
+    /// Two keyframes, with the shape and branch choices of a single segment.
+    Keyframes(KeyframePair),
+    /// Three or more keyframes: a chain of segments (see [`chain`](self)).
+    Chain(Vec<Keyframe>),
+}
+
+/// How the camera is turned about its view axis along the path. Every mode
+/// aims exactly at the object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OrientationMode {
+    /// The rotation-minimizing directed frame: no spin about the view axis
+    /// at all; the horizon may tilt (by the keyframes' rolls and by the
+    /// path's geometry, [§7](crate::math)).
+    #[default]
+    Rmdf,
+    /// World-up look-at: the horizon stays level, and the image spins about
+    /// its centre as the view direction requires (`ω₁ = λ′ sin(elevation)`).
+    Level,
+    /// For closed loops: the RMDF plus the smallest constant spin that makes
+    /// the last frame equal the first, so that a looping video has no seam.
+    RmdfClosed,
+}
+
+/// Positions this close (relative to their distance) count as the same:
+/// a closed loop's last keyframe repeats its first.
+pub const SAME_POSITION_REL_TOL: f64 = 1e-9;
+
+/// How the camera's distance to the object varies along the path. Every
+/// profile keeps the direction `o(t) = p(t)/|p(t)|` and hence the same RMDF
+/// ([§6](crate::math)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Distance {
+    /// `|p(t)|`: the P-curve itself.
+    #[default]
+    Curve,
+    /// The keyframes' common distance (they must agree to
+    /// [`SAME_DISTANCE_REL_TOL`]; what difference there is, is spread
+    /// linearly so that both keyframes are met exactly).
+    Constant,
+    /// Linear in `t` from `|P₀|` to `|P₁|`.
+    Linear,
+    /// Smoothstep `3t² − 2t³` in `t` from `|P₀|` to `|P₁|`.
+    Eased,
+}
+
+/// Relative tolerance for "the keyframes are at the same distance" with
+/// [`Distance::Constant`]: coordinates typed with six or seven significant
+/// digits agree to this.
+pub const SAME_DISTANCE_REL_TOL: f64 = 1e-6;
