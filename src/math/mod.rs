@@ -77,6 +77,6 @@ mod solve;
 pub use angle::wrap;
 pub use bernstein::{Bernstein, Coeff, binomial};
 pub use frame::{Frame, erf_spin, erf_spin_rational, norm_sq_poly, pcurve};
-pub use optimize::golden_section_min;
+pub use optimize::{Domain, golden_section_min, nelder_mead, newton_bisection, scan_golden_min};
 pub use quat::Quat;
 pub use solve::solve_a_i_abar;

@@ -18,7 +18,7 @@ use super::{
     Branch, KeyframePair, MIN_CLEARANCE_FRACTION, Orientation, PathError, SAME_POSITION_REL_TOL, Segment,
     check_clearance, check_rolls, interpolate, level_roll,
 };
-use crate::math::{Frame, Quat, solve_a_i_abar};
+use crate::math::{Frame, Quat, nelder_mead, solve_a_i_abar};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
@@ -134,7 +134,7 @@ pub fn continue_chain(
         }
         Orientation::Free => grid_minima(&objective)
             .into_iter()
-            .map(|(d, s)| nelder_mead(|x| objective(x[0], x[1]), [d, s]))
+            .map(|(d, s)| nelder_mead(|x| objective(x[0], x[1]), [d, s], TAU / GRID as f64, SIMPLEX_TOL))
             .map(|x| (x[0], x[1]))
             .collect(),
     };
@@ -193,47 +193,6 @@ fn grid_minima(f: &(impl Fn(f64, f64) -> f64 + Sync)) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Minimise `f` over R² from `start` by Nelder–Mead with a 10° initial
-/// simplex (the grid step, `TAU / GRID`), to [`SIMPLEX_TOL`].
-fn nelder_mead(f: impl Fn([f64; 2]) -> f64, start: [f64; 2]) -> [f64; 2] {
-    let h = TAU / GRID as f64;
-    let mut s: [([f64; 2], f64); 3] = [start, [start[0] + h, start[1]], [start[0], start[1] + h]].map(|x| (x, f(x)));
-    for _ in 0..2000 {
-        s.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let size = (1..3)
-            .map(|i| (s[i].0[0] - s[0].0[0]).abs().max((s[i].0[1] - s[0].0[1]).abs()))
-            .fold(0.0, f64::max);
-        if size < SIMPLEX_TOL {
-            break;
-        }
-        let centre = [(s[0].0[0] + s[1].0[0]) / 2.0, (s[0].0[1] + s[1].0[1]) / 2.0];
-        let along = |a: f64| [0, 1].map(|i| centre[i] + a * (s[2].0[i] - centre[i]));
-        let r = along(-1.0);
-        let fr = f(r);
-        if fr < s[0].1 {
-            let e = along(-2.0);
-            let fe = f(e);
-            s[2] = if fe < fr { (e, fe) } else { (r, fr) };
-        } else if fr < s[1].1 {
-            s[2] = (r, fr);
-        } else {
-            let c = if fr < s[2].1 { along(-0.5) } else { along(0.5) };
-            let fc = f(c);
-            if fc < s[2].1.min(fr) {
-                s[2] = (c, fc);
-            } else {
-                let best = s[0].0;
-                for v in &mut s[1..] {
-                    v.0 = [0, 1].map(|i| best[i] + 0.5 * (v.0[i] - best[i]));
-                    v.1 = f(v.0);
-                }
-            }
-        }
-    }
-    s.sort_by(|a, b| a.1.total_cmp(&b.1));
-    s[0].0
-}
-
 /// Passes over a closed chain: each re-solves the first segment to continue
 /// the direction in which the last one arrived, and the rest after it; two
 /// bring the closing kink down to the open joins' size.
@@ -283,12 +242,6 @@ pub(super) fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> R
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn nelder_mead_finds_a_kinked_minimum() {
-        let x = nelder_mead(|x| (x[0] - 1.0).abs() + 3.0 * (x[1] + 0.5).abs(), [0.0, 0.0]);
-        assert!((x[0] - 1.0).abs() < 1e-9 && (x[1] + 0.5).abs() < 1e-9, "{x:?}");
-    }
 
     #[test]
     fn kink_is_accurate_near_zero() {

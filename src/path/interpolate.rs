@@ -16,7 +16,7 @@
 
 use super::segment::end_frame_quat;
 use super::{PathError, Segment};
-use crate::math::{Frame, Quat, golden_section_min, solve_a_i_abar, wrap};
+use crate::math::{Domain, Frame, Quat, newton_bisection, scan_golden_min, solve_a_i_abar, wrap};
 use glam::DVec3;
 use std::f64::consts::{PI, TAU};
 
@@ -81,6 +81,8 @@ pub struct Solution {
 const ANGLE_SCAN_STEPS: usize = 72;
 /// How finely `δ` is scanned for roots of the end-orientation equation.
 const ROOT_SCAN_STEPS: usize = 720;
+/// Bisections of each root's scan step: enough to close it to adjacent floats.
+const ROOT_BISECTIONS: usize = 80;
 /// Below this `sin` of the angle between the view axis and world Y the
 /// level frame is undefined: image up would be normalised from round-off
 /// (the camera looks straight up or down, to 1e-9 rad).
@@ -241,17 +243,16 @@ impl Problem {
             if prev.1 == 0.0 {
                 roots.push(prev.0);
             } else if prev.1.signum() != cur.1.signum() && (prev.1 - cur.1).abs() < PI {
-                let (mut lo, mut hi) = (prev, cur);
-                for _ in 0..80 {
-                    let mid_x = 0.5 * (lo.0 + hi.0);
-                    let mid = (mid_x, residual(mid_x));
-                    if mid.1.signum() == lo.1.signum() {
-                        lo = mid
-                    } else {
-                        hi = mid
-                    }
-                }
-                roots.push(0.5 * (lo.0 + hi.0));
+                let mid = 0.5 * (prev.0 + cur.0);
+                roots.push(newton_bisection(
+                    residual,
+                    None,
+                    prev,
+                    cur.0,
+                    mid,
+                    None,
+                    ROOT_BISECTIONS,
+                ));
             }
             prev = cur;
         }
@@ -259,15 +260,7 @@ impl Problem {
     }
 }
 
-/// Minimum of a 2π-periodic function: a scan, then golden-section refinement
-/// in the best sample's neighbourhood. Returns `(argument in [0, 2π), value)`.
+/// Minimum of a 2π-periodic function of an angle: `(angle in [0, 2π), value)`.
 pub(crate) fn minimize_periodic(f: impl Fn(f64) -> f64) -> (f64, f64) {
-    let step = TAU / ANGLE_SCAN_STEPS as f64;
-    let best = (0..ANGLE_SCAN_STEPS)
-        .map(|k| k as f64 * step)
-        .map(|x| (x, f(x)))
-        .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-    let refined = golden_section_min(&f, best.0 - step, best.0 + step, ANGLE_TOL);
-    let out = if refined.1 < best.1 { refined } else { best };
-    (out.0.rem_euclid(TAU), out.1)
+    scan_golden_min(f, 0.0, TAU, ANGLE_SCAN_STEPS, ANGLE_TOL, Domain::Periodic)
 }

@@ -20,7 +20,7 @@ pub use segment::{Segment, SegmentError};
 pub use spec::{Distance, OrientationMode, PathSpec, RawPair, SAME_DISTANCE_REL_TOL, SAME_POSITION_REL_TOL};
 pub use timing::{ArcLength, Ease, Spacing};
 
-use crate::math::Frame;
+use crate::math::{Domain, Frame, scan_golden_min};
 use glam::DVec3;
 
 /// The path may not come closer to the object than this fraction of the
@@ -148,9 +148,14 @@ impl CameraPath {
                 // |e₁ × Y| is smooth; its minimum on the path must stay clear of 0.
                 for k in 0..path.segments.len() {
                     let n = path.segments.len() as f64;
-                    let (tau, s) = segment::minimize_on_unit_interval(|tau| {
-                        path.segments[k].position(tau).normalize().cross(DVec3::Y).length()
-                    });
+                    let (tau, s) = scan_golden_min(
+                        |tau| path.segments[k].position(tau).normalize().cross(DVec3::Y).length(),
+                        0.0,
+                        1.0,
+                        segment::SEGMENT_SCAN_SAMPLES,
+                        segment::SEGMENT_PARAMETER_TOL,
+                        Domain::Interval,
+                    );
                     if s < LEVEL_POLE_MARGIN_SIN {
                         return Err(PathError::LevelPole {
                             t: (k as f64 + tau) / n,

@@ -14,7 +14,7 @@
 //! The RMDF is the ERF of `B`, and `B/|B| = AQ/(|A₀| |A|²)` is a rational unit
 //! quaternion, so the orientation is exact at every `t`.
 
-use crate::math::{Bernstein, Frame, Quat, erf_spin, golden_section_min, norm_sq_poly, pcurve, solve_a_i_abar};
+use crate::math::{Bernstein, Domain, Frame, Quat, erf_spin, norm_sq_poly, pcurve, scan_golden_min, solve_a_i_abar};
 use glam::DVec3;
 
 /// `|b|` relative to `|A₀||A₂|` below which `b` is rounding noise of zero:
@@ -154,7 +154,14 @@ impl Segment {
     /// The closest approach to the object: `(t, |p(t)|)` minimising the
     /// quartic `|A(t)|²` on `[0, 1]`.
     pub fn closest_approach(&self) -> (f64, f64) {
-        minimize_on_unit_interval(|t| self.distance(t))
+        scan_golden_min(
+            |t| self.distance(t),
+            0.0,
+            1.0,
+            SEGMENT_SCAN_SAMPLES,
+            SEGMENT_PARAMETER_TOL,
+            Domain::Interval,
+        )
     }
 }
 
@@ -171,17 +178,8 @@ pub(crate) fn end_frame_quat(a0: Quat, a2: Quat) -> Quat {
     a2 * Quat::new(a1_sq, -(a0.conj() * a2).v.x, 0.0, 0.0)
 }
 
-/// Global minimum `(t, f(t))` of a smooth function with few extrema on
-/// `[0, 1]`: a dense scan, then golden-section refinement around the best
-/// sample. 256 samples resolve every extremum of a quartic.
-pub(crate) fn minimize_on_unit_interval(f: impl Fn(f64) -> f64) -> (f64, f64) {
-    const SAMPLES: usize = 256;
-    let step = 1.0 / SAMPLES as f64;
-    let best = (0..=SAMPLES)
-        .map(|i| i as f64 * step)
-        .map(|t| (t, f(t)))
-        .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-    let (lo, hi) = ((best.0 - step).max(0.0), (best.0 + step).min(1.0));
-    let refined = golden_section_min(&f, lo, hi, 1e-13);
-    if refined.1 < best.1 { refined } else { best }
-}
+/// Samples of [`scan_golden_min`] over a segment's `[0, 1]`: 256 resolve
+/// every extremum of a quartic.
+pub(crate) const SEGMENT_SCAN_SAMPLES: usize = 256;
+/// The refinement's tolerance in the segment's parameter.
+pub(crate) const SEGMENT_PARAMETER_TOL: f64 = 1e-13;

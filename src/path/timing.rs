@@ -5,6 +5,7 @@
 //! ([`Spacing::Uniform`]) or through the inverse arc length
 //! ([`Spacing::ConstantSpeed`]): `L(t) = u·L(1)`.
 
+use crate::math::newton_bisection;
 use std::f64::consts::PI;
 
 /// How frames are spread along the path.
@@ -60,6 +61,8 @@ const PANELS: usize = 64;
 const REL_QUADRATURE_TOL: f64 = 1e-13;
 /// Newton stops when `|L(t) − s|` is below this fraction of the length.
 const REL_INVERSE_TOL: f64 = 1e-12;
+/// It converges in a few steps; this bounds a pathological speed.
+const MAX_INVERSE_STEPS: usize = 100;
 
 impl<F: Fn(f64) -> f64> ArcLength<F> {
     pub fn new(speed: F) -> Self {
@@ -101,27 +104,17 @@ impl<F: Fn(f64) -> f64> ArcLength<F> {
         }
         // Bracket in the panel table, then Newton within it.
         let i = self.cumulative.partition_point(|&c| c <= s).clamp(1, PANELS) - 1;
-        let (mut lo, mut hi) = (i as f64 / PANELS as f64, (i + 1) as f64 / PANELS as f64);
-        let mut t = lo + (hi - lo) * (s - self.cumulative[i]) / (self.cumulative[i + 1] - self.cumulative[i]);
-        for _ in 0..100 {
-            let err = self.at(t) - s;
-            if err.abs() <= REL_INVERSE_TOL * total {
-                break;
-            }
-            if err > 0.0 {
-                hi = t
-            } else {
-                lo = t
-            }
-            let v = (self.speed)(t);
-            let newton = t - err / v;
-            t = if v > 0.0 && newton > lo && newton < hi {
-                newton
-            } else {
-                0.5 * (lo + hi)
-            };
-        }
-        t
+        let (lo, hi) = (i as f64 / PANELS as f64, (i + 1) as f64 / PANELS as f64);
+        let start = lo + (hi - lo) * (s - self.cumulative[i]) / (self.cumulative[i + 1] - self.cumulative[i]);
+        newton_bisection(
+            |t| self.at(t) - s,
+            Some(&self.speed),
+            (lo, self.cumulative[i] - s),
+            hi,
+            start,
+            Some(REL_INVERSE_TOL * total),
+            MAX_INVERSE_STEPS,
+        )
     }
 }
 
