@@ -76,6 +76,7 @@ pub mod batch;
 pub mod export;
 pub mod frame_files;
 pub mod image_roll;
+pub mod manifest;
 pub mod math;
 pub mod output;
 pub mod path;

@@ -10,7 +10,7 @@ use std::io::Write;
 
 /// One frame's camera. Camera axes: `+X` image right, `+Y` image up, looking
 /// along `−Z`; `world_from_camera` is row-major with those axes as columns.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct FramePose {
     pub frame: usize,
     /// Curve parameter in [0, 1].

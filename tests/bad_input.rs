@@ -733,6 +733,15 @@ const CASES: &[Case] = &[
         stderr: "error: d: no PNG frames\n",
     },
     Case {
+        name: "preview a folder whose manifest is not one",
+        files: &[("d/manifest.json", b"{\"frames\": []}")],
+        remove: &[],
+        args: &["preview", "d"],
+        env: &[],
+        code: 2,
+        stderr: "error: d/manifest.json: not a flyby manifest: missing field `flyby_version` at line 1 column 14\n",
+    },
+    Case {
         name: "preview both outputs to stdout",
         files: &[("d/x", b"x")],
         remove: &[],

@@ -3,6 +3,7 @@
 
 use super::ensure_parent;
 use anyhow::{Context, bail};
+use flyby::manifest::Manifest;
 use flyby::output::{write_atomically, write_named};
 use image::imageops::FilterType;
 use image::{Delay, Frame, RgbaImage};
@@ -45,7 +46,7 @@ const SHEET_MAX: usize = 48;
 
 /// A frame to show: its number when the manifest gives it, and its file.
 struct Shown {
-    frame: Option<u64>,
+    frame: Option<usize>,
     file: PathBuf,
 }
 
@@ -64,16 +65,11 @@ impl Shown {
 
 /// The frames of `dir`: those its manifest lists, by frame number, or
 /// without a manifest every PNG in natural name order.
-fn frames(dir: &Path, manifest: Option<&serde_json::Value>) -> anyhow::Result<Vec<Shown>> {
-    if let Some(listed) = manifest.and_then(|m| m["frames"].as_array()) {
+fn frames(dir: &Path, manifest: Option<&Manifest>) -> anyhow::Result<Vec<Shown>> {
+    if let Some(listed) = manifest.map(|m| &m.frames) {
         let mut shown = Vec::new();
         for f in listed {
-            let (Some(frame), Some(name)) = (f["frame"].as_u64(), f["file"].as_str()) else {
-                bail!(
-                    "{}: a frame without a frame number or file",
-                    dir.join("manifest.json").display()
-                );
-            };
+            let (frame, name) = (f.pose.frame, &f.file);
             let file = dir.join(name);
             if !file.is_file() {
                 bail!(
@@ -128,9 +124,13 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
     if args.gif.as_deref() == Some(Path::new("-")) && args.sheet.as_deref() == Some(Path::new("-")) {
         bail!("--gif - and --sheet -: only one of them can go to standard output");
     }
-    let manifest: Option<serde_json::Value> = std::fs::read(args.dir.join("manifest.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice(&b).ok());
+    // A manifest that is there must read: falling back to every PNG would
+    // hide a broken render folder.
+    let listed = args.dir.join("manifest.json");
+    let manifest = match listed.try_exists() {
+        Ok(true) => Some(Manifest::read(&listed)?),
+        _ => None,
+    };
     let shown = frames(&args.dir, manifest.as_ref())?;
     let files: Vec<&PathBuf> = shown.iter().map(|s| &s.file).collect();
     // The MP4 plays at the rate asked for; the GIF at most at GIF_MAX_FPS.
@@ -143,11 +143,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
         Some(f) => {
             bail!("--fps {f}: must be a number of frames per second above 0 and at most {GIF_MAX_FPS} (a GIF's limit)")
         }
-        None => manifest
-            .as_ref()
-            .and_then(|m| m["camera"]["fps"].as_f64())
-            .unwrap_or(24.0)
-            .min(max_fps),
+        None => manifest.as_ref().map_or(24.0, |m| m.camera.fps).min(max_fps),
     };
     let gif_fps = fps.min(GIF_MAX_FPS);
     if gif_fps < fps {

@@ -3,20 +3,16 @@
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env};
-use flyby::output::{
-    FrameEncoding, FrameFacts, ImageFormat, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically,
-    write_frame,
-};
-use flyby::path::CameraPath;
+use flyby::manifest::{FrameRecord, Manifest, MeshRecord};
+use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::path::CameraPose;
-use flyby::poses::{FramePose, PathSummary, frame_poses_of, summary};
+use flyby::poses::{FramePose, frame_poses_of};
 use flyby::render::camera::Intrinsics;
 use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::{FrameImage, RayCounts, Renderer};
-use flyby::scene::{Override, Scene};
+use flyby::scene::Scene;
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -171,44 +167,6 @@ fn threads_from_env(value: Option<&str>) -> anyhow::Result<usize> {
     }
 }
 
-/// The render manifest written beside the frames.
-#[derive(Serialize)]
-struct Manifest<'a> {
-    flyby_version: &'static str,
-    scene_file: String,
-    scene_text: &'a str,
-    /// The command line's overrides of scene keys, `key=value`, in the
-    /// order they apply (`scene_text` has them written in).
-    overrides: Vec<String>,
-    conventions: &'static flyby::poses::Conventions,
-    intrinsics: flyby::render::camera::Intrinsics,
-    mesh: MeshFacts,
-    camera: &'a flyby::scene::CameraSettings,
-    render: &'a flyby::render::RenderSettings,
-    format: ImageFormat,
-    path: PathSummary,
-    frames: Vec<ManifestFrame>,
-}
-
-#[derive(Serialize)]
-struct MeshFacts {
-    file: String,
-    triangles: usize,
-    bounding_radius: f32,
-    normals: &'static str,
-    /// How the OBJ file's coordinates map to the world.
-    placement: flyby::render::mesh::Placement,
-}
-
-#[derive(Serialize)]
-struct ManifestFrame {
-    file: String,
-    /// What produced the frame (see `flyby::batch`).
-    fingerprint: String,
-    #[serde(flatten)]
-    pose: FramePose,
-}
-
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // From the start: a signal during the mesh load or the BVH build stops
     // the run before its first frame, with a manifest.
@@ -274,7 +232,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let radius = mesh.bounding_radius();
     warn_inside_bounding_sphere(selected.iter().map(|&f| pose_of(f)), radius);
 
-    let facts = MeshFacts {
+    let facts = MeshRecord {
         file: scene.mesh.path.display().to_string(),
         triangles: mesh.indices.len(),
         bounding_radius: radius,
@@ -358,10 +316,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let interrupted = done.len() < todo.len();
     // The manifest lists what is on disk: kept frames and those just written.
     let skipped: std::collections::HashSet<usize> = todo[done.len()..].iter().copied().collect();
-    let rendered: Vec<ManifestFrame> = mine
+    let rendered: Vec<FrameRecord> = mine
         .iter()
         .filter(|f| !skipped.contains(f))
-        .map(|&frame| ManifestFrame {
+        .map(|&frame| FrameRecord {
             file: output.file_name(frame),
             fingerprint: fingerprints.frame(frame),
             pose: pose_of(frame).clone(),
@@ -370,7 +328,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let wall = start.elapsed();
     progress.finish();
 
-    write_manifest(&scene, &path, &overrides, &output, shard, facts, rendered)?;
+    let manifest = Manifest::new(
+        &scene,
+        &path,
+        super::override_texts(&overrides),
+        output.format,
+        facts,
+        rendered,
+    );
+    write_bytes_atomically(&output.directory.join(Manifest::file_name(shard)), &manifest.to_json())?;
     report(
         &args,
         &scene,
@@ -402,45 +368,6 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// Write the run's manifest beside its frames (one per shard).
-fn write_manifest(
-    scene: &Scene,
-    path: &CameraPath,
-    overrides: &[Override],
-    output: &OutputSettings,
-    shard: Shard,
-    mesh: MeshFacts,
-    frames: Vec<ManifestFrame>,
-) -> anyhow::Result<()> {
-    let cam = &scene.camera;
-    let manifest = Manifest {
-        flyby_version: env!("CARGO_PKG_VERSION"),
-        // Absolute, so that `verify` finds it from any folder.
-        scene_file: std::fs::canonicalize(&scene.file)
-            .unwrap_or_else(|_| scene.file.clone())
-            .display()
-            .to_string(),
-        scene_text: &scene.text,
-        overrides: super::override_texts(overrides),
-        conventions: &flyby::poses::CONVENTIONS,
-        intrinsics: Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height),
-        mesh,
-        camera: cam,
-        render: &scene.render,
-        format: output.format,
-        path: summary(scene, path),
-        frames,
-    };
-    let manifest_name = if shard == Shard::WHOLE {
-        "manifest.json".to_string()
-    } else {
-        format!("manifest.shard-{}-of-{}.json", shard.index, shard.count)
-    };
-    write_bytes_atomically(
-        &output.directory.join(manifest_name),
-        &serde_json::to_vec_pretty(&manifest)?,
-    )
-}
-
 /// What a run did, for its report.
 struct Tally {
     rendered: usize,

@@ -6,7 +6,7 @@ use super::render::compress_ranges;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::batch::{FrameState, check_frame};
-use flyby::output::ImageFormat;
+use flyby::manifest::Manifest;
 use flyby::output::write_bytes_atomically;
 use flyby::scene::Override;
 use rayon::prelude::*;
@@ -46,33 +46,17 @@ struct Report {
 }
 
 /// The manifests in `dir`: `manifest.json` and the shards'.
-fn manifests(dir: &Path) -> anyhow::Result<Vec<(PathBuf, serde_json::Value)>> {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)
-        .with_context(|| format!("{}: cannot list the folder", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n == "manifest.json" || (n.starts_with("manifest.shard-") && n.ends_with(".json")))
-        })
-        .collect();
-    found.sort();
-    found
-        .into_iter()
-        .map(|p| {
-            let text = std::fs::read(&p).with_context(|| format!("{}: cannot read", p.display()))?;
-            let v = serde_json::from_slice(&text).with_context(|| format!("{}: not a flyby manifest", p.display()))?;
-            Ok((p, v))
-        })
-        .collect()
+fn manifests(dir: &Path) -> anyhow::Result<Vec<Manifest>> {
+    let found = Manifest::find(dir).with_context(|| format!("{}: cannot list the folder", dir.display()))?;
+    Ok(found.iter().map(|p| Manifest::read(p)).collect::<Result<_, _>>()?)
 }
 
 pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let found = manifests(&args.dir)?;
-    let first = found.first().map(|m| &m.1);
+    let first = found.first();
     let scene_file = match (&args.scene, first) {
         (Some(s), _) => s.clone(),
-        (None, Some(m)) => PathBuf::from(m["scene_file"].as_str().context("the manifest names no scene_file")?),
+        (None, Some(m)) => m.scene_file.clone(),
         (None, None) => bail!(
             "{}: no manifest.json or manifest.shard-*.json; give the scene with --scene",
             args.dir.display()
@@ -80,10 +64,9 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     };
     let mut overrides = args.overrides.list()?;
     if overrides.is_empty()
-        && let Some(recorded) = first.and_then(|m| m["overrides"].as_array())
+        && let Some(m) = first
     {
-        for v in recorded {
-            let text = v.as_str().context("the manifest's overrides are not strings")?;
+        for text in &m.overrides {
             overrides.push(
                 Override::parse(text, format!("the manifest's override {text}"))
                     .with_context(|| format!("the manifest's override {text:?} is not KEY=VALUE"))?,
@@ -91,11 +74,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let (scene, _) = load_scene(&scene_file, &overrides)?;
-    let format = match first.and_then(|m| m["format"].as_str()) {
-        Some("exr") => ImageFormat::Exr,
-        Some("png") | None => scene.output.format,
-        Some(other) => bail!("the manifest's format {other:?} is not png or exr"),
-    };
+    let format = first.map_or(scene.output.format, |m| m.format);
     let mut output = scene.output.clone();
     output.format = format;
     let fingerprints = scene_fingerprints(&scene, format)?;
@@ -112,20 +91,13 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let ok = missing.is_empty() && stale.is_empty() && corrupt.is_empty();
 
     // Every frame is there: merge the manifests' frame lists into manifest.json.
-    let merged_manifest = if ok && !found.is_empty() {
-        let mut merged = found[0].1.clone();
-        let mut frames: Vec<serde_json::Value> = found
-            .iter()
-            .flat_map(|(_, m)| m["frames"].as_array().cloned().unwrap_or_default())
-            .collect();
-        frames.sort_by_key(|f| f["frame"].as_u64());
-        frames.dedup_by_key(|f| f["frame"].as_u64());
-        merged["frames"] = serde_json::Value::Array(frames);
-        let target = args.dir.join("manifest.json");
-        write_bytes_atomically(&target, &serde_json::to_vec_pretty(&merged)?)?;
-        Some(target.display().to_string())
-    } else {
-        None
+    let merged_manifest = match found.split_first() {
+        Some((head, rest)) if ok => {
+            let target = args.dir.join("manifest.json");
+            write_bytes_atomically(&target, &head.merged(rest).to_json())?;
+            Some(target.display().to_string())
+        }
+        _ => None,
     };
     let report = Report {
         dir: args.dir.display().to_string(),

@@ -1,0 +1,257 @@
+//! The render manifest, `manifest.json` (or `manifest.shard-I-of-N.json`
+//! for a shard): what a render writes beside its frames, and what `verify`
+//! (to find the scene, check the frames and merge shards) and `preview`
+//! (for the frames' order and rate) read back.
+//!
+//! The fields flyby acts on are typed; the records of what produced the
+//! frames (conventions, intrinsics, mesh, render settings, path summary,
+//! the rest of the camera) are written from their types and carried
+//! through a merge as JSON, for people and other tools.
+
+use crate::batch::Shard;
+use crate::output::ImageFormat;
+use crate::path::CameraPath;
+use crate::poses::{CONVENTIONS, FramePose, summary};
+use crate::render::camera::Intrinsics;
+use crate::render::mesh::Placement;
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+use std::path::{Path, PathBuf};
+
+/// A render's manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The flyby version that rendered.
+    pub flyby_version: String,
+    /// The scene file, absolute where it could be resolved.
+    pub scene_file: PathBuf,
+    /// The scene's text with the overrides written in.
+    pub scene_text: String,
+    /// The command line's overrides of scene keys, `key=value`, in the
+    /// order they apply.
+    #[serde(default)]
+    pub overrides: Vec<String>,
+    /// Conventions, intrinsics, mesh, render settings and path summary.
+    #[serde(flatten)]
+    pub records: Map<String, Value>,
+    /// The camera settings.
+    pub camera: CameraRecord,
+    /// The frames' file format.
+    pub format: ImageFormat,
+    /// The frames on disk, in frame order.
+    pub frames: Vec<FrameRecord>,
+}
+
+/// The manifest's camera: its rate typed, the other settings as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CameraRecord {
+    /// Frames per second.
+    pub fps: f64,
+    /// The other camera settings.
+    #[serde(flatten)]
+    pub rest: Map<String, Value>,
+}
+
+/// One frame of a manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameRecord {
+    /// The frame's file name in the output folder.
+    pub file: String,
+    /// What produced the frame (see [`crate::batch`]).
+    pub fingerprint: String,
+    /// Its camera.
+    #[serde(flatten)]
+    pub pose: FramePose,
+}
+
+/// The mesh as rendered.
+#[derive(Clone, Debug, Serialize)]
+pub struct MeshRecord {
+    /// The OBJ file.
+    pub file: String,
+    /// Triangles rendered.
+    pub triangles: usize,
+    /// The largest distance of a vertex from the origin, after placement.
+    pub bounding_radius: f32,
+    /// Whether normals came from the file or were computed.
+    pub normals: &'static str,
+    /// How the OBJ file's coordinates map to the world.
+    pub placement: Placement,
+}
+
+/// Why a manifest cannot be read. The causes are part of the message, not
+/// a `source`, so that a chain of errors does not print them twice.
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    /// The file cannot be read.
+    #[error("{}: cannot read: {cause}", file.display())]
+    Read {
+        /// The manifest.
+        file: PathBuf,
+        /// Why.
+        cause: std::io::Error,
+    },
+    /// The file is not a manifest.
+    #[error("{}: not a flyby manifest: {cause}", file.display())]
+    Parse {
+        /// The manifest.
+        file: PathBuf,
+        /// Why.
+        cause: serde_json::Error,
+    },
+}
+
+impl Manifest {
+    /// The manifest of a render of `scene` along `path`, listing `frames`.
+    pub fn new(
+        scene: &Scene,
+        path: &CameraPath,
+        overrides: Vec<String>,
+        format: ImageFormat,
+        mesh: MeshRecord,
+        frames: Vec<FrameRecord>,
+    ) -> Manifest {
+        let mut records = Map::new();
+        records.insert("conventions".into(), record(&CONVENTIONS));
+        let cam = &scene.camera;
+        let intrinsics = Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height);
+        records.insert("intrinsics".into(), record(&intrinsics));
+        records.insert("mesh".into(), record(&mesh));
+        records.insert("render".into(), record(&scene.render));
+        records.insert("path".into(), record(&summary(scene, path)));
+        let Value::Object(mut rest) = record(cam) else {
+            unreachable!("camera settings serialise as a table")
+        };
+        rest.remove("fps");
+        Manifest {
+            flyby_version: env!("CARGO_PKG_VERSION").to_string(),
+            // Absolute, so that `verify` finds it from any folder.
+            scene_file: std::fs::canonicalize(&scene.file).unwrap_or_else(|_| scene.file.clone()),
+            scene_text: scene.text.clone(),
+            overrides,
+            records,
+            camera: CameraRecord { fps: cam.fps, rest },
+            format,
+            frames,
+        }
+    }
+
+    /// The manifest's file name for a shard of a render.
+    pub fn file_name(shard: Shard) -> String {
+        if shard == Shard::WHOLE {
+            "manifest.json".to_string()
+        } else {
+            format!("manifest.shard-{}-of-{}.json", shard.index, shard.count)
+        }
+    }
+
+    /// Whether `name` is a manifest's file name (the whole run's or a shard's).
+    pub fn is_file_name(name: &str) -> bool {
+        name == "manifest.json" || (name.starts_with("manifest.shard-") && name.ends_with(".json"))
+    }
+
+    /// Read a manifest.
+    pub fn read(file: &Path) -> Result<Manifest, ManifestError> {
+        let bytes = std::fs::read(file).map_err(|cause| ManifestError::Read {
+            file: file.to_path_buf(),
+            cause,
+        })?;
+        serde_json::from_slice(&bytes).map_err(|cause| ManifestError::Parse {
+            file: file.to_path_buf(),
+            cause,
+        })
+    }
+
+    /// The manifests in `dir` (the whole run's and the shards'), by name.
+    pub fn find(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+        let mut found: Vec<PathBuf> = std::fs::read_dir(dir)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(Manifest::is_file_name)
+            })
+            .collect();
+        found.sort();
+        Ok(found)
+    }
+
+    /// The JSON text, as written.
+    pub fn to_json(&self) -> Vec<u8> {
+        serde_json::to_vec_pretty(self).expect("a manifest serialises")
+    }
+
+    /// `self` with the frames of `others` too: one entry per frame, in frame
+    /// order (the first listed wins).
+    pub fn merged<'a>(&self, others: impl IntoIterator<Item = &'a Manifest>) -> Manifest {
+        let mut frames: Vec<FrameRecord> = self.frames.clone();
+        frames.extend(others.into_iter().flat_map(|m| m.frames.iter().cloned()));
+        frames.sort_by_key(|f| f.pose.frame);
+        frames.dedup_by_key(|f| f.pose.frame);
+        Manifest { frames, ..self.clone() }
+    }
+}
+
+/// A record as JSON.
+fn record(v: &impl Serialize) -> Value {
+    serde_json::to_value(v).expect("manifest records serialise")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::poses::frame_poses_of;
+
+    fn manifest(frames: &[usize]) -> Manifest {
+        let text = "[mesh]\npath = \"m.obj\"\n[camera]\nframes = 6\nfps = 12\n[[camera.keyframe]]\nposition = [4, 1, 0]\n[[camera.keyframe]]\nposition = [0, 1, 4]\n";
+        let (scene, path) = Scene::parse(Path::new("s.toml"), text.to_string()).unwrap();
+        let poses = frame_poses_of(&scene, &path, 0..6);
+        let mesh = MeshRecord {
+            file: "m.obj".into(),
+            triangles: 4,
+            bounding_radius: 1.0,
+            normals: "computed (area-weighted)",
+            placement: Placement::IDENTITY,
+        };
+        let records = frames
+            .iter()
+            .map(|&f| FrameRecord {
+                file: format!("f_{f}.png"),
+                fingerprint: format!("fp{f}"),
+                pose: poses[f].clone(),
+            })
+            .collect();
+        Manifest::new(&scene, &path, vec!["render.samples=2".into()], ImageFormat::Png, mesh, records)
+    }
+
+    #[test]
+    fn a_manifest_reads_back_as_written() {
+        let m = manifest(&[0, 2, 4]);
+        let text = m.to_json();
+        let back: Manifest = serde_json::from_slice(&text).unwrap();
+        assert_eq!(back, m);
+        assert_eq!(back.camera.fps, 12.0);
+        assert_eq!(back.camera.rest["frames"], 6);
+        let v: Value = serde_json::from_slice(&text).unwrap();
+        for key in ["conventions", "intrinsics", "mesh", "render", "path", "camera", "format", "frames"] {
+            assert!(v.get(key).is_some(), "{key}");
+        }
+        assert_eq!(v["frames"][1]["frame"], 2);
+        assert_eq!(v["frames"][1]["file"], "f_2.png");
+    }
+
+    #[test]
+    fn shards_merge_into_one_list_in_frame_order() {
+        let (a, b) = (manifest(&[0, 3]), manifest(&[1, 3, 5]));
+        let merged = a.merged([&b]);
+        let frames: Vec<usize> = merged.frames.iter().map(|f| f.pose.frame).collect();
+        assert_eq!(frames, [0, 1, 3, 5]);
+        assert_eq!(Manifest { frames: vec![], ..merged }, Manifest { frames: vec![], ..a });
+        assert_eq!(Manifest::file_name(Shard::WHOLE), "manifest.json");
+        let shard = Shard { index: 2, count: 4 };
+        assert_eq!(Manifest::file_name(shard), "manifest.shard-2-of-4.json");
+        assert!(Manifest::is_file_name(&Manifest::file_name(shard)));
+        assert!(!Manifest::is_file_name("poses.json"));
+    }
+}
