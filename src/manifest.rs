@@ -222,7 +222,14 @@ mod tests {
                 pose: poses[f].clone(),
             })
             .collect();
-        Manifest::new(&scene, &path, vec!["render.samples=2".into()], ImageFormat::Png, mesh, records)
+        Manifest::new(
+            &scene,
+            &path,
+            vec!["render.samples=2".into()],
+            ImageFormat::Png,
+            mesh,
+            records,
+        )
     }
 
     #[test]
@@ -234,7 +241,16 @@ mod tests {
         assert_eq!(back.camera.fps, 12.0);
         assert_eq!(back.camera.rest["frames"], 6);
         let v: Value = serde_json::from_slice(&text).unwrap();
-        for key in ["conventions", "intrinsics", "mesh", "render", "path", "camera", "format", "frames"] {
+        for key in [
+            "conventions",
+            "intrinsics",
+            "mesh",
+            "render",
+            "path",
+            "camera",
+            "format",
+            "frames",
+        ] {
             assert!(v.get(key).is_some(), "{key}");
         }
         assert_eq!(v["frames"][1]["frame"], 2);
@@ -247,7 +263,13 @@ mod tests {
         let merged = a.merged([&b]);
         let frames: Vec<usize> = merged.frames.iter().map(|f| f.pose.frame).collect();
         assert_eq!(frames, [0, 1, 3, 5]);
-        assert_eq!(Manifest { frames: vec![], ..merged }, Manifest { frames: vec![], ..a });
+        assert_eq!(
+            Manifest {
+                frames: vec![],
+                ..merged
+            },
+            Manifest { frames: vec![], ..a }
+        );
         assert_eq!(Manifest::file_name(Shard::WHOLE), "manifest.json");
         let shard = Shard { index: 2, count: 4 };
         assert_eq!(Manifest::file_name(shard), "manifest.shard-2-of-4.json");

@@ -1,9 +1,10 @@
 //! Per-frame camera poses: what `flyby path` exports and the render manifest
 //! records.
 
-use crate::path::{CameraPath, Junction, OrbitDeviation, OrientationMode};
+use crate::path::{CameraPath, CameraPose, Junction, OrbitDeviation, OrientationMode};
 use crate::render::camera::Intrinsics;
 use crate::render::mesh::Placement;
+use crate::roll::PoseSample;
 use crate::scene::Scene;
 use serde::Serialize;
 use std::io::Write;
@@ -79,27 +80,73 @@ pub fn frame_poses(scene: &Scene, path: &CameraPath) -> Vec<FramePose> {
 
 /// The poses of the frames in `range`, at a cost that follows the range.
 pub fn frame_poses_of(scene: &Scene, path: &CameraPath, range: std::ops::Range<usize>) -> Vec<FramePose> {
+    let fps = scene.camera.fps;
+    frame_samples_of(scene, path, range)
+        .iter()
+        .map(|s| FramePose::new(s, fps))
+        .collect()
+}
+
+/// A frame's camera as the program uses it; [`FramePose`] is its exported
+/// form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameSample {
+    /// The frame number.
+    pub frame: usize,
+    /// Curve parameter in [0, 1].
+    pub t: f64,
+    /// The camera.
+    pub pose: CameraPose,
+    /// The camera frame's analytic spin about the view axis, radians per unit t.
+    pub omega1: f64,
+    /// The same for the Euler–Rodrigues frame.
+    pub omega1_erf: f64,
+}
+
+/// The cameras of the frames in `range`, at a cost that follows the range.
+pub fn frame_samples_of(scene: &Scene, path: &CameraPath, range: std::ops::Range<usize>) -> Vec<FrameSample> {
     let cam = &scene.camera;
     let ts = path.frame_params_of(cam.frames, range.clone(), cam.spacing, cam.ease);
     range
         .zip(ts)
-        .map(|(frame, t)| {
-            let pose = path.pose(t);
-            let m = pose.world_from_camera();
-            let q = pose.orientation;
-            FramePose {
-                frame,
-                t,
-                time_s: frame as f64 / cam.fps,
-                position: pose.position.to_array(),
-                orientation: [q.w, q.x, q.y, q.z],
-                world_from_camera: [0, 1, 2].map(|r| m.row(r).to_array()),
-                distance: pose.position.length(),
-                omega1: path.spin(t),
-                omega1_erf: path.erf_spin(t),
-            }
+        .map(|(frame, t)| FrameSample {
+            frame,
+            t,
+            pose: path.pose(t),
+            omega1: path.spin(t),
+            omega1_erf: path.erf_spin(t),
         })
         .collect()
+}
+
+impl FramePose {
+    /// The exported form of a frame's camera, at `fps` frames per second.
+    pub fn new(s: &FrameSample, fps: f64) -> FramePose {
+        let m = s.pose.world_from_camera();
+        let q = s.pose.orientation;
+        FramePose {
+            frame: s.frame,
+            t: s.t,
+            time_s: s.frame as f64 / fps,
+            position: s.pose.position.to_array(),
+            orientation: [q.w, q.x, q.y, q.z],
+            world_from_camera: [0, 1, 2].map(|r| m.row(r).to_array()),
+            distance: s.pose.position.length(),
+            omega1: s.omega1,
+            omega1_erf: s.omega1_erf,
+        }
+    }
+}
+
+impl From<&FrameSample> for PoseSample {
+    fn from(s: &FrameSample) -> PoseSample {
+        PoseSample {
+            frame: s.frame,
+            position: s.pose.position,
+            orientation: s.pose.orientation,
+            omega1: Some(s.omega1),
+        }
+    }
 }
 
 pub fn summary(scene: &Scene, path: &CameraPath) -> PathSummary {

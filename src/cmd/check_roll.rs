@@ -6,9 +6,8 @@ use anyhow::{Context, bail};
 use flyby::frame_files;
 use flyby::image_roll::{GrayFrame, Prepared};
 use flyby::pose_file;
-use flyby::poses::frame_poses;
+use flyby::poses::frame_samples_of;
 use flyby::roll::{self, FrameRoll, PoseSample, RollSummary, Thresholds, Violation};
-use glam::{DQuat, DVec3};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -84,20 +83,11 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
         let (source, poses) = match args.input.extension().and_then(|e| e.to_str()) {
             Some("toml") => {
                 let (scene, path) = load_scene(&args.input, &overrides)?;
-                let poses = frame_poses(&scene, &path)
-                    .into_iter()
-                    .map(|p| PoseSample {
-                        frame: p.frame,
-                        position: DVec3::from_array(p.position),
-                        orientation: DQuat::from_xyzw(
-                            p.orientation[1],
-                            p.orientation[2],
-                            p.orientation[3],
-                            p.orientation[0],
-                        ),
-                        omega1: Some(p.omega1),
-                    })
-                    .collect::<Vec<_>>();
+                let frames = scene.camera.frames;
+                let poses: Vec<PoseSample> = frame_samples_of(&scene, &path, 0..frames)
+                    .iter()
+                    .map(PoseSample::from)
+                    .collect();
                 ("scene", poses)
             }
             _ => ("poses", pose_file::read(&args.input, args.convention.into())?),

@@ -4,7 +4,7 @@
 use super::ensure_parent;
 use anyhow::{Context, bail};
 use flyby::manifest::Manifest;
-use flyby::output::{write_atomically, write_named};
+use flyby::output::{WriteCause, write_atomically, write_named};
 use image::imageops::FilterType;
 use image::{Delay, Frame, RgbaImage};
 use std::io::Write;
@@ -221,7 +221,9 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
         ordinal(step)
     );
     if let Some((target, version)) = ffmpeg {
-        write_atomically(target, |tmp| encode_mp4(tmp, &images, fps))?;
+        write_atomically(target, |tmp| {
+            encode_mp4(tmp, &images, fps).map_err(|e| WriteCause::Writer(format!("{e:#}").into()))
+        })?;
         eprintln!(
             "wrote {} ({} frames, {fps} fps, {version})",
             target.display(),

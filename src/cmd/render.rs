@@ -6,7 +6,7 @@ use flyby::batch::{FrameState, JournalEntry, Shard, ShardError, check_frame, jou
 use flyby::manifest::{FrameRecord, Manifest, MeshRecord};
 use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::path::CameraPose;
-use flyby::poses::{FramePose, frame_poses_of};
+use flyby::poses::{FramePose, FrameSample, frame_samples_of};
 use flyby::render::camera::Intrinsics;
 use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::{FrameImage, RayCounts, Renderer};
@@ -227,10 +227,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         mine.clone()
     };
 
-    let range_poses = frame_poses_of(&scene, &path, range.clone());
-    let pose_of = |frame: usize| &range_poses[frame - range.start];
+    let range_samples = frame_samples_of(&scene, &path, range.clone());
+    let sample_of = |frame: usize| &range_samples[frame - range.start];
     let radius = mesh.bounding_radius();
-    warn_inside_bounding_sphere(selected.iter().map(|&f| pose_of(f)), radius);
+    warn_inside_bounding_sphere(selected.iter().map(|&f| sample_of(f)), radius);
 
     let facts = MeshRecord {
         file: scene.mesh.path.display().to_string(),
@@ -286,7 +286,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         if stop.load(Ordering::SeqCst) != 0 {
             break;
         }
-        let pose = path.pose(pose_of(frame).t);
+        let pose = sample_of(frame).pose;
         let (image, counts) = pool.install(|| renderer.render(frame, pose));
         rays += counts;
         if send
@@ -322,7 +322,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         .map(|&frame| FrameRecord {
             file: output.file_name(frame),
             fingerprint: fingerprints.frame(frame),
-            pose: pose_of(frame).clone(),
+            pose: FramePose::new(sample_of(frame), cam.fps),
         })
         .collect();
     let wall = start.elapsed();
@@ -468,10 +468,10 @@ fn total_rays(r: &RayCounts) -> f64 {
 }
 
 /// Warn, naming the frames, where the camera is inside the mesh's bounding sphere.
-fn warn_inside_bounding_sphere<'a>(poses: impl Iterator<Item = &'a FramePose>, radius: f32) {
-    let inside: Vec<usize> = poses
-        .filter(|p| p.distance < f64::from(radius))
-        .map(|p| p.frame)
+fn warn_inside_bounding_sphere<'a>(samples: impl Iterator<Item = &'a FrameSample>, radius: f32) {
+    let inside: Vec<usize> = samples
+        .filter(|s| s.pose.position.length() < f64::from(radius))
+        .map(|s| s.frame)
         .collect();
     if inside.is_empty() {
         return;

@@ -28,7 +28,7 @@
 //! (`fieldOfViewHorizontal`, `fieldOfViewVertical`, in degrees), and the
 //! frame's fingerprint.
 
-use super::FINGERPRINT_KEY;
+use super::{FINGERPRINT_KEY, ReadError};
 use crate::render::FrameImage;
 use crate::render::MAX_IMAGE_SIDE;
 use exr::prelude::*;
@@ -87,17 +87,24 @@ pub const MAX_BLOCK_BYTES: usize = 32768 * 16 * 32 * 4;
 /// Refuse an EXR whose header claims more than a frame can be: a side
 /// beyond [`MAX_IMAGE_SIDE`] or a block beyond [`MAX_BLOCK_BYTES`]. Reads
 /// the header only (the stream is left after it).
-pub fn check_header(input: impl std::io::Read + std::io::Seek) -> anyhow::Result<exr::meta::MetaData> {
+pub fn check_header(input: impl std::io::Read + std::io::Seek) -> std::result::Result<exr::meta::MetaData, ReadError> {
     let meta = exr::meta::MetaData::read_from_buffered(input, false)?;
     let side = MAX_IMAGE_SIDE as usize;
     for header in &meta.headers {
         let (w, h) = (header.layer_size.x(), header.layer_size.y());
         if w > side || h > side {
-            anyhow::bail!("{w}×{h} pixels: larger than the {side}×{side} flyby reads");
+            return Err(ReadError::TooLarge {
+                width: w,
+                height: h,
+                side,
+            });
         }
         let block = header.max_block_byte_size();
         if block > MAX_BLOCK_BYTES {
-            anyhow::bail!("blocks of {block} bytes, more than the {MAX_BLOCK_BYTES} flyby reads");
+            return Err(ReadError::BlockTooLarge {
+                block,
+                max: MAX_BLOCK_BYTES,
+            });
         }
     }
     Ok(meta)
@@ -125,7 +132,7 @@ pub(super) fn write(
     compression: ExrCompression,
     facts: &FrameFacts,
     fingerprint: &str,
-) -> anyhow::Result<()> {
+) -> exr::error::UnitResult {
     let (w, h) = (image.width as usize, image.height as usize);
     let n = w * h;
     let no_passes;
@@ -189,6 +196,5 @@ pub(super) fn write(
         blue: Vec2(0.15, 0.06),
         white: Vec2(0.3127, 0.3290),
     });
-    exr.write().non_parallel().to_file(path)?;
-    Ok(())
+    exr.write().non_parallel().to_file(path)
 }

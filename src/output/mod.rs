@@ -9,10 +9,12 @@
 //! leftovers that no live process will finish: those of a process of this
 //! host that has ended, and any older than [`STALE_TEMPORARY_AGE`].
 
+mod error;
 pub mod exr_frame;
 pub mod png_frame;
 pub mod view;
 
+pub use error::{ReadError, WriteCause, WriteError};
 pub use exr_frame::{ExrCompression, FrameFacts};
 pub use png_frame::{PngStyle, png_bytes};
 pub use view::{ViewTransform, srgb_encode, srgb8};
@@ -113,15 +115,17 @@ fn landing(path: &Path) -> PathBuf {
 /// removed and `path` is untouched. A symbolic link is followed and its
 /// target replaced. Anything that is not a regular file (a device such as
 /// `/dev/null`, a FIFO) is written directly, never replaced.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> anyhow::Result<()>) -> anyhow::Result<()> {
-    use anyhow::Context;
+pub fn write_atomically<E: Into<WriteCause>>(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), WriteError> {
     let target = landing(path);
     let result = match std::fs::metadata(&target) {
-        Ok(m) if m.is_dir() => Err(anyhow::anyhow!("it is a directory")),
-        Ok(m) if !m.is_file() => write(&target),
+        Ok(m) if m.is_dir() => Err(WriteCause::IsDirectory),
+        Ok(m) if !m.is_file() => write(&target).map_err(Into::into),
         _ => {
             let tmp = temporary_name(&target);
-            let result = write(&tmp).and_then(|()| {
+            let result = write(&tmp).map_err(Into::into).and_then(|()| {
                 std::fs::File::open(&tmp)?.sync_all()?;
                 std::fs::rename(&tmp, &target)?;
                 Ok(())
@@ -132,12 +136,15 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> anyhow::Result
             result
         }
     };
-    result.with_context(|| format!("writing {}", path.display()))
+    result.map_err(|cause| WriteError {
+        path: path.to_path_buf(),
+        cause,
+    })
 }
 
 /// Write bytes atomically (see [`write_atomically`]).
-pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    write_atomically(path, |tmp| {
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    write_atomically(path, |tmp| -> std::io::Result<()> {
         let mut f = BufWriter::new(std::fs::File::create(tmp)?);
         f.write_all(bytes)?;
         f.flush()?;
@@ -147,12 +154,13 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 
 /// Write a file the user named: `-` is standard output, anything else is
 /// written as [`write_bytes_atomically`] does.
-pub fn write_named(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub fn write_named(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     if path.as_os_str() == "-" {
         let mut out = std::io::stdout().lock();
-        out.write_all(bytes)?;
-        out.flush()?;
-        Ok(())
+        out.write_all(bytes).and_then(|()| out.flush()).map_err(|e| WriteError {
+            path: path.to_path_buf(),
+            cause: e.into(),
+        })
     } else {
         write_bytes_atomically(path, bytes)
     }
@@ -242,9 +250,15 @@ pub fn write_frame(
     image: &FrameImage,
     facts: &FrameFacts,
     fingerprint: &str,
-) -> anyhow::Result<()> {
+) -> Result<(), WriteError> {
     match encoding.format {
-        ImageFormat::Png => write_bytes_atomically(path, &png_bytes(image, encoding.png, fingerprint)?),
+        ImageFormat::Png => {
+            let bytes = png_bytes(image, encoding.png, fingerprint).map_err(|e| WriteError {
+                path: path.to_path_buf(),
+                cause: e.into(),
+            })?;
+            write_bytes_atomically(path, &bytes)
+        }
         ImageFormat::Exr => write_atomically(path, |tmp| {
             exr_frame::write(tmp, image, encoding.exr_compression, facts, fingerprint)
         }),
@@ -253,7 +267,7 @@ pub fn write_frame(
 
 /// Decode a whole frame file and return the fingerprint it carries (`None`
 /// for an image without one). An error means that the file does not decode.
-pub fn read_fingerprint(path: &Path, format: ImageFormat) -> anyhow::Result<Option<String>> {
+pub fn read_fingerprint(path: &Path, format: ImageFormat) -> Result<Option<String>, ReadError> {
     read_fingerprint_from(std::io::BufReader::new(std::fs::File::open(path)?), format)
 }
 
@@ -261,7 +275,7 @@ pub fn read_fingerprint(path: &Path, format: ImageFormat) -> anyhow::Result<Opti
 pub fn read_fingerprint_from(
     input: impl std::io::BufRead + std::io::Seek,
     format: ImageFormat,
-) -> anyhow::Result<Option<String>> {
+) -> Result<Option<String>, ReadError> {
     match format {
         ImageFormat::Png => {
             let mut reader = png::Decoder::new(input).read_info()?;
@@ -283,10 +297,10 @@ pub fn read_fingerprint_from(
             let mut input = input;
             let meta = exr_frame::check_header(&mut input)?;
             let [header] = meta.headers.as_slice() else {
-                anyhow::bail!("{} layers; a flyby frame has one", meta.headers.len());
+                return Err(ReadError::Layers(meta.headers.len()));
             };
             if header.channels.list.len() > exr_frame::CHANNELS {
-                anyhow::bail!("{} channels: not a frame flyby writes", header.channels.list.len());
+                return Err(ReadError::Channels(header.channels.list.len()));
             }
             let fingerprint = match header.own_attributes.other.get(&Text::from(FINGERPRINT_KEY)) {
                 Some(exr::meta::attribute::AttributeValue::Text(t)) => t.to_string(),

@@ -37,7 +37,7 @@ impl PngStyle {
 /// premultiplied colour divided by the coverage, then through the view
 /// transform (as Blender does with a transparent film); the alpha stays linear. A straight colour
 /// above 1 (a bright, partly covered edge) clips, as in any integer PNG.
-pub fn png_bytes(image: &FrameImage, style: PngStyle, fingerprint: &str) -> anyhow::Result<Vec<u8>> {
+pub fn png_bytes(image: &FrameImage, style: PngStyle, fingerprint: &str) -> Result<Vec<u8>, png::EncodingError> {
     let max = if style.bits == 16 { 65535.0 } else { 255.0 };
     let quantize = |x: f32| (x * max + 0.5) as u16;
     let view = style.view;
