@@ -7,7 +7,7 @@
 //! exactly at the object and never spins about its view axis more than it
 //! must. [`render`] ray-traces each frame (obvhs BVH, rayon), [`output`]
 //! writes PNG or EXR files, [`batch`] shards, fingerprints and resumes runs,
-//! and [`roll`] (with [`pose_file`] and [`image_roll`]) checks the roll
+//! and [`roll`] (with [`poses::file`] and [`image_roll`]) checks the roll
 //! stability of poses and images.
 //!
 //! # Conventions
@@ -81,7 +81,6 @@ pub mod math;
 pub mod output;
 pub mod path;
 pub mod plot;
-pub mod pose_file;
 pub mod poses;
 pub mod render;
 pub mod roll;

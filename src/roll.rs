@@ -1,7 +1,7 @@
 //! Roll stability of a camera sequence: per frame, the spin about the view
 //! axis, the horizon tilt and the aim error, with a summary and thresholds.
 //! `flyby check-roll` prints it; the poses come from a scene, from a pose
-//! file ([`crate::pose_file`]) or, estimated, from the images
+//! file ([`crate::poses::file`]) or, estimated, from the images
 //! ([`crate::image_roll`]).
 //!
 //! Definitions (camera axes: +X right, +Y up, looking along −Z):

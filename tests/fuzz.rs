@@ -20,7 +20,7 @@ use flyby::output::ImageFormat;
 use flyby::output::{
     ExrCompression, FrameEncoding, FrameFacts, PngStyle, png_bytes, read_fingerprint_from, write_frame,
 };
-use flyby::pose_file::{self, Convention};
+use flyby::poses::file::{self as pose_file, Convention};
 use flyby::render::FrameImage;
 use flyby::render::accel::Accel;
 use flyby::render::mesh::Mesh;

@@ -5,7 +5,7 @@ use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
 use flyby::frame_files;
 use flyby::image_roll::{GrayFrame, Prepared};
-use flyby::pose_file;
+use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;
 use flyby::roll::{self, FrameRoll, PoseSample, RollSummary, Thresholds, Violation};
 use rayon::prelude::*;
@@ -90,7 +90,7 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
                     .collect();
                 ("scene", poses)
             }
-            _ => ("poses", pose_file::read(&args.input, args.convention.into())?),
+            _ => ("poses", read_pose_file(&args.input, args.convention.into())?),
         };
         (source, roll::from_poses(&poses), roll::net_roll(&poses))
     };

@@ -154,7 +154,7 @@ impl From<FormatFlag> for ImageFormat {
     }
 }
 
-/// `--convention`: the library's [`flyby::pose_file::Convention`] as the command line names it.
+/// `--convention`: the library's [`flyby::poses::file::Convention`] as the command line names it.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum ConventionFlag {
     /// +X right, +Y up, looking along −Z (flyby, glTF, OpenGL, Blender).
@@ -163,7 +163,7 @@ pub enum ConventionFlag {
     Cv,
 }
 
-impl From<ConventionFlag> for flyby::pose_file::Convention {
+impl From<ConventionFlag> for flyby::poses::file::Convention {
     fn from(c: ConventionFlag) -> Self {
         match c {
             ConventionFlag::Gl => Self::Gl,

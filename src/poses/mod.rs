@@ -7,7 +7,9 @@ use crate::render::mesh::Placement;
 use crate::roll::PoseSample;
 use crate::scene::Scene;
 use serde::Serialize;
-use std::io::Write;
+
+pub mod file;
+pub use file::{CSV_HEADER, Convention, PoseDocument, PoseFileCause, PoseFileError, column, write_csv};
 
 /// One frame's camera. Camera axes: `+X` image right, `+Y` image up, looking
 /// along `−Z`; `world_from_camera` is row-major with those axes as columns.
@@ -170,56 +172,6 @@ pub fn summary(scene: &Scene, path: &CameraPath) -> PathSummary {
         net_roll_deg: closed.then(|| path.net_roll().to_degrees()),
         orbit_deviation: scene.camera.orbit.map(|o| o.deviation(path)),
     }
-}
-
-/// The CSV header; one row per frame follows, in this column order. The
-/// columns a pose file reader looks for are named in [`column`].
-pub const CSV_HEADER: &str =
-    "frame,t,time_s,x,y,z,qw,qx,qy,qz,r00,r01,r02,r10,r11,r12,r20,r21,r22,distance,omega1,omega1_erf";
-
-/// The names of the CSV columns that carry a pose, as [`CSV_HEADER`] writes
-/// them and [`crate::pose_file`] reads them (in any order and case).
-pub mod column {
-    /// The frame number.
-    pub const FRAME: &str = "frame";
-    /// The camera position.
-    pub const POSITION: [&str; 3] = ["x", "y", "z"];
-    /// The world-from-camera rotation as a unit quaternion `w, x, y, z`.
-    pub const QUATERNION: [&str; 4] = ["qw", "qx", "qy", "qz"];
-    /// The same rotation as a row-major matrix.
-    pub const MATRIX: [&str; 9] = ["r00", "r01", "r02", "r10", "r11", "r12", "r20", "r21", "r22"];
-    /// The spin about the view axis.
-    pub const OMEGA1: &str = "omega1";
-}
-
-/// Write poses as CSV (numbers in Rust's shortest round-trip form).
-pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<()> {
-    writeln!(out, "{CSV_HEADER}")?;
-    for p in poses {
-        let mut row = vec![p.frame.to_string(), p.t.to_string(), p.time_s.to_string()];
-        row.extend(p.position.iter().map(f64::to_string));
-        row.extend(p.orientation.iter().map(f64::to_string));
-        row.extend(p.world_from_camera.iter().flatten().map(f64::to_string));
-        row.extend([p.distance, p.omega1, p.omega1_erf].iter().map(f64::to_string));
-        writeln!(out, "{}", row.join(","))?;
-    }
-    Ok(())
-}
-
-/// The JSON pose document: the poses and everything another tool needs to
-/// reproduce the camera (image and lens, timing, mesh placement, axes).
-#[derive(Serialize)]
-pub struct PoseDocument<'a> {
-    pub flyby_version: &'static str,
-    pub scene: String,
-    pub conventions: &'static Conventions,
-    pub camera: &'a crate::scene::CameraSettings,
-    /// Resolution, fields of view and pinhole intrinsics.
-    pub intrinsics: Intrinsics,
-    /// How the OBJ file's coordinates map to the world.
-    pub placement: Placement,
-    pub path: PathSummary,
-    pub poses: Vec<FramePose>,
 }
 
 /// The conventions of flyby's numbers, as data, for tools that read them.
