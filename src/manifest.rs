@@ -12,7 +12,6 @@ use crate::batch::Shard;
 use crate::output::ImageFormat;
 use crate::path::CameraPath;
 use crate::poses::{CONVENTIONS, FramePose, summary};
-use crate::render::camera::Intrinsics;
 use crate::render::mesh::Placement;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -115,8 +114,7 @@ impl Manifest {
         let mut records = Map::new();
         records.insert("conventions".into(), record(&CONVENTIONS));
         let cam = &scene.camera;
-        let intrinsics = Intrinsics::new(cam.fov_y, scene.render.width, scene.render.height);
-        records.insert("intrinsics".into(), record(&intrinsics));
+        records.insert("intrinsics".into(), record(&scene.intrinsics()));
         records.insert("mesh".into(), record(&mesh));
         records.insert("render".into(), record(&scene.render));
         records.insert("path".into(), record(&summary(scene, path)));

@@ -122,7 +122,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .collect();
         // The renderer takes the mesh and gives it back at the end, so that
         // the peak memory holds one copy, as a render's does.
-        let renderer = pool.install(|| Renderer::new(mesh, &settings, fov));
+        let renderer = pool.install(|| Renderer::new(mesh, settings.clone(), fov));
         let cam = renderer.camera(pose);
         let world = &renderer.world;
         let (w, h, spp) = (args.width, args.height, args.samples);

@@ -5,7 +5,6 @@ use anyhow::bail;
 use flyby::export::{Shot, gltf, usd};
 use flyby::output::write_named;
 use flyby::poses::frame_poses;
-use flyby::render::camera::Intrinsics;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -78,8 +77,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let (mesh, _) = load_mesh(&scene)?;
     let poses = frame_poses(&scene, &path);
     let r = &scene.render;
-    let intrinsics = Intrinsics::new(scene.camera.fov_y, r.width, r.height);
-    let shot = Shot::new(&stem, &poses, intrinsics, scene.camera.fps, &mesh, &r.lights);
+    let shot = Shot::new(&stem, &poses, scene.intrinsics(), scene.camera.fps, &mesh, &r.lights);
     for (target, format) in targets {
         let bytes = match format {
             Format::Glb => gltf::to_glb(&shot),

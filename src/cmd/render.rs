@@ -7,7 +7,6 @@ use flyby::manifest::{FrameRecord, Manifest, MeshRecord};
 use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
 use flyby::path::CameraPose;
 use flyby::poses::{FramePose, FrameSample, frame_samples_of};
-use flyby::render::camera::Intrinsics;
 use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::Scene;
@@ -243,7 +242,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         },
         placement,
     };
-    let mut renderer = pool.install(|| Renderer::new(mesh, &scene.render, cam.fov_y));
+    let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone(), cam.fov_y));
     // EXR frames carry the compositing passes; PNG frames need none.
     renderer.keep_passes(output.format.carries_passes());
 
@@ -445,7 +444,7 @@ fn shard_of(args: &RenderArgs) -> anyhow::Result<Shard> {
 /// What an EXR frame's header records of frame `frame`, seen from `pose`.
 fn frame_facts(renderer: &Renderer, scene: &Scene, frame: usize, pose: CameraPose) -> FrameFacts {
     let camera = renderer.camera(pose);
-    let intrinsics = Intrinsics::new(scene.camera.fov_y, scene.render.width, scene.render.height);
+    let intrinsics = scene.intrinsics();
     FrameFacts {
         frame,
         fps: scene.camera.fps,

@@ -2,7 +2,6 @@
 //! records.
 
 use crate::path::{CameraPath, CameraPose, Junction, OrbitDeviation, OrientationMode};
-use crate::render::camera::Intrinsics;
 use crate::render::mesh::Placement;
 use crate::roll::PoseSample;
 use crate::scene::Scene;
@@ -220,13 +219,12 @@ pub const CONVENTIONS: Conventions = Conventions {
 
 impl<'a> PoseDocument<'a> {
     pub fn new(scene: &'a Scene, path: &CameraPath, placement: Placement) -> Self {
-        let r = &scene.render;
         PoseDocument {
             flyby_version: env!("CARGO_PKG_VERSION"),
             scene: scene.file.display().to_string(),
             conventions: &CONVENTIONS,
             camera: &scene.camera,
-            intrinsics: Intrinsics::new(scene.camera.fov_y, r.width, r.height),
+            intrinsics: scene.intrinsics(),
             placement,
             path: summary(scene, path),
             poses: frame_poses(scene, path),

@@ -246,18 +246,21 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Build the BVH of `mesh` (once) for rendering with `settings`.
-    pub fn new(mesh: Mesh, settings: &RenderSettings, fov_y: f64) -> Renderer {
+    /// Build the BVH of `mesh` (once) for rendering with `settings` through
+    /// a pinhole of vertical field of view `fov_y` (radians), which belongs
+    /// to the camera rather than to the render settings.
+    pub fn new(mesh: Mesh, settings: RenderSettings, fov_y: f64) -> Renderer {
         release_free_memory();
         let (accel, build_time) = accel::Accel::build(mesh.triangles());
         release_free_memory();
+        let pattern = sampler::Cmj::new(settings.samples);
         let world = World::new(mesh, accel, settings);
         release_free_memory();
         Renderer {
             world,
             fov_y,
             build_time,
-            pattern: sampler::Cmj::new(settings.samples),
+            pattern,
             recycled_bins: std::sync::Mutex::new(None),
         }
     }

@@ -184,7 +184,7 @@ struct Surface {
 }
 
 impl World {
-    pub fn new(mesh: Mesh, accel: Accel, settings: &RenderSettings) -> World {
+    pub fn new(mesh: Mesh, accel: Accel, settings: RenderSettings) -> World {
         let radius = mesh.bounding_radius();
         let ground_y = settings.ground.then(|| mesh.bounds().0.y - GROUND_GAP_REL * radius);
         let sky = Vec3A::from(settings.sky);
@@ -205,7 +205,7 @@ impl World {
             accel,
             radius,
             ground_y,
-            settings: settings.clone(),
+            settings,
             passes: false,
         }
     }

@@ -18,6 +18,7 @@ pub use overrides::Override;
 use crate::output::OutputSettings;
 use crate::path::{CameraPath, Distance, Ease, Orbit, OrientationMode, PathSpec, Spacing};
 use crate::render::RenderSettings;
+use crate::render::camera::Intrinsics;
 use fields::Ctx;
 use file::SceneFile;
 use serde::Serialize;
@@ -76,6 +77,12 @@ pub const MAX_SAMPLES: i64 = 65536;
 pub const MAX_FRAMES: i64 = 1_000_000;
 
 impl Scene {
+    /// The pinhole of the scene's frames: the camera's field of view at the
+    /// render's size.
+    pub fn intrinsics(&self) -> Intrinsics {
+        Intrinsics::new(self.camera.fov_y, self.render.width, self.render.height)
+    }
+
     /// Read and validate a scene file, solving its camera path.
     pub fn load(file: &Path) -> Result<(Scene, CameraPath), SceneError> {
         let bytes =
