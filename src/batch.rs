@@ -26,11 +26,14 @@ use thiserror::Error;
 /// One shard of a frame sequence.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
+    /// This shard, from 0.
     pub index: usize,
+    /// How many shards share the sequence.
     pub count: usize,
 }
 
 impl Shard {
+    /// The whole sequence as one shard.
     pub const WHOLE: Shard = Shard { index: 0, count: 1 };
 
     /// Parse `I/N` (`0 ≤ I < N`).
@@ -43,6 +46,7 @@ impl Shard {
         Shard::new(index, count).ok_or(ShardError::Syntax)
     }
 
+    /// Shard `index` of `count`, if `index < count`.
     pub fn new(index: usize, count: usize) -> Option<Shard> {
         (count > 0 && index < count).then_some(Shard { index, count })
     }
@@ -98,20 +102,35 @@ pub const SHARD_INDEX_VARIABLES: [&str; 3] = ["FLYBY_SHARD_INDEX", "SLURM_ARRAY_
 /// Why a shard cannot be had.
 #[derive(Debug, Error, PartialEq, Eq)]
 pub enum ShardError {
+    /// Not `INDEX/COUNT`.
     #[error("expected INDEX/COUNT with 0 ≤ INDEX < COUNT, like 0/4")]
     Syntax,
+    /// An environment variable that is not a whole number.
     #[error("{name}={value:?} is not a whole number")]
-    NotANumber { name: &'static str, value: String },
+    NotANumber {
+        /// The variable.
+        name: &'static str,
+        /// Its value.
+        value: String,
+    },
+    /// No variable gives the shard index.
     #[error("none of FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX is set")]
     NoIndex,
     /// The index is known, the count given neither by the caller nor by
     /// `FLYBY_SHARD_COUNT`.
     #[error("{index_from} gives the shard index but nothing gives the shard count")]
-    NoCount { index_from: &'static str },
+    NoCount {
+        /// What gave the index.
+        index_from: &'static str,
+    },
+    /// An index not below the count.
     #[error("{index_from}={index} with a shard count of {count}: shard indices run from 0 to {}", count.saturating_sub(1))]
     OutOfRange {
+        /// What gave the index.
         index_from: &'static str,
+        /// The index.
         index: usize,
+        /// The count.
         count: usize,
     },
 }
@@ -157,6 +176,7 @@ pub enum FrameState {
     /// It decodes but carries another fingerprint or none: another frame,
     /// another scene or flyby version, or an image flyby did not write.
     Stale,
+    /// It carries its fingerprint: the frame is up to date.
     Ok,
 }
 
@@ -185,8 +205,11 @@ pub fn journal_name(shard: Shard) -> String {
 /// One journal line.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct JournalEntry {
+    /// The frame written.
     pub frame: usize,
+    /// Its file name.
     pub file: String,
+    /// The fingerprint it carries.
     pub fingerprint: String,
 }
 

@@ -21,7 +21,9 @@ use serde::Serialize;
 /// One camera of a sequence.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PoseSample {
+    /// The frame number.
     pub frame: usize,
+    /// Camera centre in world coordinates.
     pub position: DVec3,
     /// World-from-camera rotation.
     pub orientation: DQuat,
@@ -32,14 +34,17 @@ pub struct PoseSample {
 /// The roll measures of one frame (degrees).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FrameRoll {
+    /// The frame number.
     pub frame: usize,
     /// Twist from the previous frame (0 for the first).
     pub spin_deg: f64,
     /// The analytic `ω₁` where the source has it, radians per unit t.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub omega1: Option<f64>,
+    /// Horizon tilt: image right's angle to the horizontal plane (poses only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tilt_deg: Option<f64>,
+    /// Angle between the view direction and the direction to the object (poses only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub aim_error_deg: Option<f64>,
 }
@@ -47,18 +52,26 @@ pub struct FrameRoll {
 /// The whole sequence (degrees).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RollSummary {
+    /// How many frames.
     pub frames: usize,
+    /// The largest spin between consecutive frames.
     pub max_abs_spin_deg: f64,
+    /// The mean spin between consecutive frames.
     pub mean_abs_spin_deg: f64,
     /// The sum of the spins: the image's total turn.
     pub total_spin_deg: f64,
+    /// The largest horizon tilt.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_abs_tilt_deg: Option<f64>,
+    /// The mean horizon tilt.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mean_abs_tilt_deg: Option<f64>,
+    /// The largest aim error.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_aim_error_deg: Option<f64>,
+    /// Whether the last frame's camera is at the first one's position.
     pub closed: bool,
+    /// A closed loop's roll from the last frame to the first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub net_roll_deg: Option<f64>,
 }
@@ -66,17 +79,24 @@ pub struct RollSummary {
 /// Limits a sequence must stay within (degrees); `None` is not checked.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Thresholds {
+    /// The most spin between consecutive frames allowed.
     pub max_spin_deg: Option<f64>,
+    /// The most horizon tilt allowed.
     pub max_tilt_deg: Option<f64>,
+    /// The most aim error allowed.
     pub max_aim_deg: Option<f64>,
+    /// The most net roll of a closed loop allowed.
     pub max_net_roll_deg: Option<f64>,
 }
 
 /// A threshold a sequence exceeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Violation {
+    /// Which measure.
     pub measure: &'static str,
+    /// Its value.
     pub value_deg: f64,
+    /// The limit it broke.
     pub limit_deg: f64,
     /// The frame where it is worst (for per-frame measures).
     #[serde(skip_serializing_if = "Option::is_none")]

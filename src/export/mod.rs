@@ -34,15 +34,20 @@ const NEAR_FAR_RATIO: f64 = 1e-4;
 pub struct Shot<'a> {
     /// A name for the mesh node and the file's documentation.
     pub name: &'a str,
+    /// The camera of every frame.
     pub poses: &'a [FramePose],
+    /// The pinhole.
     pub intrinsics: Intrinsics,
+    /// Frames per second.
     pub fps: f64,
+    /// The scene's lights.
     pub lights: &'a [Light],
     /// The mesh in the form both formats store, made once for both.
     mesh: CompactMesh,
 }
 
 impl<'a> Shot<'a> {
+    /// The shot of `poses` (and the mesh and lights) under the name `name`.
     pub fn new(
         name: &'a str,
         poses: &'a [FramePose],

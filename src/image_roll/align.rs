@@ -72,6 +72,7 @@ pub struct Motion {
     pub shift: [f64; 2],
     /// Brightness gain and offset: `J ≈ gain·I + offset`.
     pub gain: f64,
+    /// See `gain`.
     pub offset: f64,
 }
 
@@ -122,6 +123,7 @@ fn box_down(width: usize, height: usize, pixels: &[f32], factor: usize) -> (usiz
 }
 
 impl Pyramid {
+    /// The pyramid of `frame`: blurred, and halved until the coarsest level is small.
     pub fn new(frame: &GrayFrame) -> Pyramid {
         let factor = frame.width.max(frame.height).div_ceil(MAX_SIDE).max(1);
         let (mut w, mut h, mut base) = if factor > 1 {

@@ -38,15 +38,24 @@ pub enum ImageRollError {
     /// The decoder's message (its source chain repeats it, so only the message is kept).
     #[error("cannot read the image: {0}")]
     Unreadable(String),
+    /// A frame too small to measure.
     #[error("{width}×{height} px is too small to measure a turn: the shorter side must be at least {MIN_SIDE} px")]
-    TooSmall { width: u32, height: u32 },
+    TooSmall {
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+    },
 }
 
 /// A grey frame, row-major, top row first, values about 0 ..= 1 (sRGB-encoded).
 #[derive(Clone, Debug)]
 pub struct GrayFrame {
+    /// Width in pixels.
     pub width: usize,
+    /// Height in pixels.
     pub height: usize,
+    /// `width × height` values.
     pub pixels: Vec<f32>,
 }
 

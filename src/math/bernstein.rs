@@ -34,10 +34,12 @@ impl<T: Coeff> Bernstein<T> {
         Bernstein { coeffs }
     }
 
+    /// The Bernstein coefficients, from `t = 0` to `t = 1`.
     pub fn coeffs(&self) -> &[T] {
         &self.coeffs
     }
 
+    /// The degree: one less than the number of coefficients.
     pub fn degree(&self) -> usize {
         self.coeffs.len() - 1
     }

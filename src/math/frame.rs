@@ -12,8 +12,11 @@ use glam::{DMat3, DVec3};
 /// object to the camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
+    /// The first axis (for a path frame, from the object to the camera).
     pub e1: DVec3,
+    /// The second axis (image right).
     pub e2: DVec3,
+    /// The third axis (image up).
     pub e3: DVec3,
 }
 

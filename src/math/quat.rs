@@ -19,12 +19,18 @@ pub struct Quat {
 }
 
 impl Quat {
+    /// The zero quaternion.
     pub const ZERO: Quat = Quat::new(0.0, 0.0, 0.0, 0.0);
+    /// The real unit 1.
     pub const ONE: Quat = Quat::new(1.0, 0.0, 0.0, 0.0);
+    /// The unit `i` (world x).
     pub const I: Quat = Quat::new(0.0, 1.0, 0.0, 0.0);
+    /// The unit `j` (world y).
     pub const J: Quat = Quat::new(0.0, 0.0, 1.0, 0.0);
+    /// The unit `k` (world z).
     pub const K: Quat = Quat::new(0.0, 0.0, 0.0, 1.0);
 
+    /// `w + x i + y j + z k`.
     pub const fn new(w: f64, x: f64, y: f64, z: f64) -> Quat {
         Quat {
             w,
@@ -53,6 +59,7 @@ impl Quat {
         self.w * self.w + self.v.length_squared()
     }
 
+    /// `|q|`.
     pub fn norm(self) -> f64 {
         self.norm_sq().sqrt()
     }
@@ -82,6 +89,7 @@ impl Quat {
         self.w * o.w + self.v.dot(o.v)
     }
 
+    /// Whether every component is finite.
     pub fn is_finite(self) -> bool {
         self.w.is_finite() && self.v.is_finite()
     }

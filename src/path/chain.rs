@@ -40,7 +40,9 @@ const SIMPLEX_TOL: f64 = 1e-12;
 /// One keyframe of a chain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Keyframe {
+    /// Where the camera is.
     pub position: DVec3,
+    /// How it is turned there.
     pub orientation: Orientation,
 }
 
@@ -51,11 +53,15 @@ pub struct Keyframe {
 /// cannot change it otherwise).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Motion {
+    /// The P-curve's velocity itself.
     Velocity,
+    /// The velocity's part across the view axis (tangent to the sphere
+    /// about the object).
     Tangential,
 }
 
 impl Motion {
+    /// The direction of motion at `position` moving with `velocity`.
     pub fn direction(self, position: DVec3, velocity: DVec3) -> DVec3 {
         match self {
             Motion::Velocity => velocity,

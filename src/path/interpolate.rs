@@ -59,12 +59,17 @@ impl Branch {
 /// A two-keyframe problem in the form users give it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct KeyframePair {
+    /// The first keyframe's position.
     pub start: DVec3,
+    /// The second keyframe's position.
     pub end: DVec3,
+    /// How the camera is turned at the first.
     pub start_orientation: Orientation,
+    /// How the camera is turned at the second.
     pub end_orientation: Orientation,
     /// The shape angle `σ = φ₁ − φ₀` in radians; `None` lets the solver choose.
     pub shape: Option<f64>,
+    /// Which branch to take where two paths meet both orientations.
     pub branch: Branch,
 }
 
@@ -72,7 +77,9 @@ pub struct KeyframePair {
 /// (0 when the end was free).
 #[derive(Clone, Debug)]
 pub struct Solution {
+    /// The segment.
     pub segment: Segment,
+    /// How many branches met both end orientations (0 with a free end).
     pub branches: usize,
 }
 

@@ -32,6 +32,7 @@ pub const MIN_CLEARANCE_FRACTION: f64 = 0.05;
 /// A junction of two segments: where keyframe `keyframe` joins them.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Junction {
+    /// The keyframe.
     pub keyframe: usize,
     /// The path parameter of the junction.
     pub t: f64,
@@ -44,8 +45,11 @@ pub struct Junction {
 /// orientation is exact (the rational RMDF, then the mode's correction).
 #[derive(Clone, Debug)]
 pub struct CameraPath {
+    /// One segment per pair of consecutive keyframes.
     pub segments: Vec<Segment>,
+    /// The distance profile.
     pub distance: Distance,
+    /// How the camera is turned about the view axis.
     pub mode: OrientationMode,
     /// The number of branches that met both end orientations of a
     /// two-keyframe path (0 when not solved for orientations).

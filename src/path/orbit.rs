@@ -12,9 +12,13 @@ use std::f64::consts::TAU;
 /// An orbit, angles in radians.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Orbit {
+    /// Distance from the object.
     pub radius: f64,
+    /// Elevation above the horizontal plane at the start, radians.
     pub start_elevation: f64,
+    /// The same at the end.
     pub end_elevation: f64,
+    /// Azimuth about world +Y at the start, radians (0 on +Z, towards +X).
     pub start_azimuth: f64,
     /// Signed: positive turns right-handed about +Y.
     pub sweep: f64,

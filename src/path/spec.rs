@@ -7,7 +7,9 @@ use glam::DVec3;
 /// Two keyframes of a single segment given as the thesis does ([§5](crate::math)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RawPair {
+    /// The first keyframe's position.
     pub start: DVec3,
+    /// The second keyframe's position.
     pub end: DVec3,
     /// `[φ₀, φ₁, φ₂]` in radians.
     pub phi: [f64; 3],
@@ -20,7 +22,7 @@ pub enum PathSpec {
     Raw(RawPair),
     /// Two keyframes, with the shape and branch choices of a single segment.
     Keyframes(KeyframePair),
-    /// Three or more keyframes: a chain of segments (see [`chain`](self)).
+    /// Three or more keyframes: a chain of segments (see [`path`](crate::path)).
     Chain(Vec<Keyframe>),
 }
 

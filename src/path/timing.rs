@@ -23,6 +23,7 @@ pub enum Spacing {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Ease {
+    /// Progress as it comes: `u`.
     #[default]
     None,
     /// Start at rest: `1 − cos(πu/2)`.
@@ -34,6 +35,7 @@ pub enum Ease {
 }
 
 impl Ease {
+    /// The eased progress of `u ∈ [0, 1]`.
     pub fn apply(self, u: f64) -> f64 {
         match self {
             Ease::None => u,
@@ -65,6 +67,7 @@ const REL_INVERSE_TOL: f64 = 1e-12;
 const MAX_INVERSE_STEPS: usize = 100;
 
 impl<F: Fn(f64) -> f64> ArcLength<F> {
+    /// Tabulate the arc length of the curve whose speed at `t` is `speed(t)`.
     pub fn new(speed: F) -> Self {
         let rough: f64 = (0..PANELS)
             .map(|i| speed((i as f64 + 0.5) / PANELS as f64))

@@ -343,7 +343,7 @@ fn rotation_matrix(r: &[f64]) -> Result<DQuat, PoseFileCause> {
 }
 
 /// The CSV header; one row per frame follows, in this column order. The
-/// columns a pose file reader looks for are named in [`column`].
+/// columns a pose file reader looks for are named in [`column`](mod@column).
 pub const CSV_HEADER: &str =
     "frame,t,time_s,x,y,z,qw,qx,qy,qz,r00,r01,r02,r10,r11,r12,r20,r21,r22,distance,omega1,omega1_erf";
 
@@ -380,15 +380,21 @@ pub fn write_csv(out: &mut impl Write, poses: &[FramePose]) -> std::io::Result<(
 /// reproduce the camera (image and lens, timing, mesh placement, axes).
 #[derive(Serialize)]
 pub struct PoseDocument<'a> {
+    /// The flyby version that wrote it.
     pub flyby_version: &'static str,
+    /// The scene file.
     pub scene: String,
+    /// The conventions of its numbers.
     pub conventions: &'static Conventions,
+    /// The scene's camera settings.
     pub camera: &'a crate::scene::CameraSettings,
     /// Resolution, fields of view and pinhole intrinsics.
     pub intrinsics: Intrinsics,
     /// How the OBJ file's coordinates map to the world.
     pub placement: Placement,
+    /// Facts about the whole path.
     pub path: PathSummary,
+    /// The camera of every frame.
     pub poses: Vec<FramePose>,
 }
 

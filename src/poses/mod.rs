@@ -14,11 +14,13 @@ pub use file::{CSV_HEADER, Convention, PoseDocument, PoseFileCause, PoseFileErro
 /// along `−Z`; `world_from_camera` is row-major with those axes as columns.
 #[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct FramePose {
+    /// The frame number.
     pub frame: usize,
     /// Curve parameter in [0, 1].
     pub t: f64,
     /// Seconds from the first frame: `frame / fps`.
     pub time_s: f64,
+    /// Camera centre in world coordinates.
     pub position: [f64; 3],
     /// World-from-camera rotation as a unit quaternion `[w, x, y, z]`.
     pub orientation: [f64; 4],
@@ -37,6 +39,7 @@ pub struct FramePose {
 /// Facts about the whole path.
 #[derive(Clone, Debug, Serialize)]
 pub struct PathSummary {
+    /// How the camera is turned about the view axis.
     pub orientation: OrientationMode,
     /// One entry per segment (keyframe `k` to `k + 1`).
     pub segments: Vec<SegmentSummary>,
@@ -60,6 +63,7 @@ pub struct PathSummary {
     pub orbit_deviation: Option<OrbitDeviation>,
 }
 
+/// A segment of the path, as the solver chose it.
 #[derive(Clone, Debug, Serialize)]
 pub struct SegmentSummary {
     /// The free angles `[φ₀, φ₁, φ₂]` in degrees.
@@ -68,9 +72,12 @@ pub struct SegmentSummary {
     pub shape_deg: f64,
 }
 
+/// Where the path comes nearest the object.
 #[derive(Clone, Debug, Serialize)]
 pub struct Approach {
+    /// The curve parameter there.
     pub t: f64,
+    /// The distance there.
     pub distance: f64,
 }
 
@@ -150,6 +157,7 @@ impl From<&FrameSample> for PoseSample {
     }
 }
 
+/// The facts of `path` as solved for `scene`.
 pub fn summary(scene: &Scene, path: &CameraPath) -> PathSummary {
     let (t, distance) = path.closest_approach();
     let closed = path.is_closed();
@@ -178,23 +186,33 @@ pub fn summary(scene: &Scene, path: &CameraPath) -> PathSummary {
 pub struct Conventions {
     /// Coordinate system handedness of world and camera.
     pub handedness: &'static str,
+    /// The world's up axis.
     pub world_up: &'static str,
+    /// The camera axis that is image right.
     pub camera_right: &'static str,
+    /// The camera axis that is image up.
     pub camera_up: &'static str,
+    /// The camera axis it looks along.
     pub camera_forward: &'static str,
     /// The rotation that `orientation` and `world_from_camera` hold.
     pub rotation: &'static str,
+    /// The order of a quaternion's components.
     pub quaternion_order: &'static str,
+    /// How a matrix is laid out.
     pub matrix_layout: &'static str,
     /// Image coordinates of `intrinsics`.
     pub image_origin: &'static str,
+    /// Where a pixel's centre is.
     pub pixel_centres: &'static str,
     /// `time_s` of a frame.
     pub frame_time: &'static str,
     /// `placement`: OBJ coordinates to world coordinates.
     pub placement: &'static str,
+    /// The unit of angles.
     pub angles: &'static str,
+    /// What `omega1` measures.
     pub omega1: &'static str,
+    /// The unit of lengths.
     pub length_unit: &'static str,
 }
 
@@ -218,6 +236,7 @@ pub const CONVENTIONS: Conventions = Conventions {
 };
 
 impl<'a> PoseDocument<'a> {
+    /// The pose document of `scene` along `path`, its mesh placed by `placement`.
     pub fn new(scene: &'a Scene, path: &CameraPath, placement: Placement) -> Self {
         PoseDocument {
             flyby_version: env!("CARGO_PKG_VERSION"),

@@ -151,7 +151,7 @@ impl PinholeCamera {
     /// 0`), wherever in the pixel's reach ([`SAMPLE_REACH`]) its sample
     /// falls. A direction's unnormalised `y` is affine in the image point,
     /// so its least value over the reach is at a corner; it is computed in
-    /// f64 and must clear [`RISE_MARGIN`], far above the f32 rounding of the
+    /// f64 and must clear `RISE_MARGIN`, far above the f32 rounding of the
     /// rays' own directions.
     pub fn pixel_rays_rise(&self, x: u32, y: u32) -> bool {
         let (f, r, u) = (f64::from(self.forward.y), f64::from(self.right.y), f64::from(self.up.y));

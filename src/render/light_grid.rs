@@ -5,7 +5,7 @@
 //! from `o` all project along `L` to one point `(o·a, o·b)` of the plane
 //! spanned by `a, b ⟂ L`. A triangle can block the ray only if its own
 //! projection contains that point. The grid bins each triangle's projected
-//! bounding box (widened by [`MARGIN_REL`] for rounding) once per run; a ray
+//! bounding box (widened by `MARGIN_REL` for rounding) once per run; a ray
 //! tests only the triangles of its cell, with the BVH's own triangle test,
 //! so it gets the BVH's answer: every triangle it can hit is in its cell,
 //! and a hit is the same computation either way. Within a cell, triangles
@@ -30,6 +30,7 @@ const CELLS_PER_TRIANGLE: f32 = 0.3;
 /// The most cells along one side of the grid.
 const MAX_SIDE: usize = 4096;
 
+/// The triangles binned on the plane across one light direction, so that shadow rays towards it test only the triangles of their cell.
 pub struct LightGrid {
     dir: Vec3A,
     a: Vec3A,

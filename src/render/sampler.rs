@@ -108,6 +108,7 @@ pub struct Cmj {
 }
 
 impl Cmj {
+    /// The pattern for `n` samples per pixel.
     pub fn new(n: u32) -> Cmj {
         assert!(n > 0, "a pattern has at least one sample");
         let m = ((n as f32).sqrt() as u32).max(1);

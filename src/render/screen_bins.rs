@@ -6,7 +6,7 @@
 //! triangle wholly in front of the eye projects to the triangle of its
 //! vertices' projections, so only rays whose image point lies in that
 //! triangle's bounding box can hit it. Each frame, every triangle's
-//! projected box, widened by [`MARGIN_PX`] for rounding and by the reach of
+//! projected box, widened by `MARGIN_PX` for rounding and by the reach of
 //! a pixel's samples (the tent filter spreads them over `[x − ½, x + 1½)`),
 //! is binned to the pixels it touches; a pixel's rays test only its bin,
 //! with the BVH's own triangle test and the BVH's rule for ties (the
@@ -83,7 +83,7 @@ const EVERYWHERE: u16 = u16::MAX;
 
 impl ScreenBins {
     /// Bin the triangles of `accel` for `cam`; `None` when the BVH is the
-    /// better engine for this frame (see [`MAX_ENTRIES_PER_PIXEL`]).
+    /// better engine for this frame (see `MAX_ENTRIES_PER_PIXEL`).
     /// `recycled` (the previous frame's bins) lends its buffers, so that a
     /// sequence does not allocate and fault in fresh memory every frame.
     pub fn build(accel: &Accel, cam: &PinholeCamera, extent: f32, recycled: Option<ScreenBins>) -> Option<ScreenBins> {

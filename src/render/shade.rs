@@ -31,7 +31,9 @@ const GROUND_GAP_REL: f32 = 1e-3;
 
 /// What the scene around the mesh looks like.
 pub struct World {
+    /// The mesh.
     pub mesh: Mesh,
+    /// Its BVH.
     pub accel: Accel,
     radius: f32,
     ground_y: Option<f32>,
@@ -75,8 +77,11 @@ pub struct SampleFacts {
 /// Rays traced, by kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct RayCounts {
+    /// Camera rays.
     pub primary: u64,
+    /// Rays towards the lights.
     pub shadow: u64,
+    /// Ambient occlusion rays towards the sky.
     pub sky: u64,
 }
 
@@ -91,7 +96,9 @@ impl std::ops::AddAssign for RayCounts {
 /// The random numbers of a packet's samples, per lane: the sky ray's, and
 /// for light `i` the point on its disc, `lights[i][lane]`.
 pub struct PacketDims<'a> {
+    /// Per lane, the sky ray's two numbers.
     pub sky: [[f32; 2]; LANES],
+    /// Per light, per lane, the point on its disc.
     pub lights: &'a [[[f32; 2]; LANES]],
 }
 
@@ -129,6 +136,7 @@ impl ShadingBatch {
         self.samples.len()
     }
 
+    /// Whether the batch holds no samples.
     pub fn is_empty(&self) -> bool {
         self.samples.is_empty()
     }
@@ -184,6 +192,7 @@ struct Surface {
 }
 
 impl World {
+    /// The world of `mesh` (with its BVH `accel`) lit and surrounded as `settings` say.
     pub fn new(mesh: Mesh, accel: Accel, settings: RenderSettings) -> World {
         let radius = mesh.bounding_radius();
         let ground_y = settings.ground.then(|| mesh.bounds().0.y - GROUND_GAP_REL * radius);
@@ -221,10 +230,12 @@ impl World {
         self.passes
     }
 
+    /// The render settings.
     pub fn settings(&self) -> &RenderSettings {
         &self.settings
     }
 
+    /// The mesh's bounding radius.
     pub fn bounding_radius(&self) -> f32 {
         self.radius
     }

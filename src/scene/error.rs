@@ -7,19 +7,26 @@ use std::path::{Path, PathBuf};
 /// An error in a scene file, with its place when it has one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneError {
+    /// The scene file.
     pub file: PathBuf,
     /// 1-based line and column, and the text of that line.
     pub place: Option<Place>,
     /// The override (see [`super::Override`]) the error is in, by its label.
     pub overridden_by: Option<String>,
+    /// What is wrong.
     pub message: String,
 }
 
+/// Where in the file an error is.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Place {
+    /// Line, from 1.
     pub line: usize,
+    /// Column, from 1, in characters.
     pub column: usize,
+    /// The line's text.
     pub text: String,
+    /// How many characters the error spans.
     pub width: usize,
 }
 
@@ -42,6 +49,7 @@ impl Place {
 }
 
 impl SceneError {
+    /// An error at byte range `span` of `source`, the text of `file`.
     pub fn at(file: &Path, source: &str, span: Range<usize>, message: impl Into<String>) -> SceneError {
         SceneError {
             file: file.to_path_buf(),
@@ -51,6 +59,7 @@ impl SceneError {
         }
     }
 
+    /// An error about the file as a whole.
     pub fn whole(file: &Path, message: impl Into<String>) -> SceneError {
         SceneError {
             file: file.to_path_buf(),

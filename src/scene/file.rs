@@ -72,10 +72,13 @@ pub struct KeyframeTable {
     pub roll_deg: Option<Spanned<f64>>,
 }
 
+/// A keyframe's `orientation` key.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OrientationKind {
+    /// Image up as close as possible to world +Y.
     Level,
+    /// Whatever the path's frame gives.
     Free,
 }
 

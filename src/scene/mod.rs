@@ -31,12 +31,17 @@ pub struct Scene {
     pub file: PathBuf,
     /// Its text, as read (for the manifest and fingerprints).
     pub text: String,
+    /// The `[mesh]` table.
     pub mesh: MeshSettings,
+    /// The `[camera]` table.
     pub camera: CameraSettings,
+    /// The `[render]` table.
     pub render: RenderSettings,
+    /// The `[output]` table.
     pub output: OutputSettings,
 }
 
+/// The mesh and how it is placed.
 #[derive(Clone, Debug, Serialize)]
 pub struct MeshSettings {
     /// The OBJ file, resolved against the scene file's folder.
@@ -49,18 +54,26 @@ pub struct MeshSettings {
     pub color: Option<[f32; 3]>,
 }
 
+/// The camera path and its timing.
 #[derive(Clone, Debug, Serialize)]
 pub struct CameraSettings {
+    /// The keyframes (or the orbit's).
     #[serde(skip)]
     pub spec: PathSpec,
+    /// The distance profile.
     pub distance: Distance,
+    /// How the camera is turned about the view axis.
     pub orientation: OrientationMode,
     /// The orbit preset the keyframes came from, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub orbit: Option<Orbit>,
+    /// How frames are spaced along the path.
     pub spacing: Spacing,
+    /// How the frames' progress is eased.
     pub ease: Ease,
+    /// How many frames.
     pub frames: usize,
+    /// Frames per second.
     pub fps: f64,
     /// Vertical field of view in radians (degrees in files).
     #[serde(rename = "fov_y_deg", serialize_with = "degrees")]

@@ -16,8 +16,11 @@ use toml_edit::{DocumentMut, Item, Table, TableLike, Value};
 /// such as the flag that gave it).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
+    /// The dotted key.
     pub key: String,
+    /// The value, as TOML.
     pub value: String,
+    /// How errors name it: the flag as given.
     pub label: String,
 }
 

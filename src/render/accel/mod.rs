@@ -27,6 +27,7 @@ use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
 use std::time::{Duration, Instant};
 
+/// The BVH of a mesh's triangles and the triangles in its leaf order: answers single rays and packets.
 pub struct Accel {
     bvh: Bvh2,
     tris: Vec<RtTriangle>,
@@ -35,6 +36,7 @@ pub struct Accel {
 /// A ray's nearest hit.
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
+    /// Distance along the ray (in units of its direction's length).
     pub t: f32,
     /// Index of the triangle in the mesh.
     pub triangle: u32,

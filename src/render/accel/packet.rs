@@ -91,7 +91,10 @@ pub(super) fn max_f(a: f32, b: f32) -> f32 {
 /// The nearest hits of a packet: per lane, `t = ∞` where nothing was hit.
 #[derive(Clone, Copy)]
 pub struct PacketHits {
+    /// Distance along each lane's ray.
     pub t: [f32; LANES],
+    /// The triangle hit (its index in the mesh).
     pub triangle: [u32; LANES],
+    /// Barycentric coordinates of the hit in its triangle.
     pub uv: [Vec2; LANES],
 }
