@@ -2,14 +2,19 @@
 
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env};
+use flyby::batch::{
+    FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env,
+};
 use flyby::manifest::{FrameRecord, Manifest, MeshRecord};
-use flyby::output::{FrameEncoding, FrameFacts, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame};
-use flyby::path::CameraPose;
+use flyby::output::{
+    FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
+};
+use flyby::path::{CameraPath, CameraPose};
 use flyby::poses::{FramePose, FrameSample, frame_samples_of};
 use flyby::render::memory::{available_memory, check_frame_memory};
+use flyby::render::mesh::{Mesh, Placement};
 use flyby::render::{FrameImage, RayCounts, Renderer};
-use flyby::scene::Scene;
+use flyby::scene::{Override, Scene};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -166,21 +171,28 @@ fn threads_from_env(value: Option<&str>) -> anyhow::Result<usize> {
     }
 }
 
-pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
-    // From the start: a signal during the mesh load or the BVH build stops
-    // the run before its first frame, with a manifest.
-    let stop = watch_stop_signals()?;
+/// What a run is to do, decided from the command line and the scene
+/// before the mesh is read.
+struct Plan {
+    overrides: Vec<Override>,
+    scene: Scene,
+    path: CameraPath,
+    /// The frames asked for, in order.
+    selected: Vec<usize>,
+    shard: Shard,
+    threads: usize,
+    /// The scene's output settings with the command line's changes.
+    output: OutputSettings,
+}
+
+fn plan(args: &RenderArgs) -> anyhow::Result<Plan> {
     let overrides = args.overrides.list()?;
     let (scene, path) = load_scene(&args.scene, &overrides)?;
-    let cam = &scene.camera;
     let selected = match &args.frames {
-        Some(f) => parse_frames(f, cam.frames)?,
-        None => (0..cam.frames).collect(),
+        Some(f) => parse_frames(f, scene.camera.frames)?,
+        None => (0..scene.camera.frames).collect(),
     };
-    // The poses are solved over the selection's hull: their cost follows
-    // what is rendered.
-    let range = selected[0]..selected[selected.len() - 1] + 1;
-    let shard = shard_of(&args)?;
+    let shard = shard_of(args)?;
     let threads = match args.threads {
         Some(n) => n as usize,
         None => threads_from_env(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?,
@@ -201,6 +213,34 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             r.height
         )
     })?;
+    Ok(Plan {
+        overrides,
+        scene,
+        path,
+        selected,
+        shard,
+        threads,
+        output,
+    })
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    // From the start: a signal during the mesh load or the BVH build stops
+    // the run before its first frame, with a manifest.
+    let stop = watch_stop_signals()?;
+    let Plan {
+        overrides,
+        scene,
+        path,
+        selected,
+        shard,
+        threads,
+        output,
+    } = plan(&args)?;
+    let cam = &scene.camera;
+    // The poses are solved over the selection's hull: their cost follows
+    // what is rendered.
+    let range = selected[0]..selected[selected.len() - 1] + 1;
     let (mesh, placement) = load_mesh(&scene)?;
     ensure_writable_dir(&output.directory, "output directory")?;
     let fingerprints = scene_fingerprints(&scene, output.format)?;
@@ -211,17 +251,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     let mine: Vec<usize> = selected.iter().copied().filter(|&f| shard.owns(f)).collect();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    // A frame is kept only if it passes the check `verify` makes.
-    let todo: Vec<usize> = if args.resume {
-        pool.install(|| {
-            mine.par_iter()
-                .copied()
-                .filter(|&f| {
-                    let file = output.directory.join(output.file_name(f));
-                    check_frame(&file, output.format, &fingerprints.frame(f)) != FrameState::Ok
-                })
-                .collect()
-        })
+    let todo = if args.resume {
+        pool.install(|| not_up_to_date(&mine, &output, &fingerprints))
     } else {
         mine.clone()
     };
@@ -231,17 +262,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let radius = mesh.bounding_radius();
     warn_inside_bounding_sphere(selected.iter().map(|&f| sample_of(f)), radius);
 
-    let facts = MeshRecord {
-        file: scene.mesh.path.display().to_string(),
-        triangles: mesh.indices.len(),
-        bounding_radius: radius,
-        normals: if mesh.file_normals {
-            "from the file"
-        } else {
-            "computed (area-weighted)"
-        },
-        placement,
-    };
+    let facts = mesh_record(&scene, &mesh, placement);
     let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone(), cam.fov_y));
     // EXR frames carry the compositing passes; PNG frames need none.
     renderer.keep_passes(output.format.carries_passes());
@@ -258,28 +279,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         },
         exr_compression: output.exr_compression,
     };
-    // Frames are encoded and written on their own thread, so the renderer
-    // goes on with the next frame meanwhile.
-    let (send, receive) = mpsc::sync_channel::<(usize, FrameImage, FrameFacts)>(1);
-    let writer = {
-        let (output, fingerprints) = (output.clone(), fingerprints.clone());
-        std::thread::spawn(move || -> anyhow::Result<()> {
-            for (frame, image, facts) in receive {
-                let name = output.file_name(frame);
-                let file = output.directory.join(&name);
-                let fingerprint = fingerprints.frame(frame);
-                write_frame(&file, &encoding, &image, &facts, &fingerprint)?;
-                // Recorded only once the frame is complete under its name.
-                let entry = JournalEntry {
-                    frame,
-                    file: name,
-                    fingerprint,
-                };
-                journal_append(&output.directory, shard, &entry).context("writing the frame journal")?;
-            }
-            Ok(())
-        })
-    };
+    let (send, writer) = spawn_writer(output.clone(), fingerprints.clone(), encoding, shard);
     let mut done = Vec::new();
     for &frame in &todo {
         if stop.load(Ordering::SeqCst) != 0 {
@@ -350,20 +350,81 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         },
         &output.directory,
     );
-    if interrupted {
-        let signal = stop.load(Ordering::SeqCst) as i32;
-        let name = STOP_SIGNALS
-            .iter()
-            .find(|(s, _)| *s == signal)
-            .map_or("a signal", |(_, n)| n);
-        eprintln!(
-            "interrupted by {name}: {} of {} frames rendered and kept; --resume renders the rest",
-            done.len(),
-            todo.len()
-        );
-        return Ok(ExitCode::from(u8::try_from(128 + signal).unwrap_or(1)));
+    Ok(if interrupted {
+        stopped(stop.load(Ordering::SeqCst) as i32, done.len(), todo.len())
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Of `frames`, those whose file does not pass the check `verify` makes:
+/// what `--resume` renders again.
+fn not_up_to_date(frames: &[usize], output: &OutputSettings, fingerprints: &FingerprintBase) -> Vec<usize> {
+    frames
+        .par_iter()
+        .copied()
+        .filter(|&f| {
+            let file = output.directory.join(output.file_name(f));
+            check_frame(&file, output.format, &fingerprints.frame(f)) != FrameState::Ok
+        })
+        .collect()
+}
+
+/// The manifest's record of the mesh as placed.
+fn mesh_record(scene: &Scene, mesh: &Mesh, placement: Placement) -> MeshRecord {
+    MeshRecord {
+        file: scene.mesh.path.display().to_string(),
+        triangles: mesh.indices.len(),
+        bounding_radius: mesh.bounding_radius(),
+        normals: if mesh.file_normals {
+            "from the file"
+        } else {
+            "computed (area-weighted)"
+        },
+        placement,
     }
-    Ok(ExitCode::SUCCESS)
+}
+
+/// A frame on its way to its file, with what its EXR header records.
+type Finished = (usize, FrameImage, FrameFacts);
+
+/// The thread that encodes and writes frames, so that the renderer goes on
+/// with the next frame meanwhile; each frame enters the journal once it is
+/// complete under its name.
+fn spawn_writer(
+    output: OutputSettings,
+    fingerprints: FingerprintBase,
+    encoding: FrameEncoding,
+    shard: Shard,
+) -> (mpsc::SyncSender<Finished>, std::thread::JoinHandle<anyhow::Result<()>>) {
+    let (send, receive) = mpsc::sync_channel::<Finished>(1);
+    let writer = std::thread::spawn(move || -> anyhow::Result<()> {
+        for (frame, image, facts) in receive {
+            let name = output.file_name(frame);
+            let file = output.directory.join(&name);
+            let fingerprint = fingerprints.frame(frame);
+            write_frame(&file, &encoding, &image, &facts, &fingerprint)?;
+            let entry = JournalEntry {
+                frame,
+                file: name,
+                fingerprint,
+            };
+            journal_append(&output.directory, shard, &entry).context("writing the frame journal")?;
+        }
+        Ok(())
+    });
+    (send, writer)
+}
+
+/// Say that `signal` stopped the run after `done` of `todo` frames; the
+/// exit code is the shell's for the signal.
+fn stopped(signal: i32, done: usize, todo: usize) -> ExitCode {
+    let name = STOP_SIGNALS
+        .iter()
+        .find(|(s, _)| *s == signal)
+        .map_or("a signal", |(_, n)| n);
+    eprintln!("interrupted by {name}: {done} of {todo} frames rendered and kept; --resume renders the rest");
+    ExitCode::from(u8::try_from(128 + signal).unwrap_or(1))
 }
 
 /// Write the run's manifest beside its frames (one per shard).
