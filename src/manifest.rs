@@ -23,8 +23,9 @@ use std::path::{Path, PathBuf};
 pub struct Manifest {
     /// The flyby version that rendered.
     pub flyby_version: String,
-    /// The scene file, absolute where it could be resolved.
-    pub scene_file: PathBuf,
+    /// The scene file, absolute where it could be resolved (a name that is
+    /// not UTF-8 is written lossily, as JSON text must be).
+    pub scene_file: String,
     /// The scene's text with the overrides written in.
     pub scene_text: String,
     /// The command line's overrides of scene keys, `key=value`, in the
@@ -125,7 +126,10 @@ impl Manifest {
         Manifest {
             flyby_version: env!("CARGO_PKG_VERSION").to_string(),
             // Absolute, so that `verify` finds it from any folder.
-            scene_file: std::fs::canonicalize(&scene.file).unwrap_or_else(|_| scene.file.clone()),
+            scene_file: std::fs::canonicalize(&scene.file)
+                .unwrap_or_else(|_| scene.file.clone())
+                .display()
+                .to_string(),
             scene_text: scene.text.clone(),
             overrides,
             records,

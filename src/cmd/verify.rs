@@ -56,7 +56,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let first = found.first();
     let scene_file = match (&args.scene, first) {
         (Some(s), _) => s.clone(),
-        (None, Some(m)) => m.scene_file.clone(),
+        (None, Some(m)) => PathBuf::from(&m.scene_file),
         (None, None) => bail!(
             "{}: no manifest.json or manifest.shard-*.json; give the scene with --scene",
             args.dir.display()
