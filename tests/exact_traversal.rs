@@ -121,37 +121,49 @@ fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rng: &mut Rng) -> u
 }
 
 /// `scale` multiplies the image sizes: a mesh of many triangles needs
-/// large frames to be binned at all (else the BVH traces them).
+/// large frames to be binned at all (else the BVH traces them). Each camera
+/// and each light direction is checked on a thread of its own, with its own
+/// stream of numbers, so that the test takes what its longest part takes.
 fn check_mesh(path: &Path, step: u32, scale: u32) {
     let (mesh, accel) = load(path);
-    let mut rng = Rng(0x9e3779b97f4a7c15);
+    let seed = |i: u64| Rng(0x9e3779b97f4a7c15 ^ (i + 1).wrapping_mul(0xbf58476d1ce4e5b9));
     // Far, near (the frame filled), and inside the bounding sphere, where
     // triangles reach behind the eye.
-    for (position, w, h) in [
+    let cameras = [
         (DVec3::new(0.0, 0.4, 2.5), 320, 180),
         (DVec3::new(-1.3, 0.2, 0.9), 200, 200),
         (DVec3::new(0.05, 0.1, 0.6), 160, 90),
-    ] {
-        let (hits, empty) = check_camera_rays(&accel, &camera(position, w * scale, h * scale), step, &mut rng);
-        assert!(hits > 1000, "{}: {hits} hits from {position}", path.display());
-        // Seen from afar, most of the frame is empty.
-        if position.length() > 2.0 {
-            assert!(
-                empty * 2 > (w * h / step / step) as usize,
-                "{}: {empty} empty pixels",
-                path.display()
-            );
-        }
-    }
-    for dir in [
+    ];
+    let directions = [
         Vec3A::new(0.5, 1.0, 0.7),
         Vec3A::new(-0.6, 1.0, 0.8),
         Vec3A::Y,
         Vec3A::NEG_X,
-    ] {
-        let occluded = check_shadow_rays(&mesh, &accel, dir.normalize(), &mut rng);
-        assert!(occluded > 1000, "{}: {occluded} occluded along {dir}", path.display());
-    }
+    ];
+    std::thread::scope(|scope| {
+        let (mesh, accel) = (&mesh, &accel);
+        for (i, (position, w, h)) in cameras.into_iter().enumerate() {
+            scope.spawn(move || {
+                let cam = camera(position, w * scale, h * scale);
+                let (hits, empty) = check_camera_rays(accel, &cam, step, &mut seed(i as u64));
+                assert!(hits > 1000, "{}: {hits} hits from {position}", path.display());
+                // Seen from afar, most of the frame is empty.
+                if position.length() > 2.0 {
+                    assert!(
+                        empty * 2 > (w * h / step / step) as usize,
+                        "{}: {empty} empty pixels",
+                        path.display()
+                    );
+                }
+            });
+        }
+        for (i, dir) in directions.into_iter().enumerate() {
+            scope.spawn(move || {
+                let occluded = check_shadow_rays(mesh, accel, dir.normalize(), &mut seed(10 + i as u64));
+                assert!(occluded > 1000, "{}: {occluded} occluded along {dir}", path.display());
+            });
+        }
+    });
 }
 
 #[test]
