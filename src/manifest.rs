@@ -4,9 +4,10 @@
 //! (for the frames' order and rate) read back.
 //!
 //! The fields flyby acts on are typed; the records of what produced the
-//! frames (conventions, intrinsics, mesh, render settings, path summary,
-//! the rest of the camera) are written from their types and carried
-//! through a merge as JSON, for people and other tools.
+//! frames (conventions, intrinsics, mesh, camera and render settings, path
+//! summary) are written from their types and carried through a merge as
+//! JSON, for people and other tools, with their numbers as first written
+//! (an f32 as its shortest form) and their keys in order.
 
 use crate::batch::Shard;
 use crate::output::ImageFormat;
@@ -15,7 +16,7 @@ use crate::poses::{CONVENTIONS, FramePose, summary};
 use crate::render::mesh::Placement;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
-use serde_json::{Map, Value};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// A render's manifest.
@@ -32,25 +33,22 @@ pub struct Manifest {
     /// order they apply.
     #[serde(default)]
     pub overrides: Vec<String>,
-    /// Conventions, intrinsics, mesh, render settings and path summary.
-    #[serde(flatten)]
-    pub records: Map<String, Value>,
-    /// The camera settings.
-    pub camera: CameraRecord,
+    /// The conventions of the numbers ([`crate::poses::Conventions`]).
+    pub conventions: Value,
+    /// The pinhole ([`crate::render::camera::Intrinsics`]).
+    pub intrinsics: Value,
+    /// The mesh as rendered ([`MeshRecord`]).
+    pub mesh: Value,
+    /// The camera settings ([`crate::scene::CameraSettings`]); see [`Manifest::fps`].
+    pub camera: Value,
+    /// The render settings ([`crate::render::RenderSettings`]).
+    pub render: Value,
     /// The frames' file format.
     pub format: ImageFormat,
+    /// Facts about the path ([`crate::poses::PathSummary`]).
+    pub path: Value,
     /// The frames on disk, in frame order.
     pub frames: Vec<FrameRecord>,
-}
-
-/// The manifest's camera: its rate typed, the other settings as written.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CameraRecord {
-    /// Frames per second.
-    pub fps: f64,
-    /// The other camera settings.
-    #[serde(flatten)]
-    pub rest: Map<String, Value>,
 }
 
 /// One frame of a manifest.
@@ -112,17 +110,6 @@ impl Manifest {
         mesh: MeshRecord,
         frames: Vec<FrameRecord>,
     ) -> Manifest {
-        let mut records = Map::new();
-        records.insert("conventions".into(), record(&CONVENTIONS));
-        let cam = &scene.camera;
-        records.insert("intrinsics".into(), record(&scene.intrinsics()));
-        records.insert("mesh".into(), record(&mesh));
-        records.insert("render".into(), record(&scene.render));
-        records.insert("path".into(), record(&summary(scene, path)));
-        let Value::Object(mut rest) = record(cam) else {
-            unreachable!("camera settings serialise as a table")
-        };
-        rest.remove("fps");
         Manifest {
             flyby_version: env!("CARGO_PKG_VERSION").to_string(),
             // Absolute, so that `verify` finds it from any folder.
@@ -132,11 +119,20 @@ impl Manifest {
                 .to_string(),
             scene_text: scene.text.clone(),
             overrides,
-            records,
-            camera: CameraRecord { fps: cam.fps, rest },
+            conventions: record(&CONVENTIONS),
+            intrinsics: record(&scene.intrinsics()),
+            mesh: record(&mesh),
+            camera: record(&scene.camera),
+            render: record(&scene.render),
             format,
+            path: record(&summary(scene, path)),
             frames,
         }
+    }
+
+    /// The camera's frames per second.
+    pub fn fps(&self) -> Option<f64> {
+        self.camera.get("fps").and_then(Value::as_f64)
     }
 
     /// The manifest's file name for a shard of a render.
@@ -195,9 +191,12 @@ impl Manifest {
     }
 }
 
-/// A record as JSON.
+/// A record as JSON, through its text: `to_value` would widen an f32 to
+/// its f64 digits (0.9 as 0.8999999761581421), the text keeps what a
+/// direct serialisation writes.
 fn record(v: &impl Serialize) -> Value {
-    serde_json::to_value(v).expect("manifest records serialise")
+    let text = serde_json::to_string(v).expect("manifest records serialise");
+    serde_json::from_str(&text).expect("serde_json reads what it writes")
 }
 
 #[cfg(test)]
@@ -240,8 +239,17 @@ mod tests {
         let text = m.to_json();
         let back: Manifest = serde_json::from_slice(&text).unwrap();
         assert_eq!(back, m);
-        assert_eq!(back.camera.fps, 12.0);
-        assert_eq!(back.camera.rest["frames"], 6);
+        assert_eq!(back.fps(), Some(12.0));
+        assert_eq!(back.camera["frames"], 6);
+        // An f32 as first written, and the keys in their order.
+        assert!(
+            std::str::from_utf8(&text)
+                .unwrap()
+                .contains("\"bounding_radius\": 1.0,")
+        );
+        let render = serde_json::to_string(&back.render).unwrap();
+        assert!(render.starts_with("{\"width\":640,\"height\":360,"), "{render}");
+        assert!(render.contains("\"background\":[0.85,0.87,0.9]"), "{render}");
         let v: Value = serde_json::from_slice(&text).unwrap();
         for key in [
             "conventions",

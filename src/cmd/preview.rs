@@ -143,7 +143,7 @@ pub fn run(args: PreviewArgs) -> anyhow::Result<ExitCode> {
         Some(f) => {
             bail!("--fps {f}: must be a number of frames per second above 0 and at most {GIF_MAX_FPS} (a GIF's limit)")
         }
-        None => manifest.as_ref().map_or(24.0, |m| m.camera.fps).min(max_fps),
+        None => manifest.as_ref().and_then(Manifest::fps).unwrap_or(24.0).min(max_fps),
     };
     let gif_fps = fps.min(GIF_MAX_FPS);
     if gif_fps < fps {

@@ -177,9 +177,11 @@ pub(super) fn write(
         software_name: Some(Text::from(concat!("flyby ", env!("CARGO_PKG_VERSION")))),
         ..LayerAttributes::default()
     };
-    let other = &mut attributes.other;
-    other.insert(Text::from("imageCounter"), AttributeValue::I32(facts.frame as i32));
-    other.insert(
+    // The exr crate keeps custom attributes in hash maps and writes each in
+    // its iteration order, which changes from process to process; one in
+    // the layer's map and one in the image's keeps the bytes the same
+    // (the layer's come first, and a reader finds both in the one header).
+    attributes.other.insert(
         Text::from(FINGERPRINT_KEY),
         AttributeValue::Text(Text::from(fingerprint)),
     );
@@ -190,6 +192,9 @@ pub(super) fn write(
     };
     let layer = Layer::new((w, h), attributes, encoding, AnyChannels::sort(channels));
     let mut exr = Image::from_layer(layer);
+    exr.attributes
+        .other
+        .insert(Text::from("imageCounter"), AttributeValue::I32(facts.frame as i32));
     exr.attributes.chromaticities = Some(exr::meta::attribute::Chromaticities {
         red: Vec2(0.64, 0.33),
         green: Vec2(0.30, 0.60),

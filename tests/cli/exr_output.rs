@@ -232,6 +232,31 @@ fn exr_compression_is_chosen_in_the_scene_and_every_kind_reads_back_the_same() {
     }
 }
 
+/// The same EXR frames from separate processes, byte for byte: their
+/// custom header attributes must not follow a hash map's per-process order
+/// (with two in one map, each frame had an even chance of differing).
+#[test]
+fn exr_frames_are_the_same_bytes_from_every_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = write(
+        d,
+        "s.toml",
+        &tiny_scene(&bunny(), 8, "", "format = \"exr\"\npattern = \"f_#\""),
+    );
+    let small = ["--width", "8", "--height", "6", "--samples", "1"];
+    render_ok(&scene, &d.join("a"), &small);
+    render_ok(&scene, &d.join("b"), &[&small[..], &["--threads", "1"]].concat());
+    for frame in 0..8 {
+        let name = format!("f_{frame}.exr");
+        let (a, b) = (
+            std::fs::read(d.join("a").join(&name)).unwrap(),
+            std::fs::read(d.join("b").join(&name)).unwrap(),
+        );
+        assert!(a == b, "{name} differs between two runs");
+    }
+}
+
 #[test]
 fn agx_view_keeps_highlights_that_standard_clips() {
     let dir = tempfile::tempdir().unwrap();
