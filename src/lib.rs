@@ -65,7 +65,7 @@
 //! let pose = path.pose(0.5);
 //! assert!((pose.forward() + pose.position.normalize()).length() < 1e-12);
 //!
-//! let renderer = Renderer::new(mesh, scene.render.clone(), scene.camera.fov_y);
+//! let renderer = Renderer::new(mesh, scene.render.clone());
 //! let (frame, _rays) = renderer.render(6, pose);
 //! assert_eq!((frame.width, frame.height), (64, 36));
 //! assert!(frame.rgba.iter().any(|p| p[3] == 1.0), "the tetrahedron covers pixels");

@@ -39,7 +39,7 @@ pub struct Manifest {
     pub intrinsics: Value,
     /// The mesh as rendered ([`MeshRecord`]).
     pub mesh: Value,
-    /// The camera settings ([`crate::scene::CameraSettings`]); see [`Manifest::fps`].
+    /// The camera settings ([`crate::scene::CameraRecord`]); see [`Manifest::fps`].
     pub camera: Value,
     /// The render settings ([`crate::render::RenderSettings`]).
     pub render: Value,
@@ -122,7 +122,7 @@ impl Manifest {
             conventions: record(&CONVENTIONS),
             intrinsics: record(&scene.intrinsics()),
             mesh: record(&mesh),
-            camera: record(&scene.camera),
+            camera: record(&scene.camera_record()),
             render: record(&scene.render),
             format,
             path: record(&summary(scene, path)),

@@ -81,10 +81,11 @@ fn icosphere(centre: DVec3, radius: f64, levels: usize) -> String {
     s
 }
 
-fn settings() -> RenderSettings {
+fn settings(fov_y: f64) -> RenderSettings {
     RenderSettings {
         width: 160,
         height: 90,
+        fov_y,
         samples: 16,
         background: Background::Color([1.0; 3]),
         sky: [0.5; 3],
@@ -105,8 +106,7 @@ fn silhouette(mesh_obj: &str, pose: CameraPose, fov: f64) -> ((f64, f64), f64, R
         Err(std::io::ErrorKind::NotFound.into())
     })
     .unwrap();
-    let s = settings();
-    let r = Renderer::new(mesh, s, fov);
+    let r = Renderer::new(mesh, settings(fov));
     let (img, _) = r.render(0, pose);
     let (mut sum, mut sx, mut sy) = (0.0, 0.0, 0.0);
     for (i, p) in img.rgba.iter().enumerate() {
@@ -181,7 +181,7 @@ fn positive_roll_turns_the_image_clockwise() {
         Err(std::io::ErrorKind::NotFound.into())
     })
     .unwrap();
-    let cam = Renderer::new(mesh, settings(), 40f64.to_radians()).camera(path.pose(0.0));
+    let cam = Renderer::new(mesh, settings(40f64.to_radians())).camera(path.pose(0.0));
     let (x, y) = cam.project(DVec3::new(0.0, 1.0, 0.0)).unwrap();
     let angle = (x - 80.0).atan2(45.0 - y).to_degrees();
     assert!(

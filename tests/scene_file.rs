@@ -40,7 +40,7 @@ fn defaults_and_resolved_paths() {
     assert_eq!(up.output.directory, Path::new("out"));
     assert_eq!(s.output.file_name(7), "frame_0007.png");
     assert_eq!((s.camera.frames, s.camera.fps), (10, 30.0));
-    assert!((s.camera.fov_y - 40f64.to_radians()).abs() < 1e-15);
+    assert!((s.render.fov_y - 40f64.to_radians()).abs() < 1e-15);
     assert_eq!(
         (s.camera.spacing, s.camera.ease, s.camera.distance),
         (Spacing::ConstantSpeed, Ease::None, Distance::Curve)

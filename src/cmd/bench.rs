@@ -46,6 +46,8 @@ pub struct BenchArgs {
 /// The peers' albedo and light irradiance.
 const PEER_ALBEDO: f32 = 0.8;
 const PEER_IRRADIANCE: f32 = 3.0;
+/// The peers' vertical field of view, degrees.
+const PEER_FOV_Y_DEG: f64 = 40.0;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -84,6 +86,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let settings = RenderSettings {
         width: args.width,
         height: args.height,
+        fov_y: PEER_FOV_Y_DEG.to_radians(),
         samples: args.samples,
         background: Background::Color([0.0; 3]),
         sky: [0.0; 3],
@@ -99,7 +102,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let position = DVec3::new(0.0, 0.4, 2.5);
     let frame = level_frame(position.normalize()).expect("not vertical");
     let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
-    let fov = 40f64.to_radians();
 
     println!(
         "mesh {} : {} triangles, loaded in {:.0} ms",
@@ -122,7 +124,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .collect();
         // The renderer takes the mesh and gives it back at the end, so that
         // the peak memory holds one copy, as a render's does.
-        let renderer = pool.install(|| Renderer::new(mesh, settings.clone(), fov));
+        let renderer = pool.install(|| Renderer::new(mesh, settings.clone()));
         let cam = renderer.camera(pose);
         let world = &renderer.world;
         let (w, h, spp) = (args.width, args.height, args.samples);

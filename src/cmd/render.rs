@@ -263,7 +263,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     warn_inside_bounding_sphere(selected.iter().map(|&f| sample_of(f)), radius);
 
     let facts = mesh_record(&scene, &mesh, placement);
-    let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone(), cam.fov_y));
+    let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone()));
     // EXR frames carry the compositing passes; PNG frames need none.
     renderer.keep_passes(output.format.carries_passes());
 

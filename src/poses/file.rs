@@ -387,7 +387,7 @@ pub struct PoseDocument<'a> {
     /// The conventions of its numbers.
     pub conventions: &'static Conventions,
     /// The scene's camera settings.
-    pub camera: &'a crate::scene::CameraSettings,
+    pub camera: crate::scene::CameraRecord<'a>,
     /// Resolution, fields of view and pinhole intrinsics.
     pub intrinsics: Intrinsics,
     /// How the OBJ file's coordinates map to the world.

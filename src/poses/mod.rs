@@ -242,7 +242,7 @@ impl<'a> PoseDocument<'a> {
             flyby_version: env!("CARGO_PKG_VERSION"),
             scene: scene.file.display().to_string(),
             conventions: &CONVENTIONS,
-            camera: &scene.camera,
+            camera: scene.camera_record(),
             intrinsics: scene.intrinsics(),
             placement,
             path: summary(scene, path),

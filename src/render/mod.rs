@@ -237,7 +237,6 @@ fn release_free_memory() {
 pub struct Renderer {
     /// The mesh, its BVH and its surroundings.
     pub world: World,
-    fov_y: f64,
     /// How long the BVH build took.
     pub build_time: Duration,
     pattern: sampler::Cmj,
@@ -246,10 +245,8 @@ pub struct Renderer {
 }
 
 impl Renderer {
-    /// Build the BVH of `mesh` (once) for rendering with `settings` through
-    /// a pinhole of vertical field of view `fov_y` (radians), which belongs
-    /// to the camera rather than to the render settings.
-    pub fn new(mesh: Mesh, settings: RenderSettings, fov_y: f64) -> Renderer {
+    /// Build the BVH of `mesh` (once) for rendering frames with `settings`.
+    pub fn new(mesh: Mesh, settings: RenderSettings) -> Renderer {
         release_free_memory();
         let (accel, build_time) = accel::Accel::build(mesh.triangles());
         release_free_memory();
@@ -258,7 +255,6 @@ impl Renderer {
         release_free_memory();
         Renderer {
             world,
-            fov_y,
             build_time,
             pattern,
             recycled_bins: std::sync::Mutex::new(None),
@@ -277,12 +273,8 @@ impl Renderer {
 
     /// The pinhole camera of `pose` for this renderer's frames.
     pub fn camera(&self, pose: CameraPose) -> PinholeCamera {
-        PinholeCamera::new(
-            pose,
-            self.fov_y,
-            self.world.settings().width,
-            self.world.settings().height,
-        )
+        let s = self.world.settings();
+        PinholeCamera::new(pose, s.fov_y, s.width, s.height)
     }
 
     /// Render frame number `frame` (which seeds its samples) from `pose`, in

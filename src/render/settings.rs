@@ -1,6 +1,7 @@
 //! Render settings: what the renderer needs to know of a scene, validated by
 //! [`crate::scene`].
 
+use crate::render::camera::Intrinsics;
 use serde::Serialize;
 
 /// The largest image side accepted; beyond it a typo is more likely than intent.
@@ -17,14 +18,18 @@ pub struct Light {
     pub angular_radius: f32,
 }
 
-/// How frames are rendered: their size and samples, and the world around
-/// the mesh.
+/// How frames are rendered: the pinhole's image (size and field of view),
+/// the samples, and the world around the mesh.
 #[derive(Clone, Debug, Serialize)]
 pub struct RenderSettings {
     /// Frame width in pixels.
     pub width: u32,
     /// Frame height in pixels.
     pub height: u32,
+    /// Vertical field of view of the pinhole camera in radians. Records write
+    /// it in degrees with the camera's settings, where files keep it.
+    #[serde(skip)]
+    pub fov_y: f64,
     /// Camera samples per pixel.
     pub samples: u32,
     /// What PNG frames are composited over.
@@ -39,6 +44,13 @@ pub struct RenderSettings {
     pub ground_color: [f32; 3],
     /// Directional lights.
     pub lights: Vec<Light>,
+}
+
+impl RenderSettings {
+    /// The pinhole of these frames: the field of view at the frame size.
+    pub fn intrinsics(&self) -> Intrinsics {
+        Intrinsics::new(self.fov_y, self.width, self.height)
+    }
 }
 
 /// What lies behind the object and the ground in a PNG frame.

@@ -75,13 +75,18 @@ pub struct CameraSettings {
     pub frames: usize,
     /// Frames per second.
     pub fps: f64,
-    /// Vertical field of view in radians (degrees in files).
-    #[serde(rename = "fov_y_deg", serialize_with = "degrees")]
-    pub fov_y: f64,
 }
 
-fn degrees<S: serde::Serializer>(radians: &f64, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_f64(radians.to_degrees())
+/// The camera as records write it (`poses.json`, the manifest): its
+/// settings and its field of view in degrees, which the scene keeps in
+/// [`RenderSettings::fov_y`] for the renderer.
+#[derive(Serialize)]
+pub struct CameraRecord<'a> {
+    /// The camera settings.
+    #[serde(flatten)]
+    pub settings: &'a CameraSettings,
+    /// Vertical field of view, degrees.
+    pub fov_y_deg: f64,
 }
 
 /// The most samples per pixel accepted.
@@ -93,7 +98,15 @@ impl Scene {
     /// The pinhole of the scene's frames: the camera's field of view at the
     /// render's size.
     pub fn intrinsics(&self) -> Intrinsics {
-        Intrinsics::new(self.camera.fov_y, self.render.width, self.render.height)
+        self.render.intrinsics()
+    }
+
+    /// The camera's record for files that describe the scene.
+    pub fn camera_record(&self) -> CameraRecord<'_> {
+        CameraRecord {
+            settings: &self.camera,
+            fov_y_deg: self.render.fov_y.to_degrees(),
+        }
     }
 
     /// Read and validate a scene file, solving its camera path.
@@ -185,10 +198,9 @@ impl Scene {
             ease: cam.ease,
             frames,
             fps,
-            fov_y: fov.to_radians(),
         };
         // The cheap checks first: the path solve can take seconds.
-        let render = render::render_settings(&ctx, &raw.render)?;
+        let render = render::render_settings(&ctx, &raw.render, fov.to_radians())?;
         let output = output::output_settings(&ctx, &raw.output, base, frames)?;
         let path = CameraPath::with_mode(&camera.spec, camera.distance, camera.orientation)
             .map_err(|e| camera::path_error(&ctx, cam, e))?;

@@ -8,7 +8,8 @@ use crate::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings};
 use glam::DVec3;
 use toml::Spanned;
 
-pub(super) fn render_settings(ctx: &Ctx, r: &file::RenderTable) -> Result<RenderSettings, SceneError> {
+/// The `[render]` table's settings, with the camera's vertical field of view `fov_y` (radians).
+pub(super) fn render_settings(ctx: &Ctx, r: &file::RenderTable, fov_y: f64) -> Result<RenderSettings, SceneError> {
     let width = ctx.integer(&r.width, "render.width", 1, MAX_IMAGE_SIDE)? as u32;
     let height = ctx.integer(&r.height, "render.height", 1, MAX_IMAGE_SIDE)? as u32;
     let lights = r
@@ -20,6 +21,7 @@ pub(super) fn render_settings(ctx: &Ctx, r: &file::RenderTable) -> Result<Render
     Ok(RenderSettings {
         width,
         height,
+        fov_y,
         samples: ctx.integer(&r.samples, "render.samples", 1, MAX_SAMPLES)? as u32,
         background: background(ctx, &r.background)?,
         sky: ctx.color(&r.sky, "render.sky")?,
