@@ -6,9 +6,12 @@
 //! frame (RMDF), chained with a continuous frame: the camera always looks
 //! exactly at the object and never spins about its view axis more than it
 //! must. [`render`] ray-traces each frame (obvhs BVH, rayon), [`output`]
-//! writes PNG or EXR files, [`batch`] shards, fingerprints and resumes runs,
-//! and [`roll`] (with [`poses::file`] and [`image_roll`]) checks the roll
-//! stability of poses and images.
+//! writes PNG or EXR files, and [`roll`] (with [`poses::file`] and
+//! [`image_roll`]) checks the roll stability of poses and images.
+//!
+//! The `flyby` program adds what belongs to runs of it rather than to the
+//! library: shards, fingerprints and resumed runs, the manifest, and
+//! listing a folder's frames.
 //!
 //! # Conventions
 //!
@@ -74,11 +77,8 @@
 
 #![warn(missing_docs)]
 
-pub mod batch;
 pub mod export;
-pub mod frame_files;
 pub mod image_roll;
-pub mod manifest;
 pub mod math;
 pub mod output;
 pub mod path;

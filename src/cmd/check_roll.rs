@@ -1,9 +1,9 @@
 //! `flyby check-roll`: roll stability of a scene's camera, a pose file or
 //! a rendered frame sequence.
 
+use super::frame_files;
 use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
-use flyby::frame_files;
 use flyby::image_roll::{GrayFrame, Prepared};
 use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;

@@ -1,9 +1,9 @@
 //! `flyby export SCENE`: the camera path, mesh and lights as glTF and USD.
 
+use super::write_named;
 use super::{ensure_parent, load_mesh, load_scene};
 use anyhow::bail;
 use flyby::export::{Shot, gltf, usd};
-use flyby::output::write_named;
 use flyby::poses::frame_poses;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

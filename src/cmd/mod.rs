@@ -1,8 +1,11 @@
 //! Subcommands.
 
+mod batch;
 pub mod bench;
 pub mod check_roll;
 pub mod export;
+mod frame_files;
+mod manifest;
 pub mod path;
 pub mod plot;
 pub mod preview;
@@ -10,11 +13,12 @@ pub mod render;
 pub mod verify;
 
 use anyhow::Context;
-use flyby::batch::FingerprintBase;
-use flyby::output::ImageFormat;
+use batch::FingerprintBase;
+use flyby::output::{ImageFormat, WriteError, write_bytes_atomically};
 use flyby::path::CameraPath;
 use flyby::render::mesh::{Mesh, MeshError, Placement};
 use flyby::scene::{Override, Scene};
+use std::io::Write;
 use std::path::Path;
 
 /// Scene keys set on the command line, for every command that reads a scene.
@@ -169,5 +173,19 @@ impl From<ConventionFlag> for flyby::poses::file::Convention {
             ConventionFlag::Gl => Self::Gl,
             ConventionFlag::Cv => Self::Cv,
         }
+    }
+}
+
+/// Write a file the user named: `-` is standard output, anything else is
+/// written as [`write_bytes_atomically`] does.
+pub fn write_named(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    if path.as_os_str() == "-" {
+        let mut out = std::io::stdout().lock();
+        out.write_all(bytes).and_then(|()| out.flush()).map_err(|e| WriteError {
+            path: path.to_path_buf(),
+            cause: e.into(),
+        })
+    } else {
+        write_bytes_atomically(path, bytes)
     }
 }

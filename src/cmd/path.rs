@@ -1,7 +1,7 @@
 //! `flyby path SCENE`: export the per-frame camera poses.
 
+use super::write_named;
 use super::{ensure_parent, load_scene, scene_placement};
-use flyby::output::write_named;
 use flyby::poses::{PoseDocument, write_csv};
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -2,9 +2,10 @@
 //! is installed, an MP4 of a rendered PNG sequence, in frame order.
 
 use super::ensure_parent;
+use super::manifest::Manifest;
+use super::write_named;
 use anyhow::{Context, bail};
-use flyby::manifest::Manifest;
-use flyby::output::{WriteCause, write_atomically, write_named};
+use flyby::output::{WriteCause, write_atomically};
 use image::imageops::FilterType;
 use image::{Delay, Frame, RgbaImage};
 use std::io::Write;
@@ -97,7 +98,7 @@ fn frames(dir: &Path, manifest: Option<&Manifest>) -> anyhow::Result<Vec<Shown>>
         }
         return Ok(shown);
     }
-    let files = flyby::frame_files::list(dir, &["png"])
+    let files = super::frame_files::list(dir, &["png"])
         .with_context(|| format!("{}: cannot list the folder", dir.display()))?;
     if files.is_empty() {
         bail!("{}: no PNG frames", dir.display());

@@ -1,11 +1,11 @@
 //! `flyby render SCENE`: render every frame (or a range) to image files.
 
-use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
-use anyhow::{Context, bail};
-use flyby::batch::{
+use super::batch::{
     FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env,
 };
-use flyby::manifest::{FrameRecord, Manifest, MeshRecord};
+use super::manifest::{FrameRecord, Manifest, MeshRecord};
+use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
+use anyhow::{Context, bail};
 use flyby::output::{
     FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
 };

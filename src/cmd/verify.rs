@@ -2,11 +2,11 @@
 //! is there, decodes and carries the right fingerprint; merge the shards'
 //! manifests into one.
 
+use super::batch::{FrameState, check_frame};
+use super::manifest::Manifest;
 use super::render::compress_ranges;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
-use flyby::batch::{FrameState, check_frame};
-use flyby::manifest::Manifest;
 use flyby::output::write_bytes_atomically;
 use flyby::scene::Override;
 use rayon::prelude::*;

@@ -152,20 +152,6 @@ pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteErro
     })
 }
 
-/// Write a file the user named: `-` is standard output, anything else is
-/// written as [`write_bytes_atomically`] does.
-pub fn write_named(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
-    if path.as_os_str() == "-" {
-        let mut out = std::io::stdout().lock();
-        out.write_all(bytes).and_then(|()| out.flush()).map_err(|e| WriteError {
-            path: path.to_path_buf(),
-            cause: e.into(),
-        })
-    } else {
-        write_bytes_atomically(path, bytes)
-    }
-}
-
 /// The key under which a frame file carries its fingerprint: a PNG `tEXt`
 /// chunk's keyword, an EXR header attribute's name. A frame swapped with
 /// another, or replaced by any other image, is told by it.

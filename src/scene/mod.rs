@@ -12,7 +12,6 @@ mod overrides;
 mod render;
 
 pub use error::{Place, SceneError};
-pub use file::OrientationKind;
 pub use overrides::Override;
 
 use crate::output::OutputSettings;

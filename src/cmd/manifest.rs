@@ -9,12 +9,12 @@
 //! JSON, for people and other tools, with their numbers as first written
 //! (an f32 as its shortest form) and their keys in order.
 
-use crate::batch::Shard;
-use crate::output::ImageFormat;
-use crate::path::CameraPath;
-use crate::poses::{CONVENTIONS, FramePose, summary};
-use crate::render::mesh::Placement;
-use crate::scene::Scene;
+use super::batch::Shard;
+use flyby::output::ImageFormat;
+use flyby::path::CameraPath;
+use flyby::poses::{CONVENTIONS, FramePose, summary};
+use flyby::render::mesh::Placement;
+use flyby::scene::Scene;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -33,19 +33,19 @@ pub struct Manifest {
     /// order they apply.
     #[serde(default)]
     pub overrides: Vec<String>,
-    /// The conventions of the numbers ([`crate::poses::Conventions`]).
+    /// The conventions of the numbers ([`flyby::poses::Conventions`]).
     pub conventions: Value,
-    /// The pinhole ([`crate::render::camera::Intrinsics`]).
+    /// The pinhole ([`flyby::render::camera::Intrinsics`]).
     pub intrinsics: Value,
     /// The mesh as rendered ([`MeshRecord`]).
     pub mesh: Value,
-    /// The camera settings ([`crate::scene::CameraRecord`]); see [`Manifest::fps`].
+    /// The camera settings ([`flyby::scene::CameraRecord`]); see [`Manifest::fps`].
     pub camera: Value,
-    /// The render settings ([`crate::render::RenderSettings`]).
+    /// The render settings ([`flyby::render::RenderSettings`]).
     pub render: Value,
     /// The frames' file format.
     pub format: ImageFormat,
-    /// Facts about the path ([`crate::poses::PathSummary`]).
+    /// Facts about the path ([`flyby::poses::PathSummary`]).
     pub path: Value,
     /// The frames on disk, in frame order.
     pub frames: Vec<FrameRecord>,
@@ -56,7 +56,7 @@ pub struct Manifest {
 pub struct FrameRecord {
     /// The frame's file name in the output folder.
     pub file: String,
-    /// What produced the frame (see [`crate::batch`]).
+    /// What produced the frame (see [`super::batch`]).
     pub fingerprint: String,
     /// Its camera.
     #[serde(flatten)]
@@ -202,7 +202,7 @@ fn record(v: &impl Serialize) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::poses::frame_poses_of;
+    use flyby::poses::frame_poses_of;
 
     fn manifest(frames: &[usize]) -> Manifest {
         let text = "[mesh]\npath = \"m.obj\"\n[camera]\nframes = 6\nfps = 12\n[[camera.keyframe]]\nposition = [4, 1, 0]\n[[camera.keyframe]]\nposition = [0, 1, 4]\n";

@@ -6,7 +6,7 @@
 //! - A frame's **fingerprint** is the SHA-256 of the flyby version, the scene
 //!   file's text, the mesh file's bytes, the image format and the frame
 //!   index: any change to what produces a frame changes it.
-//! - Every frame file carries its fingerprint ([`crate::output::FINGERPRINT_KEY`]);
+//! - Every frame file carries its fingerprint ([`flyby::output::FINGERPRINT_KEY`]);
 //!   [`check_frame`] decodes a file and compares it, for `verify` and for
 //!   `render --resume` alike.
 //! - The **journal** (`.flyby-journal.jsonl` in the output folder, or
@@ -16,8 +16,8 @@
 //!   watch a run by. What a frame is worth is decided by the file itself
 //!   ([`check_frame`]), so a journal may be lost or torn.
 
-use crate::output::ImageFormat;
-use crate::output::read_fingerprint;
+use flyby::output::ImageFormat;
+use flyby::output::read_fingerprint;
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::Path;
