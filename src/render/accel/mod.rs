@@ -5,12 +5,14 @@
 //! no indirection; hits report the original triangle index.
 //!
 //! - this file: the build and single rays (obvhs' own traversal);
+//! - `collapse`: the build's leaf collapse and node layout;
 //! - [`packet`]: rays traced together, lane by lane;
 //! - `boxes`: a packet's box tests (per lane, or as one interval);
 //! - `leaf`: a packet's triangle test and what a leaf keeps;
 //! - `traverse`: the packet traversal with its stack.
 
 mod boxes;
+mod collapse;
 mod leaf;
 pub mod packet;
 mod traverse;
@@ -22,9 +24,11 @@ pub use packet::{LANES, PacketHits, RayPacket};
 use glam::{Vec2, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::Bvh2;
-use obvhs::bvh2::builder::build_bvh2_from_tris;
+use obvhs::bvh2::reinsertion::ReinsertionOptimizer;
+use obvhs::ploc::PlocBuilder;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// The BVH of a mesh's triangles and the triangles in its leaf order: answers single rays and packets.
@@ -46,11 +50,14 @@ pub struct Hit {
 
 impl Accel {
     /// Build the BVH with obvhs' very fast preset (PLOC at its smallest
-    /// search distance, light reinsertion). Camera rays and the shadow rays
-    /// of lights without extent rarely reach the BVH (screen bins and light
-    /// grids answer them), so its quality shows only in soft shadows and sky
-    /// light: there the medium preset rendered no faster, in interleaved
-    /// runs, while building twice as long.
+    /// search distance, light reinsertion, leaves of up to 8 triangles).
+    /// Camera rays and the shadow rays of lights without extent rarely
+    /// reach the BVH (screen bins and light grids answer them), so its
+    /// quality shows only in soft shadows and sky light: there the medium
+    /// preset rendered no faster, in interleaved runs, while building twice
+    /// as long. obvhs' PLOC and reinsertion build the tree; `collapse`
+    /// does the preset's leaf collapse (the preset has no second
+    /// reinsertion).
     /// The triangles come as an iterator, so that no copy of them but the
     /// builder's own is made (42 MB on the 871k dragon, at the peak).
     pub fn build(triangles: impl IntoIterator<Item = [Vec3A; 3]>) -> (Accel, Duration) {
@@ -59,10 +66,19 @@ impl Accel {
             .into_iter()
             .map(|[v0, v1, v2]| Triangle { v0, v1, v2 })
             .collect();
-        let bvh = build_bvh2_from_tris(&tris, BvhBuildParams::very_fast_build(), &mut Duration::default());
+        let preset = BvhBuildParams::very_fast_build();
+        let mut bvh = PlocBuilder::with_capacity(tris.len()).build(
+            preset.ploc_search_distance,
+            &tris,
+            (0..tris.len() as u32).collect(),
+            preset.sort_precision,
+            preset.search_depth_threshold,
+        );
+        ReinsertionOptimizer::default().run(&mut bvh, preset.reinsertion_batch_ratio, None);
+        let bvh = collapse::collapse(bvh, preset.max_prims_per_leaf, preset.collapse_traversal_cost);
         let ordered = bvh
             .primitive_indices
-            .iter()
+            .par_iter()
             .map(|&i| RtTriangle::from(&tris[i as usize]))
             .collect();
         let accel = Accel { bvh, tris: ordered };
