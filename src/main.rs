@@ -1,6 +1,7 @@
 //! The `flyby` command line.
 
 mod cmd;
+mod huge_pages;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -35,6 +36,9 @@ enum Command {
     /// Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense).
     Bench(cmd::bench::BenchArgs),
 }
+
+#[global_allocator]
+static ALLOCATOR: huge_pages::HugePages = huge_pages::HugePages;
 
 fn main() -> ExitCode {
     // Rust ignores SIGPIPE, so a closed pipe (`flyby path S --csv - | head`)
