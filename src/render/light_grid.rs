@@ -219,17 +219,12 @@ impl LightGrid {
     #[inline(always)]
     fn occluded_in_cell(&self, tris: &[RtTriangle], packet: &RayPacket, c: usize, mut group: u32, lowest: f32) -> u32 {
         let mut occluded = 0u32;
-        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
         for &(tri, top) in &self.entries[self.start[c] as usize..self.start[c + 1] as usize] {
             // This and every later triangle lies wholly behind every origin.
             if top < lowest {
                 break;
             }
-            packet.intersect(&tris[tri as usize], &mut t, &mut u, &mut v);
-            let mut hit = 0u32;
-            for (k, &tk) in t.iter().enumerate() {
-                hit |= u32::from(tk < f32::INFINITY) << k;
-            }
+            let hit = packet.hit_mask(&tris[tri as usize]);
             occluded |= hit & group;
             group &= !hit;
             if group == 0 {

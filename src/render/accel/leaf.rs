@@ -8,32 +8,54 @@ use glam::Vec2;
 use obvhs::rt_triangle::RtTriangle;
 
 impl RayPacket {
-    /// Möller–Trumbore against one triangle for every lane, in obvhs'
+    /// Möller–Trumbore against one triangle for lane `k`, in obvhs'
     /// `RtTriangle` layout (`e1 = v0 − v1`, `e2 = v2 − v0`, `ng = e1 × e2`):
-    /// `(t, u, v)` per lane, `t = ∞` where the lane misses.
+    /// whether the lane hits it within `[tmin, tmax]`, and its `(t, u, v)`.
+    /// Inlined into loops over the lanes, which the compiler vectorises.
+    #[inline(always)]
+    fn test_lane(&self, tri: &RtTriangle, k: usize) -> (bool, f32, f32, f32) {
+        let [o, d] = [&self.o, &self.d];
+        let c = [tri.v0.x - o[0][k], tri.v0.y - o[1][k], tri.v0.z - o[2][k]];
+        let r = [
+            d[1][k] * c[2] - d[2][k] * c[1],
+            d[2][k] * c[0] - d[0][k] * c[2],
+            d[0][k] * c[1] - d[1][k] * c[0],
+        ];
+        let det = tri.ng.x * d[0][k] + tri.ng.y * d[1][k] + tri.ng.z * d[2][k];
+        let inv_det = 1.0 / det;
+        let u = (r[0] * tri.e2.x + r[1] * tri.e2.y + r[2] * tri.e2.z) * inv_det;
+        let v = (r[0] * tri.e1.x + r[1] * tri.e1.y + r[2] * tri.e1.z) * inv_det;
+        let w = 1.0 - u - v;
+        let t = (tri.ng.x * c[0] + tri.ng.y * c[1] + tri.ng.z * c[2]) * inv_det;
+        // det = 0 gives inv_det = ±∞ and u, v, t infinite or NaN, which
+        // fail these comparisons.
+        let hit = (u >= 0.0) & (v >= 0.0) & (w >= 0.0) & (t >= self.tmin[k]) & (t <= self.tmax[k]);
+        (hit, t, u, v)
+    }
+
+    /// [`test_lane`](Self::test_lane) for every lane: `(t, u, v)` per lane,
+    /// `t = ∞` where the lane misses.
     #[inline(always)]
     pub(crate) fn intersect(&self, tri: &RtTriangle, t: &mut [f32; LANES], u: &mut [f32; LANES], v: &mut [f32; LANES]) {
-        let [o, d] = [&self.o, &self.d];
         for k in 0..LANES {
-            let c = [tri.v0.x - o[0][k], tri.v0.y - o[1][k], tri.v0.z - o[2][k]];
-            let r = [
-                d[1][k] * c[2] - d[2][k] * c[1],
-                d[2][k] * c[0] - d[0][k] * c[2],
-                d[0][k] * c[1] - d[1][k] * c[0],
-            ];
-            let det = tri.ng.x * d[0][k] + tri.ng.y * d[1][k] + tri.ng.z * d[2][k];
-            let inv_det = 1.0 / det;
-            let uu = (r[0] * tri.e2.x + r[1] * tri.e2.y + r[2] * tri.e2.z) * inv_det;
-            let vv = (r[0] * tri.e1.x + r[1] * tri.e1.y + r[2] * tri.e1.z) * inv_det;
-            let ww = 1.0 - uu - vv;
-            let tt = (tri.ng.x * c[0] + tri.ng.y * c[1] + tri.ng.z * c[2]) * inv_det;
-            // det = 0 gives inv_det = ±∞ and u, v, t infinite or NaN, which
-            // fail these comparisons.
-            let hit = (uu >= 0.0) & (vv >= 0.0) & (ww >= 0.0) & (tt >= self.tmin[k]) & (tt <= self.tmax[k]);
-            t[k] = if hit { tt } else { f32::INFINITY };
-            u[k] = uu;
-            v[k] = vv;
+            let (hit, tk, uk, vk) = self.test_lane(tri, k);
+            t[k] = if hit { tk } else { f32::INFINITY };
+            u[k] = uk;
+            v[k] = vk;
         }
+    }
+
+    /// The lanes that hit `tri` at a finite `t` (bit `k` for lane `k`), for
+    /// tests that need nothing else: the mask is made in registers, with no
+    /// `t`, `u` or `v` stored and read back.
+    #[inline(always)]
+    pub(crate) fn hit_mask(&self, tri: &RtTriangle) -> u32 {
+        let mut mask = 0u32;
+        for k in 0..LANES {
+            let (hit, t, _, _) = self.test_lane(tri, k);
+            mask |= u32::from(hit & (t < f32::INFINITY)) << k;
+        }
+        mask
     }
 }
 
@@ -90,12 +112,11 @@ pub(super) struct AnyLeaf<'a> {
 impl Leaf for AnyLeaf<'_> {
     #[inline(always)]
     fn visit(&mut self, range: std::ops::Range<usize>, live: &mut RayPacket) -> bool {
-        let (mut t, mut u, mut v) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
         for tri in &self.tris[range] {
-            live.intersect(tri, &mut t, &mut u, &mut v);
-            for (k, (&hit_t, tmax)) in t.iter().zip(live.tmax.iter_mut()).enumerate() {
-                if hit_t < f32::INFINITY {
-                    self.occluded |= 1 << k;
+            let hit = live.hit_mask(tri);
+            self.occluded |= hit;
+            for (k, tmax) in live.tmax.iter_mut().enumerate() {
+                if hit >> k & 1 == 1 {
                     *tmax = f32::NEG_INFINITY; // done
                 }
             }
