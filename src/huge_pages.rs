@@ -74,3 +74,57 @@ fn advise(block: *mut u8, size: usize) {
         }
     }
 }
+
+#[cfg(all(test, target_os = "linux"))]
+mod tests {
+    use super::*;
+
+    /// The `VmFlags` line of the mapping in `/proc/self/smaps` that holds `addr`.
+    fn vm_flags(addr: usize) -> String {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap();
+        let mut inside = false;
+        for line in smaps.lines() {
+            let range = line.split_whitespace().next().and_then(|r| r.split_once('-'));
+            if let Some((lo, hi)) = range
+                && let (Ok(lo), Ok(hi)) = (usize::from_str_radix(lo, 16), usize::from_str_radix(hi, 16))
+            {
+                inside = (lo..hi).contains(&addr);
+            } else if inside && let Some(flags) = line.strip_prefix("VmFlags:") {
+                return flags.to_string();
+            }
+        }
+        panic!("no mapping holds {addr:#x}");
+    }
+
+    #[test]
+    fn large_blocks_ask_for_huge_pages_and_keep_their_contents() {
+        if !std::path::Path::new("/sys/kernel/mm/transparent_hugepage").exists() {
+            eprintln!("skipped: this kernel has no transparent huge pages");
+            return;
+        }
+        let layout = Layout::from_size_align(3 * HUGE_PAGE + 12345, 64).unwrap();
+        // SAFETY: a non-zero layout; the block is written within its size,
+        // grown with `realloc` and freed with the layout it then has.
+        unsafe {
+            let block = HugePages.alloc(layout);
+            assert!(!block.is_null());
+            let inner = (block as usize).next_multiple_of(HUGE_PAGE);
+            assert!(
+                vm_flags(inner).split_whitespace().any(|f| f == "hg"),
+                "no MADV_HUGEPAGE on {inner:#x}: {}",
+                vm_flags(inner)
+            );
+            for i in (0..layout.size()).step_by(4096) {
+                *block.add(i) = (i / 4096) as u8;
+            }
+            let grown = HugePages.realloc(block, layout, 2 * layout.size());
+            assert!(!grown.is_null());
+            for i in (0..layout.size()).step_by(4096) {
+                assert_eq!(*grown.add(i), (i / 4096) as u8);
+            }
+            let inner = (grown as usize).next_multiple_of(HUGE_PAGE);
+            assert!(vm_flags(inner).split_whitespace().any(|f| f == "hg"));
+            HugePages.dealloc(grown, Layout::from_size_align(2 * layout.size(), 64).unwrap());
+        }
+    }
+}
