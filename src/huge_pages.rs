@@ -10,9 +10,10 @@
 //! `common/sys/alloc.cpp`).
 //!
 //! Only the whole huge pages inside a block are marked, so no memory
-//! outside the block becomes resident; a block costs at most one partly
-//! used huge page more than in 4 KiB pages. Where the kernel has no
-//! transparent huge pages the request fails and nothing changes.
+//! outside the block becomes resident; a block filled from its start (a
+//! `Vec`) costs at most one partly used huge page more than in 4 KiB pages.
+//! Where the kernel has no transparent huge pages the request fails and
+//! nothing changes.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
