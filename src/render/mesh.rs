@@ -559,6 +559,17 @@ fn check_mtl(text: &str) -> Result<(), (usize, String)> {
     Ok(())
 }
 
+/// The bundled Stanford bunny (`scenes/meshes/bunny.obj`), for unit tests.
+#[cfg(test)]
+pub(crate) fn bundled_bunny() -> Mesh {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/meshes/bunny.obj")).unwrap();
+    let (mesh, _) = Mesh::from_obj_text(Path::new("bunny.obj"), &text, |_| {
+        Err(std::io::ErrorKind::NotFound.into())
+    })
+    .unwrap();
+    mesh
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -206,11 +206,7 @@ mod tests {
     /// layouts differ), and the same triangles in each leaf.
     #[test]
     fn collapses_as_obvhs_does() {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/meshes/bunny.obj")).unwrap();
-        let (mesh, _) = crate::render::mesh::Mesh::from_obj_text(std::path::Path::new("b.obj"), &text, |_| {
-            Err(std::io::ErrorKind::NotFound.into())
-        })
-        .unwrap();
+        let mesh = crate::render::mesh::bundled_bunny();
         let tris: Vec<Triangle> = mesh.triangles().map(|[v0, v1, v2]| Triangle { v0, v1, v2 }).collect();
         let p = BvhBuildParams {
             reinsertion_batch_ratio: 0.0,

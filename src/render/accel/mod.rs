@@ -168,11 +168,7 @@ mod tests {
     /// Packets find exactly what single rays find.
     #[test]
     fn packets_agree_with_single_rays() {
-        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/meshes/bunny.obj")).unwrap();
-        let (mesh, _) = crate::render::mesh::Mesh::from_obj_text(std::path::Path::new("b.obj"), &text, |_| {
-            Err(std::io::ErrorKind::NotFound.into())
-        })
-        .unwrap();
+        let mesh = crate::render::mesh::bundled_bunny();
         let (accel, _) = Accel::build(mesh.triangles());
         let origin = Vec3A::new(1.0, 2.0, 12.0);
         let mut hits = 0;
