@@ -80,7 +80,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let (mut mesh, _) = Mesh::load(&mesh_path)?;
     let load = t.elapsed();
     // The peers' workload, as in the module doc.
-    mesh.place(&mesh_path, true, Some(1.0))?;
+    mesh.place(&mesh_path, flyby::render::mesh::UpAxis::Y, true, Some(1.0))?;
     mesh.set_color([PEER_ALBEDO; 3]);
     mesh.use_flat_normals();
     let settings = RenderSettings {

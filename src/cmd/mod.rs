@@ -86,7 +86,7 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<(Mesh, Placement)> {
     for w in warnings {
         eprintln!("warning: {w}");
     }
-    let placement = mesh.place(&m.path, m.recenter, m.radius).map_err(|e| {
+    let placement = mesh.place(&m.path, m.up, m.recenter, m.radius).map_err(|e| {
         let hint = match e {
             MeshError::OutOfScale { .. } if m.radius.is_none() => "; set mesh.radius to scale it",
             _ => "",

@@ -71,6 +71,7 @@ mod angle;
 mod bernstein;
 mod frame;
 mod optimize;
+mod pchip;
 mod quat;
 mod solve;
 
@@ -78,5 +79,6 @@ pub use angle::wrap;
 pub use bernstein::{Bernstein, Coeff, binomial};
 pub use frame::{Frame, erf_spin, erf_spin_rational, norm_sq_poly, pcurve};
 pub use optimize::{Domain, golden_section_min, nelder_mead, newton_bisection, scan_golden_min};
+pub use pchip::Pchip;
 pub use quat::Quat;
 pub use solve::solve_a_i_abar;

@@ -14,14 +14,15 @@
 //! [`super::MIN_CLEARANCE_FRACTION`] allows.
 
 use super::interpolate::{Problem, minimize_periodic};
+use super::plan::SAME_DIRECTION_TOL;
 use super::{
-    Branch, KeyframePair, MIN_CLEARANCE_FRACTION, Orientation, PathError, SAME_POSITION_REL_TOL, Segment,
-    check_clearance, check_rolls, interpolate, level_roll,
+    Branch, Distance, KeyframePair, MIN_CLEARANCE_FRACTION, Orientation, PathError, SAME_POSITION_REL_TOL, Segment,
+    check_clearance, check_rolls, interpolate, level_frame, level_roll,
 };
-use crate::math::{Frame, Quat, nelder_mead, solve_a_i_abar};
+use crate::math::{Frame, Pchip, Quat, nelder_mead, solve_a_i_abar};
 use glam::DVec3;
 use rayon::prelude::*;
-use std::f64::consts::TAU;
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 /// The weight of the squared kink (radians²) against the distance
 /// deviation `E`. Exact continuity would make each segment inherit the last
@@ -204,32 +205,61 @@ fn grid_minima(f: &(impl Fn(f64, f64) -> f64 + Sync)) -> Vec<(f64, f64)> {
 /// bring the closing kink down to the open joins' size.
 const CLOSING_PASSES: usize = 2;
 
-/// Solve a chain of three or more keyframes (see [`chain`](self)).
-pub(super) fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> Result<Vec<Segment>, PathError> {
+/// The segment from `from` to `to` that starts with the arrival's frame:
+/// [`continue_chain`], or where both look along one axis (a push-in or
+/// pull-back) the radial segment, whose view direction and frame stay put.
+fn next_segment(arrival: Arrival, from: &Keyframe, to: &Keyframe, k: usize, motion: Motion) -> Result<Segment, PathError> {
+    if from.position.angle_between(to.position) < SAME_DIRECTION_TOL {
+        return Ok(radial(from, to, arrival.frame, k)?);
+    }
+    continue_chain(arrival, from, to, k, motion)
+}
+
+/// The radial segment from `from` to `to` (one view direction) starting
+/// with `frame`: `φ₂ − φ₀ = π/2` makes `b = 0`, so `A₁ = 0` and
+/// `A(t) = s₀((1−t)²U(φ₀) + √c t²U(φ₀ + π/2))` keeps the direction
+/// ([§9](crate::math)).
+fn radial(from: &Keyframe, to: &Keyframe, frame: Frame, k: usize) -> Result<Segment, PathError> {
+    let s0 = solve_a_i_abar(from.position).ok_or(PathError::AtObject { keyframe: k })?;
+    let s1 = solve_a_i_abar(to.position).ok_or(PathError::AtObject { keyframe: k + 1 })?;
+    let phi0 = Frame::euler_rodrigues(s0).roll_to(&frame) / 2.0;
+    Ok(Segment::from_solutions(s0, s1, [phi0, phi0, phi0 + FRAC_PI_2]))
+}
+
+/// Solve a chain of keyframes (see [`chain`](self)); `closed` when the last
+/// keyframe repeats the first.
+pub(super) fn solve_chain(
+    keys: &[Keyframe],
+    motion: Motion,
+    radii: &[f64],
+    closed: bool,
+) -> Result<Vec<Segment>, PathError> {
     check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
     let n = (keys.len() - 1) as f64;
-    let first = KeyframePair {
-        start: keys[0].position,
-        end: keys[1].position,
-        start_orientation: keys[0].orientation,
-        end_orientation: keys[1].orientation,
-        shape: None,
-        branch: Branch::Preferred,
+    let first = if keys[0].position.angle_between(keys[1].position) < SAME_DIRECTION_TOL {
+        radial(&keys[0], &keys[1], start_frame(&keys[0])?, 0)?
+    } else {
+        let first = KeyframePair {
+            start: keys[0].position,
+            end: keys[1].position,
+            start_orientation: keys[0].orientation,
+            end_orientation: keys[1].orientation,
+            shape: None,
+            branch: Branch::Preferred,
+        };
+        interpolate(&first, 0)?.segment
     };
-    let first = interpolate(&first, 0)?.segment;
     check_clearance(&first, 0, radii).map_err(|e| e.at_path_parameter(0, n))?;
     let rest = |first: Segment| -> Result<Vec<Segment>, PathError> {
         let mut segments = vec![first];
         for k in 1..keys.len() - 1 {
-            let next = continue_chain(Arrival::after(&segments[k - 1]), &keys[k], &keys[k + 1], k, motion)
+            let next = next_segment(Arrival::after(&segments[k - 1]), &keys[k], &keys[k + 1], k, motion)
                 .map_err(|e| e.at_path_parameter(k, n))?;
             segments.push(next);
         }
         Ok(segments)
     };
     let mut segments = rest(first)?;
-    let last = keys[keys.len() - 1].position;
-    let closed = (last - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
     if closed {
         for _ in 0..CLOSING_PASSES {
             let arrival = Arrival {
@@ -238,11 +268,183 @@ pub(super) fn solve_chain(keys: &[Keyframe], motion: Motion, radii: &[f64]) -> R
                 velocity: segments.last().expect("a chain has segments").velocity(1.0),
             };
             let first =
-                continue_chain(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
+                next_segment(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
             segments = rest(first)?;
         }
     }
     Ok(segments)
+}
+
+/// The weight of the distance deviation `E` against the squared tangent
+/// errors (radians²) when a piece of a planned path is fitted: small, so
+/// that the directions of motion are met first, yet enough to keep the
+/// P-curve near the sphere (where its view direction moves evenly) and to
+/// choose among shapes with equal tangents.
+const PIECE_DEVIATION_WEIGHT: f64 = 1.0;
+
+/// The angles `(δ, σ)` (relative to `φ₀`) of the segment from `from` to `to`
+/// (unit directions) whose directions of motion at its ends come closest to
+/// `leave` and `arrive` (zero: not prescribed), a G¹ Hermite fit on the
+/// sphere; among the clear of the object ([`MIN_CLEARANCE_FRACTION`]).
+fn fit_piece(from: DVec3, to: DVec3, leave: DVec3, arrive: DVec3) -> Option<(f64, f64)> {
+    let s0 = solve_a_i_abar(from)?;
+    let s1 = solve_a_i_abar(to)?;
+    let problem = Problem {
+        s0,
+        s1,
+        r0: 1.0,
+        r1: 1.0,
+    };
+    let miss = |want: DVec3, at: DVec3, v: DVec3| {
+        if want == DVec3::ZERO {
+            0.0
+        } else {
+            kink(want, v.reject_from_normalized(at)).powi(2)
+        }
+    };
+    let objective = |delta: f64, sigma: f64| {
+        let a2 = s1 * Quat::u(delta);
+        let a1 = Segment::middle_coefficient(s0, a2, sigma);
+        // p′(0) = 4 vect((A₁ − A₀) i Ā₀), p′(1) = 4 vect((A₂ − A₁) i Ā₂).
+        let v0 = ((a1 - s0) * Quat::I * s0.conj()).vect();
+        let v1 = ((a2 - a1) * Quat::I * a2.conj()).vect();
+        miss(leave, from, v0) + miss(arrive, to, v1) + PIECE_DEVIATION_WEIGHT * problem.deviation([0.0, sigma, delta])
+    };
+    let mut best: Option<(f64, (f64, f64))> = None;
+    for (d, s) in grid_minima(&objective) {
+        let x = nelder_mead(|x| objective(x[0], x[1]), [d, s], TAU / GRID as f64, SIMPLEX_TOL);
+        let seg = Segment::from_solutions(s0, s1, [0.0, x[1], x[0]]);
+        if seg.closest_approach().1 < MIN_CLEARANCE_FRACTION {
+            continue;
+        }
+        let j = objective(x[0], x[1]);
+        if best.is_none_or(|b| j < b.0) {
+            best = Some((j, (x[0], x[1])));
+        }
+    }
+    best.map(|b| b.1)
+}
+
+/// Solve a planned keyframe path ([`plan`](super::plan)): the chain through
+/// the plan's points with every orientation free but the first. With a
+/// distance profile the points are on the unit sphere and each piece is
+/// fitted on its own to the intended curve's directions of motion at its
+/// ends ([`fit_piece`]), so that no piece inherits another's error; each
+/// then starts with the frame the one before ended with. For
+/// [`Distance::Curve`] (the P-curve's own distance) the points lie at the
+/// smooth profile's distances and the chain continues each direction of
+/// motion as [`continue_chain`] does. Returns the segments and each
+/// keyframe's path parameter; errors name the keyframes of the leg they
+/// arise in.
+pub(super) fn solve_planned(
+    keys: &[Keyframe],
+    radii: &[f64],
+    distance: Distance,
+    motion: Motion,
+) -> Result<(Vec<Segment>, Vec<f64>), PathError> {
+    let directions: Vec<DVec3> = keys.iter().zip(radii).map(|(k, r)| k.position / *r).collect();
+    let plan = super::plan::plan(&directions);
+    let n = plan.directions.len() - 1;
+    let key_t: Vec<f64> = plan.keyframe_index.iter().map(|&i| i as f64 / n as f64).collect();
+    let last = keys.len() - 1;
+    // A chain point's leg: the keyframe it follows.
+    let leg = |j: usize| (plan.keyframe_index.partition_point(|&i| i <= j).clamp(1, keys.len()) - 1).min(last - 1);
+    let too_close = |j: usize, t: f64| PathError::TooClose {
+        keyframe: leg(j),
+        t,
+        distance: 0.0,
+        reference: radii[leg(j)].min(radii[leg(j) + 1]),
+    };
+    if distance != Distance::Curve {
+        let d = &plan.directions;
+        let shapes = (0..n)
+            .into_par_iter()
+            .map(|j| {
+                if d[j].angle_between(d[j + 1]) < SAME_DIRECTION_TOL {
+                    return Ok(None);
+                }
+                fit_piece(d[j], d[j + 1], plan.leave[j], plan.arrive[j + 1])
+                    .map(Some)
+                    .ok_or_else(|| too_close(j, (j as f64 + 0.5) / n as f64))
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let start = start_frame(&keys[0])?;
+        let mut segments: Vec<Segment> = Vec::with_capacity(n);
+        for (j, shape) in shapes.into_iter().enumerate() {
+            let frame = segments.last().map_or(start, |s| s.rmdf(1.0));
+            let (from, to) = (
+                Keyframe {
+                    position: d[j],
+                    orientation: Orientation::Free,
+                },
+                Keyframe {
+                    position: d[j + 1],
+                    orientation: Orientation::Free,
+                },
+            );
+            segments.push(match shape {
+                None => radial(&from, &to, frame, leg(j))?,
+                Some((delta, sigma)) => {
+                    let s0 = solve_a_i_abar(d[j]).ok_or(PathError::AtObject { keyframe: leg(j) })?;
+                    let s1 = solve_a_i_abar(d[j + 1]).ok_or(PathError::AtObject { keyframe: leg(j) + 1 })?;
+                    let phi0 = Frame::euler_rodrigues(s0).roll_to(&frame) / 2.0;
+                    Segment::from_solutions(s0, s1, [phi0, phi0 + sigma, phi0 + delta])
+                }
+            });
+        }
+        return Ok((segments, key_t));
+    }
+    let ln_r = Pchip::new(key_t.clone(), radii.iter().map(|r| r.ln()).collect());
+    let mut points: Vec<DVec3> = plan
+        .directions
+        .iter()
+        .enumerate()
+        .map(|(j, d)| *d * ln_r.eval(j as f64 / n as f64).exp())
+        .collect();
+    for (k, &i) in plan.keyframe_index.iter().enumerate() {
+        points[i] = keys[k].position;
+    }
+    let chain: Vec<Keyframe> = points
+        .iter()
+        .enumerate()
+        .map(|(j, &position)| Keyframe {
+            position,
+            orientation: if j == 0 { keys[0].orientation } else { Orientation::Free },
+        })
+        .collect();
+    let chain_radii: Vec<f64> = points.iter().map(|p| p.length()).collect();
+    let closed = (keys[last].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
+    let segments = solve_chain(&chain, motion, &chain_radii, closed).map_err(|e| match e {
+        PathError::TooClose {
+            keyframe,
+            t,
+            distance,
+            reference: _,
+        } => PathError::TooClose {
+            keyframe: leg(keyframe),
+            t,
+            distance,
+            reference: radii[leg(keyframe)].min(radii[leg(keyframe) + 1]),
+        },
+        PathError::AtObject { keyframe } => PathError::AtObject { keyframe: leg(keyframe) },
+        e => e,
+    })?;
+    Ok((segments, key_t))
+}
+
+/// The frame a path starts with: the first keyframe's level frame rolled as
+/// it asks, or with a free first keyframe the level one (the ERF straight
+/// above or below the object).
+fn start_frame(key: &Keyframe) -> Result<Frame, PathError> {
+    let s0 = solve_a_i_abar(key.position).ok_or(PathError::AtObject { keyframe: 0 })?;
+    let erf = Frame::euler_rodrigues(s0);
+    let level = level_frame(erf.e1);
+    Ok(match key.orientation {
+        Orientation::Roll(r) => level.ok_or(PathError::LevelUndefined { keyframe: 0 })?.rolled(r),
+        Orientation::Free => level.unwrap_or(erf),
+    })
 }
 
 #[cfg(test)]

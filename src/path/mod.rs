@@ -4,8 +4,10 @@
 
 mod chain;
 mod error;
+mod excursion;
 mod interpolate;
 mod orbit;
+pub mod plan;
 mod pose;
 mod segment;
 mod spec;
@@ -13,6 +15,7 @@ mod timing;
 
 pub use chain::{KINK_WEIGHT, Keyframe, Motion, kink};
 pub use error::{PathError, Quantity};
+pub use excursion::{Excursion, polyline_length};
 pub use interpolate::{Branch, KeyframePair, Orientation, Solution, interpolate, level_frame, level_roll};
 pub use orbit::{Orbit, OrbitDeviation};
 pub use pose::CameraPose;
@@ -20,7 +23,8 @@ pub use segment::{Segment, SegmentError};
 pub use spec::{Distance, OrientationMode, PathSpec, RawPair, SAME_DISTANCE_REL_TOL, SAME_POSITION_REL_TOL};
 pub use timing::{ArcLength, Ease, Spacing};
 
-use crate::math::{Domain, Frame, scan_golden_min};
+use crate::math::{Domain, Frame, Pchip, scan_golden_min, wrap};
+use chain::solve_planned;
 use glam::DVec3;
 
 /// The path may not come closer to the object than this fraction of the
@@ -29,11 +33,11 @@ use glam::DVec3;
 /// and at zero the frame is undefined; a fly-by never wants it.
 pub const MIN_CLEARANCE_FRACTION: f64 = 0.05;
 
-/// A junction of two segments: where keyframe `keyframe` joins them.
+/// A junction of two segments of the chain.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Junction {
-    /// The keyframe.
-    pub keyframe: usize,
+    /// The keyframe there, or `None` where the solver split a leg.
+    pub keyframe: Option<usize>,
     /// The path parameter of the junction.
     pub t: f64,
     /// The angle between the directions of motion arriving and leaving, degrees.
@@ -42,48 +46,85 @@ pub struct Junction {
 
 /// A camera path: where the camera is at each `t ∈ [0, 1]` and how it is
 /// turned. Segment `k` of `n` covers `t ∈ [k/n, (k+1)/n]`; within each the
-/// orientation is exact (the rational RMDF, then the mode's correction).
+/// orientation is exact (the rational RMDF, then the mode's roll).
 #[derive(Clone, Debug)]
 pub struct CameraPath {
-    /// One segment per pair of consecutive keyframes.
+    /// The chain of P-curve segments. A keyframe path's legs are split into
+    /// several ([`plan`]) unless the orientation is `zero-spin`.
     pub segments: Vec<Segment>,
     /// The distance profile.
     pub distance: Distance,
     /// How the camera is turned about the view axis.
     pub mode: OrientationMode,
     /// The number of branches that met both end orientations of a
-    /// two-keyframe path (0 when not solved for orientations).
+    /// two-keyframe `zero-spin` path (0 otherwise).
     pub branches: usize,
-    /// The keyframes' distances to the object.
+    /// Each keyframe's path parameter.
+    keyframe_t: Vec<f64>,
+    /// Each keyframe's distance to the object.
     radii: Vec<f64>,
-    /// `rmdf-closed`: the roll about the view axis added per unit `t`.
-    closing_spin: f64,
+    /// `ln r` through the keyframes by [`arc`](Self::arc) position, for
+    /// [`Distance::Smooth`].
+    smooth: Pchip,
+    /// Per segment, where along the path it starts and ends and how fast
+    /// the path position advances there per unit of the segment's own
+    /// parameter, `[s₀, s₁, ṡ₀, ṡ₁]` (see [`ArcTable`]).
+    arc: Vec<[f64; 4]>,
+    /// Each keyframe's path position `s`, and its leg's first segment.
+    keyframe_s: Vec<f64>,
+    /// The roll about the view axis added to the RMDF, by `t`: through the
+    /// keyframes whose orientation is prescribed, so that the spin is the
+    /// least that meets them ([`OrientationMode::Rmdf`]).
+    roll: Pchip,
+    /// Whether `roll` is zero everywhere (the frame is the exact RMDF).
+    no_roll: bool,
 }
 
 impl CameraPath {
-    /// Solve the path in [`OrientationMode::Rmdf`] and check its clearance
-    /// ([`MIN_CLEARANCE_FRACTION`]).
+    /// Solve the path in [`OrientationMode::Rmdf`].
     pub fn new(spec: &PathSpec, distance: Distance) -> Result<CameraPath, PathError> {
         CameraPath::with_mode(spec, distance, OrientationMode::Rmdf)
     }
 
-    /// Solve the path with the given orientation mode.
+    /// Solve the path with the given orientation mode: a keyframe path is
+    /// planned ([`plan`]) and its orientations met by a roll spread over
+    /// the legs, except in [`OrientationMode::ZeroSpin`], where the segments'
+    /// angles are solved to meet them with no spin at all.
     pub fn with_mode(spec: &PathSpec, distance: Distance, mode: OrientationMode) -> Result<CameraPath, PathError> {
-        let positions: Vec<DVec3> = match spec {
-            PathSpec::Raw(r) => vec![r.start, r.end],
-            PathSpec::Keyframes(k) => vec![k.start, k.end],
-            PathSpec::Chain(keys) => keys.iter().map(|k| k.position).collect(),
+        let keys: Vec<Keyframe> = match spec {
+            PathSpec::Raw(r) => vec![
+                Keyframe {
+                    position: r.start,
+                    orientation: Orientation::Free,
+                },
+                Keyframe {
+                    position: r.end,
+                    orientation: Orientation::Free,
+                },
+            ],
+            PathSpec::Keyframes(k) => vec![
+                Keyframe {
+                    position: k.start,
+                    orientation: k.start_orientation,
+                },
+                Keyframe {
+                    position: k.end,
+                    orientation: k.end_orientation,
+                },
+            ],
+            PathSpec::Chain(keys) => keys.clone(),
         };
-        for (k, p) in positions.iter().enumerate() {
-            if !p.is_finite() {
+        for (k, key) in keys.iter().enumerate() {
+            if !key.position.is_finite() {
                 return Err(PathError::NonFinite {
                     quantity: Quantity::Position(k),
                 });
             }
         }
-        let radii: Vec<f64> = positions.iter().map(|p| p.length()).collect();
-        for (k, w) in positions.windows(2).enumerate() {
-            if (w[0] - w[1]).length() <= SAME_POSITION_REL_TOL * w[0].length() {
+        check_rolls(&keys.iter().map(|k| k.orientation).collect::<Vec<_>>())?;
+        let radii: Vec<f64> = keys.iter().map(|k| k.position.length()).collect();
+        for (k, w) in keys.windows(2).enumerate() {
+            if (w[0].position - w[1].position).length() <= SAME_POSITION_REL_TOL * radii[k] {
                 return Err(PathError::Repeated { keyframe: k });
             }
             if distance == Distance::Constant
@@ -96,57 +137,87 @@ impl CameraPath {
                 });
             }
         }
+        if let Some(k) = radii.iter().position(|&r| r == 0.0) {
+            return Err(PathError::AtObject { keyframe: k });
+        }
         let motion = match distance {
             Distance::Curve => Motion::Velocity,
             _ => Motion::Tangential,
         };
-        let (segments, branches) = match spec {
-            PathSpec::Raw(r) => {
-                if let Some(i) = r.phi.iter().position(|x| !x.is_finite()) {
-                    return Err(PathError::NonFinite {
-                        quantity: Quantity::Phi(i),
-                    });
+        let planned = mode != OrientationMode::ZeroSpin && !matches!(spec, PathSpec::Raw(_));
+        let (segments, keyframe_t, branches) = if planned {
+            let (segments, t) = solve_planned(&keys, &radii, distance, motion)?;
+            (segments, t, 0)
+        } else {
+            let (segments, branches) = match spec {
+                PathSpec::Raw(r) => {
+                    if let Some(i) = r.phi.iter().position(|x| !x.is_finite()) {
+                        return Err(PathError::NonFinite {
+                            quantity: Quantity::Phi(i),
+                        });
+                    }
+                    let seg = Segment::new(r.start, r.end, r.phi).map_err(|e| match e {
+                        SegmentError::BadEnd(k) => PathError::AtObject { keyframe: k },
+                        SegmentError::BadAngle => unreachable!("angles were checked above"),
+                    })?;
+                    (vec![seg], 0)
                 }
-                let seg = Segment::new(r.start, r.end, r.phi).map_err(|e| match e {
-                    SegmentError::BadEnd(k) => PathError::AtObject { keyframe: k },
-                    SegmentError::BadAngle => unreachable!("angles were checked above"),
-                })?;
-                (vec![seg], 0)
-            }
-            PathSpec::Keyframes(k) => {
-                check_rolls(&[k.start_orientation, k.end_orientation])?;
-                if let Some(s) = k.shape
-                    && !s.is_finite()
-                {
-                    return Err(PathError::NonFinite {
-                        quantity: Quantity::Shape,
-                    });
+                PathSpec::Keyframes(k) => {
+                    if let Some(s) = k.shape
+                        && !s.is_finite()
+                    {
+                        return Err(PathError::NonFinite {
+                            quantity: Quantity::Shape,
+                        });
+                    }
+                    let sol = interpolate(k, 0)?;
+                    (vec![sol.segment], sol.branches)
                 }
-                let sol = interpolate(k, 0)?;
-                (vec![sol.segment], sol.branches)
+                PathSpec::Chain(keys) => {
+                    let closed = (keys[keys.len() - 1].position - keys[0].position).length()
+                        <= SAME_POSITION_REL_TOL * radii[0];
+                    (chain::solve_chain(keys, motion, &radii, closed)?, 0)
+                }
+            };
+            let n = segments.len() as f64;
+            for (k, seg) in segments.iter().enumerate() {
+                check_clearance(seg, k, &radii).map_err(|e| e.at_path_parameter(k, n))?;
             }
-            PathSpec::Chain(keys) => (chain::solve_chain(keys, motion, &radii)?, 0),
+            let t = (0..=segments.len()).map(|k| k as f64 / n).collect();
+            (segments, t, branches)
         };
-        let n = segments.len() as f64;
-        for (k, seg) in segments.iter().enumerate() {
-            check_clearance(seg, k, &radii).map_err(|e| e.at_path_parameter(k, n))?;
-        }
+        let arc = arc_table(&segments, &keyframe_t, &radii, planned);
+        let keyframe_s: Vec<f64> = keyframe_t
+            .iter()
+            .map(|&t| {
+                let j = (t * segments.len() as f64).round() as usize;
+                if j < arc.len() { arc[j][0] } else { arc[j - 1][1] }
+            })
+            .collect();
+        let smooth = Pchip::new(keyframe_s.clone(), radii.iter().map(|r| r.ln()).collect());
         let mut path = CameraPath {
             segments,
             distance,
             mode,
             branches,
+            keyframe_t,
             radii,
-            closing_spin: 0.0,
+            smooth,
+            arc,
+            keyframe_s,
+            roll: Pchip::new(vec![0.0], vec![0.0]),
+            no_roll: true,
         };
         match mode {
-            OrientationMode::Rmdf => {}
-            OrientationMode::RmdfClosed => {
-                let gap = (path.position(1.0) - path.position(0.0)).length();
-                if gap > SAME_POSITION_REL_TOL * path.radii[0] {
-                    return Err(PathError::NotClosed { gap });
+            OrientationMode::ZeroSpin => {}
+            OrientationMode::Rmdf | OrientationMode::RmdfClosed => {
+                if mode == OrientationMode::RmdfClosed {
+                    let gap = (path.position(1.0) - path.position(0.0)).length();
+                    if gap > SAME_POSITION_REL_TOL * path.radii[0] {
+                        return Err(PathError::NotClosed { gap });
+                    }
                 }
-                path.closing_spin = path.rmdf_frame(1.0).roll_to(&path.rmdf_frame(0.0));
+                path.spread_roll(&keys)?;
             }
             OrientationMode::Level => {
                 // |e₁ × Y| is smooth; its minimum on the path must stay clear of 0.
@@ -171,6 +242,38 @@ impl CameraPath {
         Ok(path)
     }
 
+    /// The roll that meets every prescribed keyframe orientation (and, for
+    /// `rmdf-closed`, closes the loop), through them as a monotone cubic in
+    /// `t`, each the smallest turn from the one before.
+    fn spread_roll(&mut self, keys: &[Keyframe]) -> Result<(), PathError> {
+        let mut knots: Vec<(f64, f64)> = Vec::new();
+        for (k, key) in keys.iter().enumerate() {
+            let Orientation::Roll(r) = key.orientation else { continue };
+            let t = self.keyframe_t[k];
+            let rmdf = self.rmdf_frame(t);
+            let target = level_frame(rmdf.e1).ok_or(PathError::LevelUndefined { keyframe: k })?.rolled(r);
+            let previous = knots.last().map_or(0.0, |k| k.1);
+            knots.push((t, previous + wrap(rmdf.roll_to(&target) - previous)));
+        }
+        if self.mode == OrientationMode::RmdfClosed {
+            let first = knots.first().map_or(0.0, |k| k.1);
+            let start = self.rmdf_frame(0.0).rolled(first);
+            let raw = self.rmdf_frame(1.0).roll_to(&start);
+            let previous = knots.last().map_or(0.0, |k| k.1);
+            let closing = previous + wrap(raw - previous);
+            match knots.last_mut() {
+                Some(last) if last.0 == 1.0 => last.1 = closing,
+                _ => knots.push((1.0, closing)),
+            }
+        }
+        if knots.is_empty() {
+            return Ok(());
+        }
+        self.no_roll = knots.iter().all(|k| k.1 == 0.0);
+        self.roll = Pchip::new(knots.iter().map(|k| k.0).collect(), knots.iter().map(|k| k.1).collect());
+        Ok(())
+    }
+
     /// The segment and its own parameter at path parameter `t`.
     pub fn locate(&self, t: f64) -> (usize, f64) {
         let n = self.segments.len();
@@ -179,20 +282,52 @@ impl CameraPath {
         (k, x - k as f64)
     }
 
+    /// The keyframe that begins segment `k`'s leg.
+    fn leg_of(&self, k: usize) -> usize {
+        let t = (k as f64 + 0.5) / self.segments.len() as f64;
+        self.keyframe_t.partition_point(|&x| x <= t).clamp(1, self.radii.len() - 1) - 1
+    }
+
+    /// Each keyframe's path parameter.
+    pub fn keyframe_params(&self) -> &[f64] {
+        &self.keyframe_t
+    }
+
+    /// The keyframes' distances to the object.
+    pub fn keyframe_distances(&self) -> &[f64] {
+        &self.radii
+    }
+
     /// The camera's distance to the object within segment `k` at `tau`,
     /// and its derivative by `tau`.
     fn radius(&self, k: usize, tau: f64) -> (f64, f64) {
-        let (r0, r1) = (self.radii[k], self.radii[k + 1]);
-        let dr = r1 - r0;
+        let n = self.segments.len() as f64;
         let seg = &self.segments[k];
+        if self.distance == Distance::Curve {
+            let (p, v) = (seg.position(tau), seg.velocity(tau));
+            let r = p.length();
+            return (r, p.dot(v) / r);
+        }
+        let _ = n;
+        let (s, ds) = arc_position(&self.arc[k], tau);
+        if self.distance == Distance::Smooth {
+            let (l, dl) = self.smooth.eval_with_slope(s);
+            let r = l.exp();
+            return (r, r * dl * ds);
+        }
+        let leg = self.keyframe_s.partition_point(|&x| x <= s).clamp(1, self.radii.len() - 1) - 1;
+        // The segment's own leg where a radial leg makes two keyframes' s equal.
+        let leg = leg.min(self.leg_of(k));
+        let (s0, s1) = (self.keyframe_s[leg], self.keyframe_s[leg + 1]);
+        let (r0, r1) = (self.radii[leg], self.radii[leg + 1]);
+        let u = ((s - s0) / (s1 - s0)).clamp(0.0, 1.0);
+        // d u / d tau.
+        let du = ds / (s1 - s0);
+        let dr = r1 - r0;
         match self.distance {
-            Distance::Curve => {
-                let (p, v) = (seg.position(tau), seg.velocity(tau));
-                let r = p.length();
-                (r, p.dot(v) / r)
-            }
-            Distance::Constant | Distance::Linear => (r0 + dr * tau, dr),
-            Distance::Eased => (r0 + dr * tau * tau * (3.0 - 2.0 * tau), dr * 6.0 * tau * (1.0 - tau)),
+            Distance::Constant | Distance::Linear => (r0 + dr * u, dr * du),
+            Distance::Eased => (r0 + dr * u * u * (3.0 - 2.0 * u), dr * 6.0 * u * (1.0 - u) * du),
+            Distance::Curve | Distance::Smooth => unreachable!("handled above"),
         }
     }
 
@@ -236,40 +371,49 @@ impl CameraPath {
         self.segments[k].rmdf(tau)
     }
 
+    /// The roll about the view axis that the mode adds to the RMDF at `t`
+    /// (radians; 0 for `zero-spin`, unused by `level`).
+    pub fn added_roll(&self, t: f64) -> f64 {
+        if self.no_roll { 0.0 } else { self.roll.eval(t) }
+    }
+
     /// The camera's frame at `t` in the path's orientation mode.
     pub fn frame(&self, t: f64) -> Frame {
         let rmdf = self.rmdf_frame(t);
         match self.mode {
-            OrientationMode::Rmdf => rmdf,
-            OrientationMode::RmdfClosed => rmdf.rolled(self.closing_spin * t),
             OrientationMode::Level => level_frame(rmdf.e1).expect("checked clear of the poles"),
+            _ => rmdf.rolled(self.added_roll(t)),
         }
     }
 
     /// The camera pose at `t`.
     pub fn pose(&self, t: f64) -> CameraPose {
         let rotation = match self.mode {
-            // Exact and rational: straight from B(t).
-            OrientationMode::Rmdf => {
+            OrientationMode::Level => glam::DQuat::from_mat3(&self.frame(t).to_mat3()),
+            // Exact and rational straight from B(t), then the added roll
+            // about the frame's own first axis.
+            _ => {
                 let (k, tau) = self.locate(t);
-                self.segments[k].b.eval(tau).to_rotation()
+                let b = self.segments[k].b.eval(tau).to_rotation();
+                if self.no_roll {
+                    b
+                } else {
+                    b * glam::DQuat::from_rotation_x(self.roll.eval(t))
+                }
             }
-            _ => glam::DQuat::from_mat3(&self.frame(t).to_mat3()),
         };
         CameraPose::from_frame_rotation(self.position(t), rotation)
     }
 
     /// The analytic spin `ω₁` of the camera's frame about the view axis,
-    /// radians per unit `t`: zero up to rounding for the RMDF, the constant
-    /// closing spin for `rmdf-closed`, and `λ′ sin(elevation)` for `level`
-    /// (λ the azimuth about +Y).
+    /// radians per unit `t`: the added roll's rate for `rmdf` and
+    /// `rmdf-closed` (the RMDF's own is zero up to rounding), and
+    /// `λ′ sin(elevation)` for `level` (λ the azimuth about +Y).
     pub fn spin(&self, t: f64) -> f64 {
         let (k, tau) = self.locate(t);
         let n = self.segments.len() as f64;
         let rmdf = self.segments[k].rmdf_spin(tau) * n;
         match self.mode {
-            OrientationMode::Rmdf => rmdf,
-            OrientationMode::RmdfClosed => rmdf + self.closing_spin,
             OrientationMode::Level => {
                 let (p, v) = (self.segments[k].position(tau), self.segments[k].velocity(tau) * n);
                 let horizontal = p.x * p.x + p.z * p.z;
@@ -277,6 +421,8 @@ impl CameraPath {
                 let azimuth_rate = (v.x * p.z - v.z * p.x) / horizontal;
                 azimuth_rate * p.y / p.length()
             }
+            _ if self.no_roll => rmdf,
+            _ => rmdf + self.roll.eval_with_slope(t).1,
         }
     }
 
@@ -294,8 +440,10 @@ impl CameraPath {
                 let (tau, d) = match self.distance {
                     Distance::Curve => self.segments[k].closest_approach(),
                     // Monotone between the keyframes' distances.
-                    _ if self.radii[k] <= self.radii[k + 1] => (0.0, self.radii[k]),
-                    _ => (1.0, self.radii[k + 1]),
+                    _ => {
+                        let (a, b) = (self.radius(k, 0.0).0, self.radius(k, 1.0).0);
+                        if a <= b { (0.0, a) } else { (1.0, b) }
+                    }
                 };
                 ((k as f64 + tau) / n, d)
             })
@@ -318,9 +466,10 @@ impl CameraPath {
             .map(|k| {
                 let before = self.local_velocity(k - 1, 1.0);
                 let after = self.local_velocity(k % n, 0.0);
+                let t = k as f64 / n as f64;
                 Junction {
-                    keyframe: k,
-                    t: k as f64 / n as f64,
+                    keyframe: self.keyframe_t.iter().position(|&x| (x - t).abs() < 0.5 / n as f64),
+                    t,
                     kink_deg: kink(before, after).to_degrees(),
                 }
             })
@@ -390,6 +539,56 @@ impl CameraPath {
             .map(|k| ArcLength::new(move |tau| self.local_velocity(k, tau).length()).total())
             .sum()
     }
+}
+
+/// The path position `s` that the distance profiles follow, per segment:
+/// for a planned path the angle the view direction has turned (its length
+/// on the unit sphere), so that a profile's `dr/ds` is the same on both
+/// sides of a junction and the camera's direction of motion has no kink
+/// there; within a segment, the cubic Hermite through the segment's ends
+/// with the exact end rates `ṡ = |o′(τ)|` (end rates beyond three times the
+/// mean are clamped to it, which keeps the cubic increasing). A leg along
+/// the view axis (a push-in) advances by its change of `ln r` instead, at a
+/// constant rate. An unplanned path (`zero-spin`, the thesis' raw segment)
+/// uses `s = k + τ`: linear in `t`, as its profiles always were.
+pub type ArcTable = Vec<[f64; 4]>;
+
+/// Turns below this (radians) make a segment radial.
+const RADIAL_TURN: f64 = 1e-9;
+
+fn arc_table(segments: &[Segment], keyframe_t: &[f64], radii: &[f64], planned: bool) -> ArcTable {
+    let n = segments.len();
+    if !planned {
+        return (0..n).map(|k| [k as f64, k as f64 + 1.0, 1.0, 1.0]).collect();
+    }
+    let mut out = Vec::with_capacity(n);
+    let mut s = 0.0;
+    for (j, seg) in segments.iter().enumerate() {
+        let t = (j as f64 + 0.5) / n as f64;
+        let leg = keyframe_t.partition_point(|&x| x <= t).clamp(1, radii.len() - 1) - 1;
+        let turn = ArcLength::new(|tau| seg.view_turn_rate(tau)).total();
+        let (ds, d0, d1) = if turn > RADIAL_TURN {
+            let clamp = |d: f64| d.min(3.0 * turn);
+            (turn, clamp(seg.view_turn_rate(0.0)), clamp(seg.view_turn_rate(1.0)))
+        } else {
+            let pieces = ((keyframe_t[leg + 1] - keyframe_t[leg]) * n as f64).round().max(1.0);
+            let ds = ((radii[leg + 1] / radii[leg]).ln().abs() / pieces).max(RADIAL_TURN);
+            (ds, ds, ds)
+        };
+        out.push([s, s + ds, d0, d1]);
+        s += ds;
+    }
+    out
+}
+
+/// `(s, ds/dτ)` within a segment of an [`ArcTable`].
+fn arc_position(a: &[f64; 4], tau: f64) -> (f64, f64) {
+    let [s0, s1, d0, d1] = *a;
+    let (u, u2) = (tau, tau * tau);
+    let u3 = u2 * u;
+    let s = (2.0 * u3 - 3.0 * u2 + 1.0) * s0 + (u3 - 2.0 * u2 + u) * d0 + (-2.0 * u3 + 3.0 * u2) * s1 + (u3 - u2) * d1;
+    let ds = (6.0 * u2 - 6.0 * u) * s0 + (3.0 * u2 - 4.0 * u + 1.0) * d0 + (-6.0 * u2 + 6.0 * u) * s1 + (3.0 * u2 - 2.0 * u) * d1;
+    (s, ds)
 }
 
 /// A `level` path is refused when its view axis comes within this `sin` of

@@ -31,17 +31,36 @@ pub enum PathSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OrientationMode {
-    /// The rotation-minimizing directed frame: no spin about the view axis
-    /// at all; the horizon may tilt (by the keyframes' rolls and by the
-    /// path's geometry, [§7](crate::math)).
+    /// The rotation-minimizing directed frame with the least spin that meets
+    /// the keyframes' orientations: where no keyframe prescribes one the
+    /// frame is the exact RMDF (no spin at all; the horizon may tilt by the
+    /// path's geometry, [§7](crate::math)); between keyframes that do, the
+    /// roll they need is spread over the legs as a monotone cubic in `t`.
     #[default]
     Rmdf,
     /// World-up look-at: the horizon stays level, and the image spins about
     /// its centre as the view direction requires (`ω₁ = λ′ sin(elevation)`).
     Level,
-    /// For closed loops: the RMDF plus the smallest constant spin that makes
-    /// the last frame equal the first, so that a looping video has no seam.
+    /// For closed loops: [`Rmdf`](Self::Rmdf) with the last frame made equal
+    /// to the first, so that a looping video has no seam.
     RmdfClosed,
+    /// No spin at all, and every keyframe's orientation met exactly: the
+    /// segments' angles are solved for it ([§6](crate::math)), so the path
+    /// bends (and may dip below or loop round the object) to carry the
+    /// frame from one prescribed orientation to the next.
+    ZeroSpin,
+}
+
+impl OrientationMode {
+    /// Its name, as `serde` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            OrientationMode::Rmdf => "rmdf",
+            OrientationMode::Level => "level",
+            OrientationMode::RmdfClosed => "rmdf-closed",
+            OrientationMode::ZeroSpin => "zero-spin",
+        }
+    }
 }
 
 /// Positions this close (relative to their distance) count as the same:
@@ -65,6 +84,10 @@ pub enum Distance {
     Linear,
     /// Smoothstep `3t² − 2t³` in `t` from `|P₀|` to `|P₁|`.
     Eased,
+    /// A monotone cubic in `ln r` through every keyframe's distance
+    /// ([`Pchip`](crate::math::Pchip)): continuous radial speed through the
+    /// keyframes, and never nearer or farther than the leg's two keyframes.
+    Smooth,
 }
 
 /// Relative tolerance for "the keyframes are at the same distance" with

@@ -229,7 +229,7 @@ pub const CONVENTIONS: Conventions = Conventions {
     image_origin: "top-left, x right, y down, in pixels",
     pixel_centres: "pixel (i, j) covers [i, i+1) x [j, j+1); its centre is (i + 0.5, j + 0.5)",
     frame_time: "time_s = frame / fps; frame 0 at 0 s",
-    placement: "world = (obj - centre) * scale",
+    placement: "world = (up(obj) - centre) * scale, up turning placement.up (y when absent) to +Y",
     angles: "radians unless the name ends in _deg",
     omega1: "radians per unit t",
     length_unit: "scene units, as the OBJ file after placement; exports state 1 unit = 1 m",

@@ -13,7 +13,12 @@ use toml::Spanned;
 
 /// The camera table's path: keyframes (two, or a chain) or an orbit, and
 /// the orbit when there is one.
-pub(super) fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<(PathSpec, Option<Orbit>), SceneError> {
+pub(super) fn camera_spec(
+    ctx: &Ctx,
+    cam: &file::CameraTable,
+    mode: OrientationMode,
+    fitted: &dyn Fn(f64) -> Result<f64, SceneError>,
+) -> Result<(PathSpec, Option<Orbit>), SceneError> {
     match (&cam.keyframe, &cam.orbit) {
         (Some(_), Some(o)) => Err(ctx.err(
             o.span(),
@@ -33,15 +38,62 @@ pub(super) fn camera_spec(ctx: &Ctx, cam: &file::CameraTable) -> Result<(PathSpe
                     "camera.distance: an orbit keeps the camera at camera.orbit.radius (distance = \"constant\"); remove camera.distance",
                 ));
             }
-            let orbit = orbit(ctx, o.get_ref())?;
+            let orbit = orbit(ctx, o, fitted)?;
             Ok((PathSpec::Chain(orbit.keyframes()), Some(orbit)))
         }
-        (Some(keyframes), None) => keyframe_spec(ctx, cam, keyframes).map(|spec| (spec, None)),
+        (Some(keyframes), None) => keyframe_spec(ctx, cam, keyframes, mode).map(|spec| (spec, None)),
     }
 }
 
-fn orbit(ctx: &Ctx, o: &file::OrbitTable) -> Result<Orbit, SceneError> {
-    let radius = ctx.size(&o.radius, "camera.orbit.radius")?;
+/// The share of the frame's shorter side that an orbit's fitted distance
+/// gives the mesh's bounding sphere (its diameter): the object fills most
+/// of the frame with room to turn.
+pub const DEFAULT_FIT: f64 = 0.8;
+/// The largest `fit`: beyond it even a round object would be cropped.
+pub const MAX_FIT: f64 = 1.0;
+/// An orbit's elevation when the table gives none (degrees): a view a
+/// little from above, as product turntables use.
+pub const DEFAULT_ORBIT_ELEVATION_DEG: f64 = 20.0;
+
+fn orbit(ctx: &Ctx, o: &Spanned<file::OrbitTable>, fitted: &dyn Fn(f64) -> Result<f64, SceneError>) -> Result<Orbit, SceneError> {
+    let table = o.span();
+    let o = o.get_ref();
+    let auto = match &o.radius {
+        None => true,
+        Some(v) => match v.get_ref() {
+            toml::Value::String(s) if s == "auto" => true,
+            toml::Value::Float(_) | toml::Value::Integer(_) => false,
+            other => {
+                return Err(ctx.err(
+                    v.span(),
+                    format!(
+                        "camera.orbit.radius = {other}: must be a distance from the object (a positive number) or \"auto\" (fitted to the mesh)"
+                    ),
+                ));
+            }
+        },
+    };
+    let radius = if auto {
+        let fit = match &o.fit {
+            Some(f) => ctx.number(f, "camera.orbit.fit", |x| x > 0.0 && x <= MAX_FIT, "must be above 0 and at most 1 (the bounding sphere's share of the frame's shorter side)")?,
+            None => DEFAULT_FIT,
+        };
+        fitted(fit)?
+    } else {
+        if let Some(f) = &o.fit {
+            return Err(ctx.err(
+                f.span(),
+                "camera.orbit.fit fits the distance to the mesh, so it cannot go with a number for camera.orbit.radius; remove one of them",
+            ));
+        }
+        let v = o.radius.as_ref().expect("a number was given");
+        let x = match v.get_ref() {
+            toml::Value::Float(x) => *x,
+            toml::Value::Integer(i) => *i as f64,
+            _ => unreachable!("checked above"),
+        };
+        ctx.size(&Spanned::new(v.span(), x), "camera.orbit.radius")?
+    };
     let elevation = |v: &Spanned<f64>, field: &str| {
         ctx.number(
             v,
@@ -66,8 +118,12 @@ fn orbit(ctx: &Ctx, o: &file::OrbitTable) -> Result<Orbit, SceneError> {
                 "camera.orbit.elevation_deg cannot be combined with start_elevation_deg or end_elevation_deg",
             ));
         }
+        (None, None, None) => {
+            let e = DEFAULT_ORBIT_ELEVATION_DEG.to_radians();
+            (e, e)
+        }
         (None, a, b) => {
-            let span = a.as_ref().or(b.as_ref()).map(|s| s.span()).unwrap_or(o.radius.span());
+            let span = a.as_ref().or(b.as_ref()).map(|s| s.span()).unwrap_or(table);
             return Err(ctx.err(
                 span,
                 "camera.orbit: give elevation_deg, or both start_elevation_deg and end_elevation_deg",
@@ -122,6 +178,7 @@ fn keyframe_spec(
     ctx: &Ctx,
     cam: &file::CameraTable,
     keyframes: &Spanned<Vec<KeyframeTable>>,
+    mode: OrientationMode,
 ) -> Result<PathSpec, SceneError> {
     let keys = keyframes.get_ref();
     if keys.len() < 2 {
@@ -171,7 +228,7 @@ fn keyframe_spec(
     let last = keys.len() - 1;
     let orientation = |k: usize, key: &KeyframeTable| -> Result<Orientation, SceneError> {
         let kind = key.orientation.as_ref().map(|o| *o.get_ref());
-        if cam.orientation == OrientationMode::Level
+        if mode == OrientationMode::Level
             && let Some(span) = key.roll_deg.as_ref().map(|r| r.span())
         {
             return Err(ctx.err(

@@ -3,6 +3,7 @@
 
 use crate::output::{ExrCompression, ImageFormat, ViewTransform};
 use crate::path::{Branch, Distance, Ease, OrientationMode, Spacing};
+use crate::render::mesh::UpAxis;
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
@@ -21,6 +22,7 @@ pub struct SceneFile {
 #[serde(deny_unknown_fields)]
 pub struct MeshTable {
     pub path: Spanned<String>,
+    pub up: Option<Spanned<UpAxis>>,
     #[serde(default = "yes")]
     pub recenter: bool,
     pub radius: Option<Spanned<f64>>,
@@ -32,6 +34,7 @@ pub struct MeshTable {
 pub struct CameraTable {
     #[serde(default = "default_fov")]
     pub fov_y_deg: Spanned<f64>,
+    #[serde(default = "default_frames")]
     pub frames: Spanned<i64>,
     #[serde(default = "default_fps")]
     pub fps: Spanned<f64>,
@@ -40,8 +43,7 @@ pub struct CameraTable {
     #[serde(default)]
     pub ease: Ease,
     pub distance: Option<Spanned<Distance>>,
-    #[serde(default)]
-    pub orientation: OrientationMode,
+    pub orientation: Option<Spanned<OrientationMode>>,
     pub shape_deg: Option<Spanned<f64>>,
     pub branch: Option<Spanned<Branch>>,
     pub phi_deg: Option<Spanned<Vec<f64>>>,
@@ -52,7 +54,9 @@ pub struct CameraTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OrbitTable {
-    pub radius: Spanned<f64>,
+    /// A distance, or "auto" (fitted to the mesh's bounding sphere).
+    pub radius: Option<Spanned<toml::Value>>,
+    pub fit: Option<Spanned<f64>>,
     pub elevation_deg: Option<Spanned<f64>>,
     pub start_elevation_deg: Option<Spanned<f64>>,
     pub end_elevation_deg: Option<Spanned<f64>>,
@@ -193,8 +197,16 @@ fn default_fov() -> Spanned<f64> {
     unspanned(40.0)
 }
 fn default_fps() -> Spanned<f64> {
-    unspanned(30.0)
+    unspanned(DEFAULT_FPS)
 }
+fn default_frames() -> Spanned<i64> {
+    unspanned(DEFAULT_FRAMES)
+}
+/// Film's and most video's rate.
+pub const DEFAULT_FPS: f64 = 24.0;
+/// Five seconds at [`DEFAULT_FPS`]: a full turntable turn at a pace a
+/// viewer can follow.
+pub const DEFAULT_FRAMES: i64 = 120;
 fn default_width() -> Spanned<i64> {
     unspanned(640)
 }

@@ -18,6 +18,7 @@ use crate::output::OutputSettings;
 use crate::path::{CameraPath, Distance, Ease, Orbit, OrientationMode, PathSpec, Spacing};
 use crate::render::RenderSettings;
 use crate::render::camera::Intrinsics;
+use crate::render::mesh::{Mesh, UpAxis};
 use fields::Ctx;
 use file::SceneFile;
 use serde::Serialize;
@@ -45,6 +46,8 @@ pub struct Scene {
 pub struct MeshSettings {
     /// The OBJ file, resolved against the scene file's folder.
     pub path: PathBuf,
+    /// The file's up axis, turned to world +Y.
+    pub up: UpAxis,
     /// Move the bounding-box centre to the origin.
     pub recenter: bool,
     /// Scale so that the largest distance of a vertex from the origin is this.
@@ -86,6 +89,23 @@ pub struct CameraRecord<'a> {
     pub settings: &'a CameraSettings,
     /// Vertical field of view, degrees.
     pub fov_y_deg: f64,
+}
+
+/// The distance at which a sphere of `radius` centred in the view fills
+/// `fit` of the frame's shorter side: its silhouette's half-width is
+/// `f·tan α` with `sin α = radius/d`, the frame's `f·tan(fov/2)`, so
+/// `d = radius / sin(atan(fit·tan(fov_short/2)))`; `fov_y` is the vertical
+/// field of view and `aspect` width over height.
+pub fn fitted_distance(radius: f64, fov_y: f64, aspect: f64, fit: f64) -> f64 {
+    let half_short = (fov_y / 2.0).tan() * aspect.min(1.0);
+    radius / (fit * half_short).atan().sin()
+}
+
+/// The bounding radius of the scene's mesh as placed (read from the file).
+fn mesh_radius(mesh: &MeshSettings) -> Result<f64, crate::render::mesh::MeshError> {
+    let (mut m, _) = Mesh::load(&mesh.path)?;
+    m.place(&mesh.path, mesh.up, mesh.recenter, None)?;
+    Ok(f64::from(m.bounding_radius()))
 }
 
 /// The most samples per pixel accepted.
@@ -154,6 +174,7 @@ impl Scene {
 
         let mesh = MeshSettings {
             path: fields::lexically_clean(&base.join(raw.mesh.path.get_ref())),
+            up: raw.mesh.up.as_ref().map(|u| *u.get_ref()).unwrap_or_default(),
             recenter: raw.mesh.recenter,
             radius: raw
                 .mesh
@@ -178,29 +199,44 @@ impl Scene {
         )?;
         let frames = ctx.integer(&cam.frames, "camera.frames", 1, MAX_FRAMES)? as usize;
         let fps = ctx.number(&cam.fps, "camera.fps", |x| x > 0.0, "must be a positive number")?;
-        let (spec, orbit) = camera::camera_spec(&ctx, cam)?;
+        // A turntable keeps its horizon level; a keyframe path turns as
+        // little as its keyframes allow.
+        let orientation = match (&cam.orientation, &cam.orbit) {
+            (Some(o), _) => *o.get_ref(),
+            (None, Some(_)) => OrientationMode::Level,
+            (None, None) => OrientationMode::Rmdf,
+        };
+        // The cheap checks first: the path solve can take seconds.
+        let render = render::render_settings(&ctx, &raw.render, fov.to_radians())?;
+        let output = output::output_settings(&ctx, &raw.output, base, frames)?;
+        let fitted = |fit: f64| -> Result<f64, SceneError> {
+            let radius = match mesh.radius {
+                Some(r) => r,
+                None => mesh_radius(&mesh).map_err(|e| ctx.err(raw.mesh.path.span(), format!("mesh.path: {e}")))?,
+            };
+            Ok(fitted_distance(radius, fov.to_radians(), f64::from(render.width) / f64::from(render.height), fit))
+        };
+        let (spec, orbit) = camera::camera_spec(&ctx, cam, orientation, &fitted)?;
         let is_chain = matches!(spec, PathSpec::Chain(_));
         let camera = CameraSettings {
             spec,
-            distance: match (&orbit, &cam.distance, is_chain) {
-                (Some(_), _, _) => Distance::Constant,
-                (None, Some(d), _) => *d.get_ref(),
-                // On the P-curve's own distance a chain kinks at every
-                // keyframe (|p| cannot keep growing through one), so chains
-                // ease the distance between keyframes instead.
-                (None, None, true) => Distance::Eased,
-                (None, None, false) => Distance::Curve,
+            distance: match (&orbit, &cam.distance, is_chain, orientation) {
+                (Some(_), _, _, _) => Distance::Constant,
+                (None, Some(d), _, _) => *d.get_ref(),
+                // On the P-curve's own distance a zero-spin chain kinks at
+                // every keyframe (|p| cannot keep growing through one), so
+                // it eases the distance between keyframes instead.
+                (None, None, true, OrientationMode::ZeroSpin) => Distance::Eased,
+                (None, None, false, OrientationMode::ZeroSpin) => Distance::Curve,
+                (None, None, _, _) => Distance::Smooth,
             },
-            orientation: cam.orientation,
+            orientation,
             orbit,
             spacing: cam.spacing,
             ease: cam.ease,
             frames,
             fps,
         };
-        // The cheap checks first: the path solve can take seconds.
-        let render = render::render_settings(&ctx, &raw.render, fov.to_radians())?;
-        let output = output::output_settings(&ctx, &raw.output, base, frames)?;
         let path = CameraPath::with_mode(&camera.spec, camera.distance, camera.orientation)
             .map_err(|e| camera::path_error(&ctx, cam, e))?;
         let scene = Scene {
