@@ -13,7 +13,15 @@
 //! - **aim error**: the angle between the view direction and the direction
 //!   to the object at the origin;
 //! - **net roll** (closed paths, where the last frame is at the first one's
-//!   position): the twist from the first frame to the last.
+//!   position): the twist from the first frame to the last;
+//! - **extra spin** of frame `i` (a scene's own path only): the spin beyond
+//!   what the path means to turn between frames `i − 1` and `i`, the
+//!   [`Promise`] of its orientation mode.
+//!
+//! Which figure answers which question: "does my horizon stay level?" is
+//! the tilt; "does my camera twist about its view axis?" is the spin (and,
+//! for a scene, the extra spin over the least its keyframes need); "does my
+//! loop close without a jump?" is the net roll.
 
 use glam::{DQuat, DVec3};
 use serde::Serialize;
@@ -47,6 +55,33 @@ pub struct FrameRoll {
     /// Angle between the view direction and the direction to the object (poses only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub aim_error_deg: Option<f64>,
+    /// The spin the path means between the previous frame and this one
+    /// (a scene's own path only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub intended_spin_deg: Option<f64>,
+}
+
+/// What a scene's camera path promises about its turning, by orientation
+/// mode; `check-roll` of a scene judges the promise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Promise {
+    /// A level horizon in every frame: the tilt is judged, the spin (which
+    /// a level camera needs away from the horizon) only reported.
+    Level,
+    /// No more spin than the keyframes' orientations need, and those met:
+    /// the extra spin and the misses at the keyframes are judged.
+    LeastSpin,
+}
+
+impl Promise {
+    /// How the promise reads in a report.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Promise::Level => "a level horizon in every frame",
+            Promise::LeastSpin => "no more spin than the keyframes' orientations need, each met",
+        }
+    }
 }
 
 /// The whole sequence (degrees).
@@ -81,6 +116,9 @@ pub struct RollSummary {
 pub struct Thresholds {
     /// The most spin between consecutive frames allowed.
     pub max_spin_deg: Option<f64>,
+    /// The most spin beyond the path's intended spin allowed per frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_extra_spin_deg: Option<f64>,
     /// The most horizon tilt allowed.
     pub max_tilt_deg: Option<f64>,
     /// The most aim error allowed.
@@ -147,6 +185,7 @@ pub fn from_poses(poses: &[PoseSample]) -> Vec<FrameRoll> {
             omega1: p.omega1,
             tilt_deg: Some(tilt(p.orientation).to_degrees()),
             aim_error_deg: Some(aim_error(p.position, p.orientation).to_degrees()),
+            intended_spin_deg: None,
         })
         .collect()
 }
@@ -210,6 +249,9 @@ pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -
         }
     };
     per_frame("spin", limits.max_spin_deg, &|f| Some(f.spin_deg));
+    per_frame("extra spin", limits.max_extra_spin_deg, &|f| {
+        f.intended_spin_deg.map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees())
+    });
     per_frame("tilt", limits.max_tilt_deg, &|f| f.tilt_deg);
     per_frame("aim error", limits.max_aim_deg, &|f| f.aim_error_deg);
     if let (Some(limit), Some(net)) = (limits.max_net_roll_deg, summary.net_roll_deg)

@@ -420,7 +420,8 @@ fn verify_finds_the_scene_from_any_folder() {
 #[test]
 fn previews_of_a_sequence() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 5, "", ""));
+    let text = tiny_scene(&bunny(), 5, "", "").replace("frames = 5\n", "frames = 5\nfps = 30\n");
+    let scene = write(dir.path(), "s.toml", &text);
     let out_dir = dir.path().join("out");
     render_ok(&scene, &out_dir, &[]);
     // A PNG the manifest does not list is not a frame of the sequence.

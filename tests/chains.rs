@@ -48,7 +48,7 @@ fn solve(keys: Vec<Keyframe>, distance: Distance, mode: OrientationMode) -> Came
 #[test]
 fn junctions_are_continuous_in_position_and_orientation() {
     for distance in [Distance::Curve, Distance::Linear] {
-        let path = solve(flyby_chain(), distance, OrientationMode::Rmdf);
+        let path = solve(flyby_chain(), distance, OrientationMode::ZeroSpin);
         assert_eq!(path.segments.len(), 4);
         for k in 1..4 {
             let (a, b) = (&path.segments[k - 1], &path.segments[k]);
@@ -76,7 +76,7 @@ fn junctions_are_continuous_in_position_and_orientation() {
 #[test]
 fn segments_are_rotation_minimizing_and_meet_their_keyframes() {
     let keys = flyby_chain();
-    let path = solve(keys.clone(), Distance::Curve, OrientationMode::Rmdf);
+    let path = solve(keys.clone(), Distance::Curve, OrientationMode::ZeroSpin);
     for (k, seg) in path.segments.iter().enumerate() {
         assert!((seg.position(0.0) - keys[k].position).length() < 1e-12);
         assert!((seg.position(1.0) - keys[k + 1].position).length() < 1e-12);
@@ -101,7 +101,8 @@ fn segments_are_rotation_minimizing_and_meet_their_keyframes() {
 fn reported_kinks_match_the_path_geometry() {
     let path = solve(flyby_chain(), Distance::Eased, OrientationMode::Rmdf);
     let junctions = path.junctions();
-    assert_eq!(junctions.iter().map(|j| j.keyframe).collect::<Vec<_>>(), [1, 2, 3]);
+    let at_keyframes: Vec<usize> = junctions.iter().filter_map(|j| j.keyframe).collect();
+    assert_eq!(at_keyframes, [1, 2, 3]);
     let h = 1e-6;
     for j in &junctions {
         let (before, after) = (
@@ -111,7 +112,7 @@ fn reported_kinks_match_the_path_geometry() {
         let measured = kink(before, after).to_degrees();
         assert!(
             (measured - j.kink_deg).abs() < 1e-3,
-            "keyframe {}: {} vs {measured}",
+            "keyframe {:?}: {} vs {measured}",
             j.keyframe,
             j.kink_deg
         );
@@ -119,10 +120,11 @@ fn reported_kinks_match_the_path_geometry() {
     // With an eased distance the junctions move purely across the view, and
     // the directions there nearly agree.
     assert!(junctions.iter().all(|j| j.kink_deg < 1.0), "{junctions:?}");
-    // On the P-curve's own distance they cannot: |p| must stop growing at
-    // a segment's start and stop shrinking at its end (d|p|/dt = 4(⟨A₀, A₁⟩ − |A₀|²)
-    // ≤ 0 at t = 0 for keyframes at one distance), so the path kinks.
-    let curve = solve(flyby_chain(), Distance::Curve, OrientationMode::Rmdf);
+    // On the P-curve's own distance, one segment a leg cannot: |p| must
+    // stop growing at a segment's start and stop shrinking at its end
+    // (d|p|/dt = 4(⟨A₀, A₁⟩ − |A₀|²) ≤ 0 at t = 0 for keyframes at one
+    // distance), so the zero-spin chain kinks.
+    let curve = solve(flyby_chain(), Distance::Curve, OrientationMode::ZeroSpin);
     assert!(
         curve.junctions().iter().any(|j| j.kink_deg > 10.0),
         "{:?}",
@@ -141,7 +143,7 @@ fn an_orbit_keeps_its_radius_and_closes() {
     }
     // The closing junction is reported and smooth too.
     let closing = path.junctions().last().copied().unwrap();
-    assert_eq!((closing.keyframe, closing.t), (6, 1.0));
+    assert_eq!((closing.keyframe, closing.t), (Some(6), 1.0));
     assert!(closing.kink_deg < 0.01, "{closing:?}");
 }
 
@@ -219,13 +221,13 @@ fn rmdf_loops_roll_by_the_enclosed_solid_angle() {
         );
         errors.push((net - expected_limit).abs());
     }
-    // Towards 360°·sin e (in the sense of MATH §7) as keyframes are added.
-    assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
-    assert!(errors[3] < 0.001, "{errors:?}");
+    // 360°·sin e ([§7](flyby::math)) with any keyframe count: the planned
+    // path follows the circle of latitude between them.
+    assert!(errors.iter().all(|&e| e < 0.001), "{errors:?}");
 }
 
 #[test]
-fn orbit_deviation_falls_as_keyframes_are_added() {
+fn orbits_follow_their_circle_with_any_keyframe_count() {
     let deviations: Vec<f64> = [4, 8, 16]
         .iter()
         .map(|&k| {
@@ -234,12 +236,9 @@ fn orbit_deviation_falls_as_keyframes_are_added() {
                 .max_angle_deg
         })
         .collect();
-    // About as the square of the keyframe spacing.
-    assert!(
-        deviations[0] > 3.0 * deviations[1] && deviations[1] > 3.0 * deviations[2],
-        "{deviations:?}"
-    );
-    assert!(deviations[2] < 0.2, "{deviations:?}");
+    // The plan splits every leg into pieces of at most 30° that follow the
+    // circle, whatever the keyframe count.
+    assert!(deviations.iter().all(|&d| d < 1e-4), "{deviations:?}");
     // An equatorial orbit is a great circle, which the P-curves follow exactly.
     let o = orbit(0.0, 5);
     assert!(
@@ -262,13 +261,16 @@ fn level_mode_keeps_the_horizon_and_spins_as_predicted() {
             flyby::roll::aim_error(pose.position, pose.orientation) < 1e-12,
             "aim at {t}"
         );
+        // The spin per unit t jumps where segments meet (each has its own
+        // parametrisation): the trapezoid compares within one segment.
+        let within = |a: f64, b: f64| path.locate(a).0 == path.locate(b).0;
         if i > 0 {
             let prev = path.pose((i - 1) as f64 / n as f64).orientation;
             let dt = 1.0 / n as f64;
             let discrete = twist(prev, pose.orientation);
             let analytic = 0.5 * (path.spin(t - dt) + path.spin(t)) * dt;
             assert!(
-                (discrete - analytic).abs() < 1e-6,
+                !within(t - dt, t) || (discrete - analytic).abs() < 1e-6,
                 "spin at {t}: {discrete} vs {analytic}"
             );
             total += discrete;

@@ -153,7 +153,13 @@ fn opencv_poses_are_converted() {
 fn scenes_and_their_exported_poses_agree() {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(dir.path(), "orbit.toml", &orbit_scene("rmdf", 48));
-    let from_scene = flyby(&["check-roll", scene.to_str().unwrap(), "--json"]);
+    // An rmdf loop keeps its promise (no spin) but has a seam: the scene's
+    // check judges the net roll unless told otherwise.
+    let seam = flyby(&["check-roll", scene.to_str().unwrap()]);
+    assert_eq!(seam.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&seam.stdout);
+    assert!(text.contains("FAIL: net roll"), "{text}");
+    let from_scene = flyby(&["check-roll", scene.to_str().unwrap(), "--json", "--max-net-roll-deg", "360"]);
     assert_eq!(from_scene.status.code(), Some(0), "{}", stderr(&from_scene));
     let out = flyby(&[
         "path",
@@ -168,7 +174,12 @@ fn scenes_and_their_exported_poses_agree() {
         assert_eq!(out.status.code(), Some(0), "{file}");
         let b = json(&out);
         assert_eq!(a["summary"], b["summary"], "{file}");
-        assert_eq!(a["frames"], b["frames"], "{file}");
+        // The scene's frames also carry the spin its path means.
+        let mut frames = a["frames"].clone();
+        for f in frames.as_array_mut().unwrap() {
+            f.as_object_mut().unwrap().remove("intended_spin_deg");
+        }
+        assert_eq!(frames, b["frames"], "{file}");
     }
     // The rmdf loop: no spin, rolled at the end by the enclosed solid angle;
     // rmdf-closed: no seam, the same total as an even spin.
@@ -345,6 +356,13 @@ fn orbit_tables_are_checked() {
         doc["path"]
     );
     assert_eq!(doc["path"]["closed"], false);
-    // Six keyframes, both ends included: five segments, four junctions.
-    assert_eq!(doc["path"]["junctions"].as_array().unwrap().len(), 4);
+    // Six keyframes, both ends included: four junctions at keyframes (and
+    // more where the plan split the legs).
+    let at_keyframes = doc["path"]["junctions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|j| !j["keyframe"].is_null())
+        .count();
+    assert_eq!(at_keyframes, 4);
 }

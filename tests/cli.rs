@@ -129,7 +129,8 @@ fn path_command_writes_csv_and_json() {
         serde_json::from_slice(&std::fs::read(dir.path().join("out/poses.json")).unwrap()).unwrap();
     assert_eq!(json["poses"].as_array().unwrap().len(), 5);
     assert_eq!(json["camera"]["fov_y_deg"], 40.0);
-    assert_eq!(json["path"]["branches"], 2);
+    // A planned path: no branches were solved for (zero-spin solves two).
+    assert_eq!(json["path"]["branches"], 0);
     // What another tool needs: the pinhole in pixels, the placement, the axes.
     let k = &json["intrinsics"];
     let f = 18.0 / 20f64.to_radians().tan();
@@ -513,7 +514,6 @@ fn plots_are_readable_charts() {
                 "spin ω₁ (°/frame)",
                 "Euler–Rodrigues frame",
                 "camera frame",
-                ">0.5<",
                 ">60<",
             ][..],
         ),

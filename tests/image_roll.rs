@@ -43,6 +43,9 @@ fn render(scene: &str, width: u32, height: u32, samples: u32, frame: usize) -> R
             "samples" => format!("samples = {samples}"),
             "directory" => "directory = \"frames\"".into(),
             "pattern" => "pattern = \"f_####\"".into(),
+            // The frames these tolerances were measured on: the bundled
+            // scene's view as the zero-spin solver makes it.
+            _ if line.trim() == "[camera]" => "[camera]\norientation = \"zero-spin\"".into(),
             _ => line.to_string(),
         };
         out.push_str(&line);
@@ -242,7 +245,15 @@ fn check_roll_reads_png_and_exr_folders() {
 
 /// Per-frame spins that `flyby check-roll INPUT --json` reports (exit 0 expected).
 fn spins(input: &Path) -> Vec<f64> {
-    let o = flyby(&["check-roll", input.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
+    let o = flyby(&[
+        "check-roll",
+        input.to_str().unwrap(),
+        "--json",
+        "--max-spin-deg",
+        "90",
+        "--max-net-roll-deg",
+        "360",
+    ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     v["frames"]

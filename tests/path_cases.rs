@@ -17,7 +17,7 @@ fn level_pair(start: DVec3, end: DVec3) -> KeyframePair {
 }
 
 fn err(spec: PathSpec, d: Distance) -> String {
-    CameraPath::new(&spec, d).unwrap_err().to_string()
+    zero_spin(&spec, d).unwrap_err().to_string()
 }
 
 #[test]
@@ -56,7 +56,7 @@ fn path_through_the_object_is_rejected_with_where_and_how_close() {
         end: p1,
         phi: [0.0, worst.0, 0.0],
     };
-    let e = CameraPath::new(&PathSpec::Raw(raw), Distance::Curve).unwrap_err();
+    let e = zero_spin(&PathSpec::Raw(raw), Distance::Curve).unwrap_err();
     let PathError::TooClose {
         t, distance, reference, ..
     } = e.clone()
@@ -80,7 +80,7 @@ fn antipode_of_i_has_a_defined_solution_everywhere() {
         (minus_i, DVec3::new(0.0, 1.0, 3.0)),
         (DVec3::new(0.0, 1.0, 3.0), minus_i),
     ] {
-        let path = CameraPath::new(&PathSpec::Keyframes(level_pair(p0, p1)), Distance::Curve).unwrap();
+        let path = zero_spin(&PathSpec::Keyframes(level_pair(p0, p1)), Distance::Curve).unwrap();
         assert!((path.segments[0].position(0.0) - p0).length() < 1e-12);
         assert!((path.segments[0].position(1.0) - p1).length() < 1e-12);
     }
@@ -129,7 +129,7 @@ fn constant_speed_frames_are_equally_spaced_in_arc_length() {
         } else {
             k
         };
-        let path = CameraPath::new(&PathSpec::Keyframes(k), d).unwrap();
+        let path = zero_spin(&PathSpec::Keyframes(k), d).unwrap();
         let ts = path.frame_params(25, Spacing::ConstantSpeed, Ease::None);
         // Independent measurement: composite Simpson on a fine grid per gap.
         let length = |a: f64, b: f64| {
@@ -158,7 +158,7 @@ fn constant_speed_frames_are_equally_spaced_in_arc_length() {
 
 #[test]
 fn eased_frames_start_and_end_slowly() {
-    let path = CameraPath::new(
+    let path = zero_spin(
         &PathSpec::Keyframes(level_pair(DVec3::new(0.0, 1.0, 3.0), DVec3::new(3.0, 1.0, 0.0))),
         Distance::Constant,
     )
@@ -183,14 +183,14 @@ fn level_is_undefined_straight_above() {
         start_orientation: Orientation::Free,
         ..level_pair(DVec3::new(0.0, 5.0, 0.0), DVec3::new(3.0, 1.0, 0.0))
     };
-    CameraPath::new(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
+    zero_spin(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
 }
 
 #[test]
 fn branch_errors_and_the_alternate_branch() {
     let k = level_pair(DVec3::new(0.0, 1.0, 3.0), DVec3::new(3.0, 1.0, 0.0));
-    let a = CameraPath::new(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
-    let b = CameraPath::new(
+    let a = zero_spin(&PathSpec::Keyframes(k), Distance::Curve).unwrap();
+    let b = zero_spin(
         &PathSpec::Keyframes(KeyframePair {
             branch: Branch::Alternate,
             ..k
@@ -239,7 +239,7 @@ fn constant_distance_needs_equal_distances_and_finite_numbers() {
     );
     // The error is data: a scene (or any caller) names its own field from it.
     assert_eq!(
-        CameraPath::new(&PathSpec::Keyframes(bad_roll), Distance::Curve).unwrap_err(),
+        zero_spin(&PathSpec::Keyframes(bad_roll), Distance::Curve).unwrap_err(),
         PathError::NonFinite {
             quantity: Quantity::Roll(1)
         }
@@ -253,4 +253,10 @@ fn constant_distance_needs_equal_distances_and_finite_numbers() {
         err(PathSpec::Raw(raw), Distance::Curve),
         "the angle φ1 is not a finite number"
     );
+}
+
+/// The thesis' two-keyframe solver: zero spin, both orientations met by the
+/// segment's angles.
+fn zero_spin(spec: &PathSpec, d: Distance) -> Result<CameraPath, flyby::path::PathError> {
+    CameraPath::with_mode(spec, d, flyby::path::OrientationMode::ZeroSpin)
 }

@@ -77,7 +77,7 @@ proptest! {
 
     #[test]
     fn solved_paths_meet_their_keyframes(k in pair()) {
-        let path = match CameraPath::new(&PathSpec::Keyframes(k), Distance::Curve) {
+        let path = match zero_spin(&PathSpec::Keyframes(k), Distance::Curve) {
             Ok(p) => p,
             Err(PathError::TooClose { .. }) => return Err(TestCaseError::reject("too close")),
             Err(e) => return Err(TestCaseError::fail(e.to_string())),
@@ -113,7 +113,7 @@ proptest! {
 
     #[test]
     fn every_distance_profile_gives_the_same_orientation(k in pair()) {
-        let make = |d| CameraPath::new(&PathSpec::Keyframes(k), d);
+        let make = |d| zero_spin(&PathSpec::Keyframes(k), d);
         let Ok(curve) = make(Distance::Curve) else { return Err(TestCaseError::reject("too close")) };
         for d in [Distance::Linear, Distance::Eased] {
             let other = make(d).unwrap();
@@ -156,4 +156,10 @@ fn erf_spin_is_of_order_one_where_rmdf_spin_vanishes() {
     }
     ratios.sort_by(f64::total_cmp);
     assert!(ratios[50] > 0.1, "median ERF spin / turn rate {}", ratios[50]);
+}
+
+/// The thesis' two-keyframe solver: zero spin, both orientations met by the
+/// segment's angles.
+fn zero_spin(spec: &PathSpec, d: Distance) -> Result<CameraPath, flyby::path::PathError> {
+    CameraPath::with_mode(spec, d, flyby::path::OrientationMode::ZeroSpin)
 }

@@ -39,11 +39,11 @@ fn defaults_and_resolved_paths() {
     let up = parse(&format!("{GOOD}\n[output]\ndirectory = \"./../out/./x/..\"\n")).unwrap();
     assert_eq!(up.output.directory, Path::new("out"));
     assert_eq!(s.output.file_name(7), "frame_0007.png");
-    assert_eq!((s.camera.frames, s.camera.fps), (10, 30.0));
+    assert_eq!((s.camera.frames, s.camera.fps), (10, 24.0));
     assert!((s.render.fov_y - 40f64.to_radians()).abs() < 1e-15);
     assert_eq!(
         (s.camera.spacing, s.camera.ease, s.camera.distance),
-        (Spacing::ConstantSpeed, Ease::None, Distance::Curve)
+        (Spacing::ConstantSpeed, Ease::None, Distance::Smooth)
     );
     assert_eq!((s.render.width, s.render.height, s.render.samples), (640, 360, 16));
     let PathSpec::Keyframes(k) = s.camera.spec else {
@@ -181,7 +181,7 @@ fn path_errors_point_at_the_keyframe() {
     let thesis = "[camera]\nframes = 10\nphi_deg = [0, 180, 0]\n[[camera.keyframe]]\nposition = [1, 2, 10]\n[[camera.keyframe]]\nposition = [10, 5, 0]\n";
     let cases = [
         (with("position = [0, 1, 4]", "position = [0, 4, 0]"), "scenes/test.toml:9:12: camera.keyframe[0] is straight above or below the object, where a level horizon is undefined: set orientation = \"free\" for it, or move it off the vertical axis"),
-        (with("roll_deg = 5", "orientation = \"free\"").replace("frames = 10", "frames = 10\nbranch = \"alternate\""), "scenes/test.toml:9:1: camera.branch = \"alternate\": 0 path(s) meet the orientations of camera.keyframe[0] and camera.keyframe[1] (an end is free, so there is no alternate branch)"),
+        (with("roll_deg = 5", "orientation = \"free\"").replace("frames = 10", "frames = 10\norientation = \"zero-spin\"\nbranch = \"alternate\""), "scenes/test.toml:10:1: camera.branch = \"alternate\": 0 path(s) meet the orientations of camera.keyframe[0] and camera.keyframe[1] (an end is free, so there is no alternate branch)"),
         (GOOD.replace("[camera]\nframes = 10\n\n[[camera.keyframe]]\nposition = [0, 1, 4]\n\n[[camera.keyframe]]\nposition = [4, 1, 0]\nroll_deg = 5\n", thesis), "scenes/test.toml:8:1: the camera path passes 0.011353 from the object at t = 0.491697 (between camera.keyframe[0] and camera.keyframe[1]), closer than 5% of the nearer keyframe's distance 10.246951; change camera.shape_deg, camera.branch or the keyframes"),
         (with("position = [4, 1, 0]", "position = [4, 1, 1]").replace("frames = 10", "frames = 10\ndistance = \"constant\""), "scenes/test.toml:13:12: camera.distance = \"constant\" needs the keyframes at one distance from the object, but camera.keyframe[0] is at 4.123105625617661 and camera.keyframe[1] at 4.242640687119285"),
         (with("position = [4, 1, 0]", "position = [0, 1, 4]"), "scenes/test.toml:9:12: camera.keyframe[0] is at the same position as camera.keyframe[1]: a segment needs two different places"),
@@ -189,7 +189,8 @@ fn path_errors_point_at_the_keyframe() {
         (with("frames = 10", "frames = 10\norientation = \"rmdf-closed\""), "scenes/test.toml:9:1: camera.orientation = \"rmdf-closed\" needs a closed path (the last keyframe at the first one's position, or camera.orbit.sweep_deg = 360), but the path ends 5.656854 away from its start"),
         (with("position = [0, 1, 4]", "position = [0, nan, 4]"), "scenes/test.toml:9:12: camera.keyframe[0].position = [0.0, NaN, 4.0]: every component must be a finite number"),
         (with("roll_deg = 5", "roll_deg = inf"), "scenes/test.toml:13:12: camera.keyframe[1].roll_deg = inf: must be a finite number"),
-        (with("frames = 10", "frames = 10\nshape_deg = nan"), "scenes/test.toml:7:13: camera.shape_deg = NaN: must be a finite number"),
+        (with("frames = 10", "frames = 10\norientation = \"zero-spin\"\nshape_deg = nan"), "scenes/test.toml:8:13: camera.shape_deg = NaN: must be a finite number"),
+        (with("frames = 10", "frames = 10\nshape_deg = 30"), "scenes/test.toml:7:13: camera.shape_deg applies to a path of two keyframes with camera.orientation = \"zero-spin\" (where the segment's angles meet both orientations); other orientations plan the path themselves"),
         (with("roll_deg = 5", "").replace("frames = 10", "frames = 10\nphi_deg = [0, nan, 0]"), "scenes/test.toml:7:11: camera.phi_deg = [0.0, NaN, 0.0]: every angle must be a finite number"),
     ];
     for (text, want) in cases {

@@ -7,7 +7,8 @@ use anyhow::{Context, bail};
 use flyby::image_roll::{GrayFrame, Prepared};
 use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;
-use flyby::roll::{self, FrameRoll, PoseSample, RollSummary, Thresholds, Violation};
+use flyby::path::OrientationMode;
+use flyby::roll::{self, FrameRoll, PoseSample, Promise, RollSummary, Thresholds, Violation};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -18,17 +19,28 @@ pub struct CheckRollArgs {
     /// A scene (.toml), a pose file (.csv or .json; layouts in the README) or
     /// a folder of rendered PNG or EXR frames (read in natural file-name order).
     input: PathBuf,
-    /// Largest spin about the view axis allowed between consecutive frames, degrees.
-    #[arg(long, default_value_t = 0.1)]
-    max_spin_deg: f64,
-    /// Largest horizon tilt allowed, degrees (not checked unless given).
+    /// Largest spin about the view axis allowed between consecutive frames,
+    /// degrees: "does my camera twist?" [default for pose files and images: 0.1;
+    /// for a scene not checked unless given]
+    #[arg(long)]
+    max_spin_deg: Option<f64>,
+    /// A scene whose path promises the least spin (orientation rmdf,
+    /// rmdf-closed, zero-spin): the largest spin per frame allowed beyond what
+    /// the path means to turn, degrees (a finite step of a rotation-minimizing
+    /// motion twists by about 0.001° at 5° of view turn per frame).
+    #[arg(long, default_value_t = 0.01)]
+    max_extra_spin_deg: f64,
+    /// Largest horizon tilt allowed, degrees: "does my horizon stay level?"
+    /// [default for a scene with orientation = "level": 0.01; otherwise not
+    /// checked unless given]
     #[arg(long)]
     max_tilt_deg: Option<f64>,
     /// Largest angle allowed between the view direction and the object, degrees.
     #[arg(long, default_value_t = 0.01)]
     max_aim_deg: f64,
-    /// Largest roll of the last frame against the first allowed for a closed path, degrees
-    /// (not checked unless given).
+    /// Largest roll of the last frame against the first allowed for a closed
+    /// path, degrees: "does my loop close without a jump?" [default for a
+    /// scene: 0.01; for pose files not checked unless given]
     #[arg(long)]
     max_net_roll_deg: Option<f64>,
     /// Camera axes of a pose file from another tool.
@@ -42,11 +54,38 @@ pub struct CheckRollArgs {
     overrides: super::SceneOverrides,
 }
 
+/// A keyframe's miss of its prescribed orientation.
+#[derive(Clone, Copy, Serialize)]
+struct KeyframeMiss {
+    keyframe: usize,
+    miss_deg: f64,
+}
+
+/// The spin a frame sequence of pose files or images may have by default
+/// (degrees per frame): a turn of the image that a viewer hardly notices.
+const DEFAULT_MAX_SPIN_DEG: f64 = 0.1;
+/// A level promise's tilt tolerance (degrees): far below what shows, far
+/// above the path's rounding.
+const LEVEL_TILT_TOL_DEG: f64 = 0.01;
+/// A closed scene path's seam tolerance (degrees).
+const NET_ROLL_TOL_DEG: f64 = 0.01;
+/// How far a prescribed keyframe orientation may be missed (degrees): the
+/// solver meets them to rounding.
+const KEYFRAME_MISS_TOL_DEG: f64 = 1e-6;
+
 #[derive(Serialize)]
 struct Report<'a> {
     input: String,
     /// "scene", "poses" or "images".
     source: &'static str,
+    /// What a scene's path promises (its orientation mode's), and the
+    /// keyframes' misses of their prescribed orientations (degrees).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    promise: Option<Promise>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    orientation: Option<&'static str>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    keyframe_misses: Vec<KeyframeMiss>,
     thresholds: Thresholds,
     ok: bool,
     violations: &'a [Violation],
@@ -56,7 +95,8 @@ struct Report<'a> {
 
 pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
     for (name, v) in [
-        ("--max-spin-deg", Some(args.max_spin_deg)),
+        ("--max-spin-deg", args.max_spin_deg),
+        ("--max-extra-spin-deg", Some(args.max_extra_spin_deg)),
         ("--max-tilt-deg", args.max_tilt_deg),
         ("--max-aim-deg", Some(args.max_aim_deg)),
         ("--max-net-roll-deg", args.max_net_roll_deg),
@@ -76,36 +116,89 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
             args.input.display()
         );
     }
-    let (source, frames, net) = if args.input.is_dir() {
+    let mut promise = None;
+    let mut orientation = None;
+    let mut keyframe_misses = Vec::new();
+    let (source, mut frames, net) = if args.input.is_dir() {
         let frames = from_images(&args.input)?;
         ("images", frames, None)
     } else {
-        let (source, poses) = match args.input.extension().and_then(|e| e.to_str()) {
+        let (source, poses, intended) = match args.input.extension().and_then(|e| e.to_str()) {
             Some("toml") => {
                 let (scene, path) = load_scene(&args.input, &overrides)?;
                 let frames = scene.camera.frames;
-                let poses: Vec<PoseSample> = frame_samples_of(&scene, &path, 0..frames)
-                    .iter()
-                    .map(PoseSample::from)
+                let samples = frame_samples_of(&scene, &path, 0..frames);
+                let poses: Vec<PoseSample> = samples.iter().map(PoseSample::from).collect();
+                let mode = path.mode;
+                orientation = Some(mode.name());
+                promise = Some(match mode {
+                    OrientationMode::Level => Promise::Level,
+                    _ => Promise::LeastSpin,
+                });
+                keyframe_misses = path
+                    .keyframe_misses()
+                    .into_iter()
+                    .map(|(keyframe, m)| KeyframeMiss {
+                        keyframe,
+                        miss_deg: m.to_degrees(),
+                    })
                     .collect();
-                ("scene", poses)
+                // What the path means to turn between frames: the roll it
+                // adds to the RMDF (whose own spin is zero) over each step.
+                let intended: Option<Vec<f64>> = (mode != OrientationMode::Level).then(|| {
+                    samples
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| {
+                            let before = if i == 0 { s.t } else { samples[i - 1].t };
+                            (path.added_roll(s.t) - path.added_roll(before)).to_degrees()
+                        })
+                        .collect()
+                });
+                ("scene", poses, intended)
             }
-            _ => ("poses", read_pose_file(&args.input, args.convention.into())?),
+            _ => ("poses", read_pose_file(&args.input, args.convention.into())?, None),
         };
-        (source, roll::from_poses(&poses), roll::net_roll(&poses))
+        let mut frames = roll::from_poses(&poses);
+        if let Some(intended) = intended {
+            for (f, i) in frames.iter_mut().zip(intended) {
+                f.intended_spin_deg = Some(i);
+            }
+        }
+        (source, frames, roll::net_roll(&poses))
     };
+    if let Some(f) = frames.first_mut() {
+        f.intended_spin_deg = f.intended_spin_deg.map(|_| 0.0);
+    }
+    let scene = source == "scene";
     let thresholds = Thresholds {
-        max_spin_deg: Some(args.max_spin_deg),
-        max_tilt_deg: args.max_tilt_deg,
+        max_spin_deg: args.max_spin_deg.or((!scene).then_some(DEFAULT_MAX_SPIN_DEG)),
+        max_extra_spin_deg: (promise == Some(Promise::LeastSpin)).then_some(args.max_extra_spin_deg),
+        max_tilt_deg: args
+            .max_tilt_deg
+            .or((promise == Some(Promise::Level)).then_some(LEVEL_TILT_TOL_DEG)),
         // Images carry no aim; the check applies to poses.
         max_aim_deg: Some(args.max_aim_deg),
-        max_net_roll_deg: args.max_net_roll_deg,
+        max_net_roll_deg: args.max_net_roll_deg.or(scene.then_some(NET_ROLL_TOL_DEG)),
     };
     let summary = roll::summarize(&frames, net);
-    let violations = roll::check(&frames, &summary, &thresholds);
+    let mut violations = roll::check(&frames, &summary, &thresholds);
+    for m in &keyframe_misses {
+        if m.miss_deg.abs() > KEYFRAME_MISS_TOL_DEG {
+            violations.push(Violation {
+                measure: "keyframe orientation",
+                value_deg: m.miss_deg.abs(),
+                limit_deg: KEYFRAME_MISS_TOL_DEG,
+                frame: None,
+            });
+        }
+    }
     let report = Report {
         input: args.input.display().to_string(),
         source,
+        promise,
+        orientation,
+        keyframe_misses,
         thresholds,
         ok: violations.is_empty(),
         violations: &violations,
@@ -201,6 +294,7 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
             omega1: None,
             tilt_deg: None,
             aim_error_deg: None,
+            intended_spin_deg: None,
         })
         .collect())
 }
@@ -208,15 +302,19 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
 fn print_table(r: &Report) {
     let show = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |x| format!("{x:.digits$}"));
     println!("check-roll {} ({})", r.input, r.source);
+    if let (Some(p), Some(o)) = (r.promise, r.orientation) {
+        println!("promise of orientation = \"{o}\": {}", p.describe());
+    }
     println!(
-        "{:>6} {:>12} {:>14} {:>10} {:>10}",
-        "frame", "spin °", "ω₁ rad/t", "tilt °", "aim °"
+        "{:>6} {:>12} {:>12} {:>14} {:>10} {:>10}",
+        "frame", "spin °", "intended °", "ω₁ rad/t", "tilt °", "aim °"
     );
     for f in r.frames {
         println!(
-            "{:>6} {:>12.6} {:>14} {:>10} {:>10}",
+            "{:>6} {:>12.6} {:>12} {:>14} {:>10} {:>10}",
             f.frame,
             f.spin_deg,
+            show(f.intended_spin_deg, 6),
             show(f.omega1, 9),
             show(f.tilt_deg, 4),
             show(f.aim_error_deg, 6)
@@ -237,8 +335,14 @@ fn print_table(r: &Report) {
             None => "not a closed path".into(),
         }
     );
+    for m in &r.keyframe_misses {
+        println!("keyframe {}: {:.9}° from its prescribed orientation", m.keyframe, m.miss_deg);
+    }
     if r.ok {
-        println!("ok: within the thresholds");
+        match r.promise {
+            Some(_) => println!("ok: the camera keeps its promise"),
+            None => println!("ok: within the thresholds"),
+        }
     }
     for v in r.violations {
         println!(

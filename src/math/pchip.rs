@@ -51,13 +51,14 @@ impl Pchip {
         self.eval_with_slope(x).0
     }
 
-    /// The value and the derivative at `x` (0 beyond the end knots).
+    /// The value and the derivative at `x` (the end knots' own slopes at
+    /// them, 0 beyond).
     pub fn eval_with_slope(&self, x: f64) -> (f64, f64) {
         let n = self.x.len();
-        if n == 1 || x <= self.x[0] {
+        if n == 1 || x < self.x[0] {
             return (self.y[0], 0.0);
         }
-        if x >= self.x[n - 1] {
+        if x > self.x[n - 1] {
             return (self.y[n - 1], 0.0);
         }
         let i = self.x.partition_point(|&k| k <= x).clamp(1, n - 1) - 1;

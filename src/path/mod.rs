@@ -78,6 +78,8 @@ pub struct CameraPath {
     roll: Pchip,
     /// Whether `roll` is zero everywhere (the frame is the exact RMDF).
     no_roll: bool,
+    /// How each keyframe asked to be turned.
+    orientations: Vec<Orientation>,
 }
 
 impl CameraPath {
@@ -207,6 +209,7 @@ impl CameraPath {
             keyframe_s,
             roll: Pchip::new(vec![0.0], vec![0.0]),
             no_roll: true,
+            orientations: keys.iter().map(|k| k.orientation).collect(),
         };
         match mode {
             OrientationMode::ZeroSpin => {}
@@ -272,6 +275,26 @@ impl CameraPath {
         self.no_roll = knots.iter().all(|k| k.1 == 0.0);
         self.roll = Pchip::new(knots.iter().map(|k| k.0).collect(), knots.iter().map(|k| k.1).collect());
         Ok(())
+    }
+
+    /// For each keyframe that prescribes its orientation (a roll from
+    /// level), how far the camera's frame there is turned from it about the
+    /// view axis: `(keyframe, radians)`. Every mode but `level` meets them
+    /// to rounding; `level` has no prescribed keyframes.
+    pub fn keyframe_misses(&self) -> Vec<(usize, f64)> {
+        if self.mode == OrientationMode::Level {
+            return Vec::new();
+        }
+        self.orientations
+            .iter()
+            .enumerate()
+            .filter_map(|(k, o)| {
+                let Orientation::Roll(r) = *o else { return None };
+                let frame = self.frame(self.keyframe_t[k]);
+                let target = level_frame(frame.e1)?.rolled(r);
+                Some((k, frame.roll_to(&target)))
+            })
+            .collect()
     }
 
     /// The segment and its own parameter at path parameter `t`.

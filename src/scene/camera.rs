@@ -195,6 +195,13 @@ fn keyframe_spec(
         .enumerate()
         .map(|(k, key)| ctx.position(&key.position, &format!("camera.keyframe[{k}].position")))
         .collect::<Result<Vec<_>, _>>()?;
+    if mode != OrientationMode::ZeroSpin && cam.phi_deg.is_none() {
+        reject_two_keyframe_keys(
+            ctx,
+            cam,
+            " with camera.orientation = \"zero-spin\" (where the segment's angles meet both orientations); other orientations plan the path themselves",
+        )?;
+    }
     if keys.len() > 2 {
         let why = format!(
             "; with {} keyframes each segment's angles are chosen for a continuous direction of motion",

@@ -194,7 +194,7 @@ fn exr_frames_carry_the_passes_and_the_camera() {
     assert_eq!(at.vertical_field_of_view, Some(40.0));
     let fov_x = 2.0 * (20f64.to_radians().tan() * 64.0 / 36.0).atan();
     assert!((f64::from(at.horizontal_field_of_view.unwrap()) - fov_x.to_degrees()).abs() < 1e-4);
-    assert_eq!(at.frames_per_second, Some((30, 1)), "the default 30 fps");
+    assert_eq!(at.frames_per_second, Some((24, 1)), "the default 24 fps");
     assert!(matches!(
         at.other.get(&Text::from("imageCounter")),
         Some(AttributeValue::I32(7))
