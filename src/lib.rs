@@ -87,3 +87,4 @@ pub mod poses;
 pub mod render;
 pub mod roll;
 pub mod scene;
+pub mod warnings;

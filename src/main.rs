@@ -21,6 +21,8 @@ struct Cli {
 enum Command {
     /// Render the frames of a scene into image files (PNG or EXR) with a manifest.
     Render(cmd::render::RenderArgs),
+    /// Write a commented scene file for a mesh that renders as it is: a level turntable (the default) or a fly-by, fitted to the mesh's size.
+    New(cmd::new::NewArgs),
     /// Write the per-frame camera poses of a scene as CSV and JSON.
     Path(cmd::path::PathArgs),
     /// Export the camera path with the mesh and lights as glTF 2.0 (.glb, .gltf) and OpenUSD (.usda), for Blender, USD tools and three.js.
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
+        Command::New(a) => cmd::new::run(a),
         Command::Path(a) => cmd::path::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Verify(a) => cmd::verify::run(a),

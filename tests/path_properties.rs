@@ -163,3 +163,147 @@ fn erf_spin_is_of_order_one_where_rmdf_spin_vanishes() {
 fn zero_spin(spec: &PathSpec, d: Distance) -> Result<CameraPath, flyby::path::PathError> {
     CameraPath::with_mode(spec, d, flyby::path::OrientationMode::ZeroSpin)
 }
+
+/// Keyframe layouts a person would draw around a radius-1 object: arcs in
+/// front, rising and falling, fly-overs, pull-backs and push-ins, 2 to 8
+/// keyframes, level ends or free ones, rolls on some keyframes; from a
+/// seeded generator, so that every run checks the same set.
+fn drawn_layouts(count: usize, seed: u64) -> Vec<Vec<Keyframe>> {
+    let mut state = seed;
+    let mut next = move || {
+        // xorshift64*: enough for test inputs.
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut range = move |lo: f64, hi: f64| lo + (hi - lo) * next();
+    (0..count)
+        .map(|_| {
+            let n = 2 + (range(0.0, 7.0) as usize).min(6);
+            let (mut azimuth, mut elevation, mut r) = (range(-180.0, 180.0), range(-10.0, 60.0), range(2.5, 8.0));
+            let sense = if range(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
+            let push = range(0.0, 1.0) < 0.1;
+            let drift = range(-3.0, 3.0);
+            (0..n)
+                .map(|i| {
+                    let (a, e) = (azimuth.to_radians(), elevation.to_radians());
+                    let position = DVec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos()) * r;
+                    let pick = range(0.0, 1.0);
+                    let end = i == 0 || i + 1 == n;
+                    let orientation = if pick < 0.2 {
+                        Orientation::Roll(range(-20.0, 20.0).to_radians())
+                    } else if (!end && pick < 0.6) || (end && pick > 0.9) {
+                        Orientation::Free
+                    } else {
+                        Orientation::LEVEL
+                    };
+                    if push {
+                        // Towards the object along a line a little to one side.
+                        r = (r * range(0.5, 0.8)).max(1.5);
+                        azimuth += drift;
+                    } else {
+                        azimuth += sense * range(5.0, 90.0);
+                        elevation = (elevation + range(-25.0, 25.0)).clamp(-10.0, 70.0);
+                        r = (r * range(-0.4f64, 0.4).exp()).clamp(2.0, 10.0);
+                    }
+                    Keyframe { position, orientation }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The promise of issue 25, checked on the path as `flyby path` makes it:
+/// the camera stays within the keyframes' elevations and azimuths (2° of
+/// slack) and travels at most 1.15× the spherical polyline; the
+/// prescribed orientations are met; no kink in the direction of motion.
+fn assert_follows_its_keyframes(keys: &[Keyframe], distance: Distance) {
+    let spec = PathSpec::Chain(keys.to_vec());
+    let path = CameraPath::with_mode(&spec, distance, flyby::path::OrientationMode::Rmdf)
+        .unwrap_or_else(|e| panic!("{keys:?}: {e}"));
+    let x = path.excursion();
+    assert!(x.elevation_excess_deg <= 2.0, "{x:?} for {keys:?}");
+    assert!(x.azimuth_overshoot_deg <= 2.0, "{x:?} for {keys:?}");
+    assert!(x.length_ratio <= 1.15, "{x:?} for {keys:?}");
+    for (k, miss) in path.keyframe_misses() {
+        assert!(miss.abs() < 1e-9, "keyframe {k} missed by {miss} for {keys:?}");
+    }
+    let worst = path.junctions().iter().map(|j| j.kink_deg).fold(0.0, f64::max);
+    assert!(worst < 1.0, "kink {worst}° for {keys:?}");
+}
+
+#[test]
+fn drawn_keyframe_layouts_stay_where_their_keyframes_are() {
+    use rayon::prelude::*;
+    drawn_layouts(48, 25).par_iter().for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
+}
+
+/// The large set: `cargo test --release --test path_properties -- --ignored`.
+#[test]
+#[ignore]
+fn a_thousand_drawn_layouts_stay_where_their_keyframes_are() {
+    use rayon::prelude::*;
+    drawn_layouts(1000, 2525).par_iter().for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
+}
+
+fn at(x: f64, y: f64, z: f64) -> Keyframe {
+    Keyframe {
+        position: DVec3::new(x, y, z),
+        orientation: Orientation::LEVEL,
+    }
+}
+
+fn free(mut k: Keyframe) -> Keyframe {
+    k.orientation = Orientation::Free;
+    k
+}
+
+/// The layouts of the issue: each left its keyframes' range before.
+#[test]
+fn the_reported_layouts_stay_where_their_keyframes_are() {
+    let degrees = |a: f64, e: f64, r: f64| {
+        let (a, e) = (a.to_radians(), e.to_radians());
+        at(r * e.cos() * a.sin(), r * e.sin(), r * e.cos() * a.cos())
+    };
+    let mut rolled = free(at(0.0, 3.5, 8.6));
+    rolled.orientation = Orientation::Roll(15f64.to_radians());
+    let semicircle: Vec<Keyframe> = [-80.0, -40.0, 0.0, 40.0, 80.0]
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| if i == 0 || i == 4 { degrees(a, 10.0, 4.0) } else { free(degrees(a, 10.0, 4.0)) })
+        .collect();
+    let layouts = vec![
+        vec![at(-7.0, 2.0, 5.0), free(at(0.0, 2.0, 8.6)), at(7.0, 2.0, 5.0)],
+        vec![at(-7.0, 2.0, 5.0), rolled, at(7.0, 2.0, 5.0)],
+        vec![at(-6.0, 3.0, 5.0), at(6.0, 3.0, 5.0)],
+        semicircle,
+        vec![at(1.0, 1.0, 6.0), at(0.5, 0.6, 3.0)],
+        vec![at(0.3, 0.5, 2.5), at(1.0, 1.5, 7.0)],
+        vec![at(-4.0, 1.0, 3.0), free(at(0.0, 4.5, 0.5)), at(4.0, 1.0, -3.0)],
+        vec![at(-4.0, 0.3, 3.0), free(at(0.0, 1.5, 4.5)), at(4.0, 3.0, 2.0)],
+    ];
+    for keys in &layouts {
+        assert_follows_its_keyframes(keys, Distance::Smooth);
+    }
+    // The first: level all the way (the arc is a circle of latitude, where
+    // the roll the ends need is the level camera's own).
+    let path = CameraPath::new(&PathSpec::Chain(layouts[0].clone()), Distance::Smooth).unwrap();
+    for i in 0..=100 {
+        let tilt = flyby::roll::tilt(path.pose(i as f64 / 100.0).orientation).to_degrees();
+        assert!(tilt.abs() < 0.1, "tilt {tilt}° at {i}");
+    }
+}
+
+#[test]
+fn the_bundled_scenes_stay_where_their_keyframes_are() {
+    for name in ["bunny.toml", "dragon.toml", "bunny_orbit.toml"] {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+        let (_, path) = flyby::scene::Scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
+        let x = path.excursion();
+        assert!(
+            x.elevation_excess_deg <= 2.0 && x.azimuth_overshoot_deg <= 2.0 && x.length_ratio <= 1.15,
+            "{name}: {x:?}"
+        );
+    }
+}

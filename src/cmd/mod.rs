@@ -6,6 +6,7 @@ pub mod check_roll;
 pub mod export;
 mod frame_files;
 mod manifest;
+pub mod new;
 pub mod path;
 pub mod plot;
 pub mod preview;
@@ -97,16 +98,6 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<(Mesh, Placement)> {
         mesh.set_color(c);
     }
     Ok((mesh, placement))
-}
-
-/// How the scene places its mesh; the mesh is read only when the placement
-/// depends on it (recentring or scaling).
-pub fn scene_placement(scene: &Scene) -> anyhow::Result<Placement> {
-    if scene.mesh.recenter || scene.mesh.radius.is_some() {
-        Ok(load_mesh(scene)?.1)
-    } else {
-        Ok(Placement::IDENTITY)
-    }
 }
 
 /// The fingerprint base of a scene's frames in `format` (reads the mesh file).

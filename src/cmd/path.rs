@@ -1,8 +1,8 @@
 //! `flyby path SCENE`: export the per-frame camera poses.
 
 use super::write_named;
-use super::{ensure_parent, load_scene, scene_placement};
-use flyby::poses::{PoseDocument, write_csv};
+use super::{ensure_parent, load_mesh, load_scene};
+use flyby::poses::{PoseDocument, frame_samples_of, write_csv};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -25,7 +25,13 @@ pub struct PathArgs {
 
 pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
     let (scene, path) = load_scene(&args.scene, &args.overrides.list()?)?;
-    let doc = PoseDocument::new(&scene, &path, scene_placement(&scene)?);
+    // The mesh places the poses and tells where the path would surprise.
+    let (mesh, placement) = load_mesh(&scene)?;
+    let samples = frame_samples_of(&scene, &path, 0..scene.camera.frames);
+    for w in super::render::mesh_warnings(&scene, &path, &mesh, &samples) {
+        eprintln!("warning: {w}");
+    }
+    let doc = PoseDocument::new(&scene, &path, placement);
     let mut csv = Vec::new();
     write_csv(&mut csv, &doc.poses)?;
     let json = serde_json::to_vec_pretty(&doc)?;

@@ -15,6 +15,7 @@ use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::mesh::{Mesh, Placement};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::{Override, Scene};
+use flyby::warnings::{MeshFacts, path_warnings};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -259,8 +260,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
     let range_samples = frame_samples_of(&scene, &path, range.clone());
     let sample_of = |frame: usize| &range_samples[frame - range.start];
-    let radius = mesh.bounding_radius();
-    warn_inside_bounding_sphere(selected.iter().map(|&f| sample_of(f)), radius);
+    let chosen: Vec<FrameSample> = selected.iter().map(|&f| *sample_of(f)).collect();
+    if !args.json && !args.quiet {
+        eprintln!("{}", start_line(&scene, &mesh, &chosen, &output.directory));
+    }
+    for w in mesh_warnings(&scene, &path, &mesh, &chosen) {
+        eprintln!("warning: {w}");
+    }
 
     let facts = mesh_record(&scene, &mesh, placement);
     let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone()));
@@ -527,38 +533,44 @@ fn total_rays(r: &RayCounts) -> f64 {
     (r.primary + r.shadow + r.sky) as f64
 }
 
-/// Warn, naming the frames, where the camera is inside the mesh's bounding sphere.
-fn warn_inside_bounding_sphere<'a>(samples: impl Iterator<Item = &'a FrameSample>, radius: f32) {
-    let inside: Vec<usize> = samples
-        .filter(|s| s.pose.position.length() < f64::from(radius))
-        .map(|s| s.frame)
-        .collect();
-    if inside.is_empty() {
-        return;
-    }
-    eprintln!(
-        "warning: the camera is inside the mesh's bounding sphere (radius {radius}) in frames {}; parts of the mesh may be behind it or clipped",
-        compress_ranges(&inside)
-    );
+/// What the run is about to do: the mesh's size and the camera's distances,
+/// which a fitted orbit or a guessed keyframe makes worth seeing first.
+fn start_line(scene: &Scene, mesh: &Mesh, samples: &[FrameSample], out: &std::path::Path) -> String {
+    let (lo, hi) = mesh.bounds();
+    let size = hi - lo;
+    let (near, far) = samples.iter().fold((f64::INFINITY, 0.0f64), |(n, f), s| {
+        let d = s.pose.position.length();
+        (n.min(d), f.max(d))
+    });
+    let r = &scene.render;
+    format!(
+        "render {}: {} triangles, {:.3} × {:.3} × {:.3} (bounding radius {:.3}); camera {:.3}–{:.3} from the object; {} frame{} at {}×{}, {} samples/pixel -> {}",
+        scene.file.display(),
+        mesh.indices.len(),
+        size.x,
+        size.y,
+        size.z,
+        mesh.bounding_radius(),
+        near,
+        far,
+        samples.len(),
+        if samples.len() == 1 { "" } else { "s" },
+        r.width,
+        r.height,
+        r.samples,
+        out.display()
+    )
 }
 
-/// `[1,2,3,7]` as `"1..=3, 7"`.
-pub fn compress_ranges(v: &[usize]) -> String {
-    let mut parts = Vec::new();
-    let mut i = 0;
-    while i < v.len() {
-        let mut j = i;
-        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
-            j += 1;
-        }
-        parts.push(if i == j {
-            v[i].to_string()
-        } else {
-            format!("{}..={}", v[i], v[j])
-        });
-        i = j + 1;
-    }
-    parts.join(", ")
+/// The path's warnings ([`flyby::warnings`]) for these frames and this mesh.
+pub fn mesh_warnings(scene: &Scene, path: &CameraPath, mesh: &Mesh, samples: &[FrameSample]) -> Vec<String> {
+    let vertices: Vec<glam::DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    let facts = MeshFacts {
+        radius: f64::from(mesh.bounding_radius()),
+        ground_y: scene.render.ground.then(|| f64::from(mesh.bounds().0.y)),
+        vertices: &vertices,
+    };
+    path_warnings(path, samples, &facts, &scene.intrinsics())
 }
 
 /// A progress bar on a terminal; plain lines at most once a second otherwise.
@@ -682,10 +694,5 @@ mod tests {
         ] {
             assert_eq!(parse_frames(text, 10).unwrap_err().to_string(), message);
         }
-    }
-
-    #[test]
-    fn ranges_compress() {
-        assert_eq!(compress_ranges(&[1, 2, 3, 7, 9, 10]), "1..=3, 7, 9..=10");
     }
 }

@@ -4,7 +4,7 @@
 
 use super::batch::{FrameState, check_frame};
 use super::manifest::Manifest;
-use super::render::compress_ranges;
+use flyby::warnings::compress_ranges;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::output::write_bytes_atomically;

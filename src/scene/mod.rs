@@ -12,6 +12,7 @@ mod overrides;
 mod render;
 
 pub use error::{Place, SceneError};
+pub use camera::{DEFAULT_FIT, DEFAULT_ORBIT_ELEVATION_DEG, MAX_FIT};
 pub use overrides::Override;
 
 use crate::output::OutputSettings;

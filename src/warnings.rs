@@ -1,0 +1,157 @@
+//! What a person would not have meant by a path, with frame numbers and
+//! figures: the camera under the ground, past its keyframes' elevations or
+//! azimuths (behind the object as they place it), inside the mesh's
+//! bounding sphere, or so close that the object leaves the frame.
+//! `render` and `path` print these; none stops them.
+
+use crate::path::{CameraPath, Excursion, OrientationMode};
+use crate::poses::FrameSample;
+use crate::render::camera::Intrinsics;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// How far the path may stray from its keyframes before a warning (degrees):
+/// the bound the planned paths keep, with room for the rounding of
+/// keyframes typed by hand.
+pub const EXCURSION_WARN_DEG: f64 = 2.0;
+
+/// What the warnings need of the mesh, placed.
+pub struct MeshFacts<'a> {
+    /// The largest distance of a vertex from the origin.
+    pub radius: f64,
+    /// The ground plane's height, where the render has one.
+    pub ground_y: Option<f64>,
+    /// The vertices (the object leaves the frame when one projects outside).
+    pub vertices: &'a [DVec3],
+}
+
+/// `[1,2,3,7]` as `"1..=3, 7"`.
+pub fn compress_ranges(v: &[usize]) -> String {
+    let mut out: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < v.len() {
+        let mut j = i;
+        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
+            j += 1;
+        }
+        out.push(if j > i {
+            format!("{}..={}", v[i], v[j])
+        } else {
+            v[i].to_string()
+        });
+        i = j + 1;
+    }
+    out.join(", ")
+}
+
+/// The frame nearest to path parameter `t`.
+fn frame_at(samples: &[FrameSample], t: f64) -> usize {
+    samples
+        .iter()
+        .min_by(|a, b| (a.t - t).abs().total_cmp(&(b.t - t).abs()))
+        .map_or(0, |s| s.frame)
+}
+
+/// Every warning for `samples` (the frames to render) along `path`.
+pub fn path_warnings(
+    path: &CameraPath,
+    samples: &[FrameSample],
+    mesh: &MeshFacts,
+    intrinsics: &Intrinsics,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if samples.is_empty() {
+        return out;
+    }
+    let x: Excursion = path.excursion();
+    let hint = match path.mode {
+        OrientationMode::ZeroSpin => {
+            "; camera.orientation = \"rmdf\" (the default) keeps the path where the keyframes are, spreading the roll they need"
+        }
+        _ => "; add a keyframe there",
+    };
+    if x.elevation_excess_deg > EXCURSION_WARN_DEG {
+        out.push(format!(
+            "the path leaves the keyframes' elevations by {:.1}° (near frame {}){hint}",
+            x.elevation_excess_deg,
+            frame_at(samples, x.elevation_excess_t)
+        ));
+    }
+    if x.azimuth_overshoot_deg > EXCURSION_WARN_DEG {
+        out.push(format!(
+            "the path swings {:.1}° past the azimuths its keyframes span, behind the object as they place it (near frame {}){hint}",
+            x.azimuth_overshoot_deg,
+            frame_at(samples, x.azimuth_overshoot_t)
+        ));
+    }
+    if let Some(ground) = mesh.ground_y {
+        let below: Vec<&FrameSample> = samples.iter().filter(|s| s.pose.position.y < ground).collect();
+        if let Some(low) = below.iter().min_by(|a, b| a.pose.position.y.total_cmp(&b.pose.position.y)) {
+            out.push(format!(
+                "the camera is below the ground plane (y = {ground:.3}) in frames {} (lowest y = {:.3} at frame {}); \
+                 raise the keyframes or set render.ground = false",
+                compress_ranges(&below.iter().map(|s| s.frame).collect::<Vec<_>>()),
+                low.pose.position.y,
+                low.frame
+            ));
+        }
+    }
+    let inside: Vec<&FrameSample> = samples
+        .iter()
+        .filter(|s| s.pose.position.length() < mesh.radius)
+        .collect();
+    if let Some(near) = inside.iter().min_by(|a, b| a.pose.position.length().total_cmp(&b.pose.position.length())) {
+        out.push(format!(
+            "the camera is inside the mesh's bounding sphere (radius {:.3}) in frames {} (nearest {:.3} at frame {}); parts of the mesh may be behind it or clipped",
+            mesh.radius,
+            compress_ranges(&inside.iter().map(|s| s.frame).collect::<Vec<_>>()),
+            near.pose.position.length(),
+            near.frame
+        ));
+    }
+    let cropped: Vec<(usize, f64)> = samples
+        .par_iter()
+        .filter_map(|s| {
+            let over = outside_share(s, mesh.vertices, intrinsics);
+            (over > 0.0).then_some((s.frame, over))
+        })
+        .collect();
+    if let Some(worst) = cropped.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        out.push(format!(
+            "the object leaves the frame in frames {} (by up to {:.0}% of the frame's width or height, at frame {}); \
+             move the keyframes out or widen camera.fov_y_deg",
+            compress_ranges(&cropped.iter().map(|c| c.0).collect::<Vec<_>>()),
+            worst.1 * 100.0,
+            worst.0
+        ));
+    }
+    out
+}
+
+/// How far the mesh's projection reaches beyond the image, as a share of
+/// the image's size (0 inside; a vertex behind the camera counts as 1).
+fn outside_share(s: &FrameSample, vertices: &[DVec3], k: &Intrinsics) -> f64 {
+    let m = s.pose.world_from_camera().transpose();
+    let (w, h) = (f64::from(k.width), f64::from(k.height));
+    vertices.iter().fold(0.0, |worst: f64, v| {
+        let c = m * (*v - s.pose.position);
+        if c.z >= 0.0 {
+            return 1.0;
+        }
+        let u = k.cx + k.fx * c.x / -c.z;
+        let y = k.cy - k.fy * c.y / -c.z;
+        let over = (-u / w).max((u - w) / w).max(-y / h).max((y - h) / h);
+        worst.max(over)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_compress() {
+        assert_eq!(compress_ranges(&[1, 2, 3, 7, 9, 10]), "1..=3, 7, 9..=10");
+        assert_eq!(compress_ranges(&[]), "");
+    }
+}
