@@ -250,7 +250,8 @@ pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -
     };
     per_frame("spin", limits.max_spin_deg, &|f| Some(f.spin_deg));
     per_frame("extra spin", limits.max_extra_spin_deg, &|f| {
-        f.intended_spin_deg.map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees())
+        f.intended_spin_deg
+            .map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees())
     });
     per_frame("tilt", limits.max_tilt_deg, &|f| f.tilt_deg);
     per_frame("aim error", limits.max_aim_deg, &|f| f.aim_error_deg);

@@ -86,7 +86,10 @@ pub fn path_warnings(
     }
     if let Some(ground) = mesh.ground_y {
         let below: Vec<&FrameSample> = samples.iter().filter(|s| s.pose.position.y < ground).collect();
-        if let Some(low) = below.iter().min_by(|a, b| a.pose.position.y.total_cmp(&b.pose.position.y)) {
+        if let Some(low) = below
+            .iter()
+            .min_by(|a, b| a.pose.position.y.total_cmp(&b.pose.position.y))
+        {
             out.push(format!(
                 "the camera is below the ground plane (y = {ground:.3}) in frames {} (lowest y = {:.3} at frame {}); \
                  raise the keyframes or set render.ground = false",
@@ -100,7 +103,10 @@ pub fn path_warnings(
         .iter()
         .filter(|s| s.pose.position.length() < mesh.radius)
         .collect();
-    if let Some(near) = inside.iter().min_by(|a, b| a.pose.position.length().total_cmp(&b.pose.position.length())) {
+    if let Some(near) = inside
+        .iter()
+        .min_by(|a, b| a.pose.position.length().total_cmp(&b.pose.position.length()))
+    {
         out.push(format!(
             "the camera is inside the mesh's bounding sphere (radius {:.3}) in frames {} (nearest {:.3} at frame {}); parts of the mesh may be behind it or clipped",
             mesh.radius,

@@ -159,7 +159,13 @@ fn scenes_and_their_exported_poses_agree() {
     assert_eq!(seam.status.code(), Some(1));
     let text = String::from_utf8_lossy(&seam.stdout);
     assert!(text.contains("FAIL: net roll"), "{text}");
-    let from_scene = flyby(&["check-roll", scene.to_str().unwrap(), "--json", "--max-net-roll-deg", "360"]);
+    let from_scene = flyby(&[
+        "check-roll",
+        scene.to_str().unwrap(),
+        "--json",
+        "--max-net-roll-deg",
+        "360",
+    ]);
     assert_eq!(from_scene.status.code(), Some(0), "{}", stderr(&from_scene));
     let out = flyby(&[
         "path",

@@ -10,6 +10,8 @@ mod exr_output;
 mod overrides;
 #[path = "cli/png_output.rs"]
 mod png_output;
+#[path = "cli/turntable.rs"]
+mod turntable;
 
 use common::*;
 use std::path::Path;
@@ -276,7 +278,7 @@ fn bad_scenes_flags_and_paths_are_refused() {
     let scene = write(d, "s.toml", &tiny_scene(&bunny(), 2, "", ""));
     fails(
         &["render", scene.to_str().unwrap(), "--frames", "1..9"],
-        "--frames 1..9: the scene has 2 frames, numbered 0..2",
+        "--frames 1..9: the scene has 2 frames, numbered 0 to 1 (0..2 names them all)",
         &out,
     );
 
@@ -312,11 +314,53 @@ fn camera_inside_the_bounding_sphere_is_warned_about() {
     let scene = write(dir.path(), "s.toml", &text);
     let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
     assert!(o.status.success());
-    assert!(
-        stderr(&o).starts_with("warning: the camera is inside the mesh's bounding sphere (radius 4.5) in frames 0..=2"),
-        "{}",
-        stderr(&o)
+    assert_eq!(
+        stderr(&o),
+        "warning: the camera is inside the mesh's bounding sphere (radius 4.500) in frames 0..=2 (nearest 4.000 at frame 1); parts of the mesh may be behind it or clipped\n\
+         warning: the object leaves the frame in frames 0..=2 (by up to 259% of the frame's width or height, at frame 0); move the keyframes out or widen camera.fov_y_deg\n"
     );
+}
+
+/// A path the zero-spin solver bends under the ground and round the back
+/// is warned about with its figures; the default path for the same
+/// keyframes is not.
+#[test]
+fn surprising_paths_are_warned_about_with_frames_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let keys = "[[camera.keyframe]]\nposition = [-7, 2, 5]\n[[camera.keyframe]]\nposition = [0, 2, 8.6]\n[[camera.keyframe]]\nposition = [7, 2, 5]\n";
+    let scene = |orientation: &str| {
+        format!(
+            "[mesh]\npath = \"{}\"\nradius = 1\n[camera]\nframes = 24\n{orientation}\n{keys}[render]\nwidth = 64\nheight = 36\n",
+            bunny().display()
+        )
+    };
+    let bent = write(dir.path(), "bent.toml", &scene("orientation = \"zero-spin\""));
+    let o = flyby(&[
+        "path",
+        bent.to_str().unwrap(),
+        "--csv",
+        "/dev/null",
+        "--json",
+        "/dev/null",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("warning: the path leaves the keyframes' elevations by 34.2° (near frame 16); camera.orientation = \"rmdf\" (the default) keeps the path where the keyframes are"), "{err}");
+    assert!(
+        err.contains("warning: the camera is below the ground plane (y = -0.727) in frames 12..=19"),
+        "{err}"
+    );
+    let planned = write(dir.path(), "planned.toml", &scene(""));
+    let o = flyby(&[
+        "path",
+        planned.to_str().unwrap(),
+        "--csv",
+        "/dev/null",
+        "--json",
+        "/dev/null",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
 }
 
 #[test]

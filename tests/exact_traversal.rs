@@ -32,7 +32,8 @@ impl Rng {
 
 fn load(path: &Path) -> (Mesh, Accel) {
     let (mut mesh, _) = Mesh::load(path).unwrap();
-    mesh.place(path, flyby::render::mesh::UpAxis::Y, true, Some(1.0)).unwrap();
+    mesh.place(path, flyby::render::mesh::UpAxis::Y, true, Some(1.0))
+        .unwrap();
     let (accel, _) = Accel::build(mesh.triangles());
     (mesh, accel)
 }

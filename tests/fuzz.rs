@@ -424,7 +424,14 @@ fn fuzz_obj_and_mtl() {
         let (obj, mtl) = text.split_once('\0').unwrap_or((&text, ""));
         let mtl = mtl.as_bytes().to_vec();
         if let Ok((mut mesh, _)) = Mesh::from_obj_text(Path::new("/fuzz/m.obj"), obj, |_| Ok(mtl.clone()))
-            && mesh.place(Path::new("/fuzz/m.obj"), flyby::render::mesh::UpAxis::Y, true, Some(1.0)).is_ok()
+            && mesh
+                .place(
+                    Path::new("/fuzz/m.obj"),
+                    flyby::render::mesh::UpAxis::Y,
+                    true,
+                    Some(1.0),
+                )
+                .is_ok()
         {
             let (accel, _) = Accel::build(mesh.triangles());
             let _ = accel.closest(glam::Vec3A::new(0.1, 0.2, 3.0), glam::Vec3A::NEG_Z, 0.0, f32::INFINITY);

@@ -236,7 +236,9 @@ fn assert_follows_its_keyframes(keys: &[Keyframe], distance: Distance) {
 #[test]
 fn drawn_keyframe_layouts_stay_where_their_keyframes_are() {
     use rayon::prelude::*;
-    drawn_layouts(48, 25).par_iter().for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
+    drawn_layouts(48, 25)
+        .par_iter()
+        .for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
 }
 
 /// The large set: `cargo test --release --test path_properties -- --ignored`.
@@ -244,7 +246,9 @@ fn drawn_keyframe_layouts_stay_where_their_keyframes_are() {
 #[ignore]
 fn a_thousand_drawn_layouts_stay_where_their_keyframes_are() {
     use rayon::prelude::*;
-    drawn_layouts(1000, 2525).par_iter().for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
+    drawn_layouts(1000, 2525)
+        .par_iter()
+        .for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
 }
 
 fn at(x: f64, y: f64, z: f64) -> Keyframe {
@@ -271,7 +275,13 @@ fn the_reported_layouts_stay_where_their_keyframes_are() {
     let semicircle: Vec<Keyframe> = [-80.0, -40.0, 0.0, 40.0, 80.0]
         .iter()
         .enumerate()
-        .map(|(i, &a)| if i == 0 || i == 4 { degrees(a, 10.0, 4.0) } else { free(degrees(a, 10.0, 4.0)) })
+        .map(|(i, &a)| {
+            if i == 0 || i == 4 {
+                degrees(a, 10.0, 4.0)
+            } else {
+                free(degrees(a, 10.0, 4.0))
+            }
+        })
         .collect();
     let layouts = vec![
         vec![at(-7.0, 2.0, 5.0), free(at(0.0, 2.0, 8.6)), at(7.0, 2.0, 5.0)],
@@ -298,7 +308,9 @@ fn the_reported_layouts_stay_where_their_keyframes_are() {
 #[test]
 fn the_bundled_scenes_stay_where_their_keyframes_are() {
     for name in ["bunny.toml", "dragon.toml", "bunny_orbit.toml"] {
-        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name);
         let (_, path) = flyby::scene::Scene::load(&file).unwrap_or_else(|e| panic!("{e}"));
         let x = path.excursion();
         assert!(

@@ -5,9 +5,9 @@ use super::frame_files;
 use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
 use flyby::image_roll::{GrayFrame, Prepared};
+use flyby::path::OrientationMode;
 use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;
-use flyby::path::OrientationMode;
 use flyby::roll::{self, FrameRoll, PoseSample, Promise, RollSummary, Thresholds, Violation};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -336,7 +336,10 @@ fn print_table(r: &Report) {
         }
     );
     for m in &r.keyframe_misses {
-        println!("keyframe {}: {:.9}° from its prescribed orientation", m.keyframe, m.miss_deg);
+        println!(
+            "keyframe {}: {:.9}° from its prescribed orientation",
+            m.keyframe, m.miss_deg
+        );
     }
     if r.ok {
         match r.promise {

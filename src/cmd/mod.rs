@@ -114,6 +114,12 @@ pub fn scene_fingerprints(scene: &Scene, format: ImageFormat) -> anyhow::Result<
 
 /// Create `dir` if needed and check that files can be created in it.
 pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!(
+            "{what} {}: is a file, not a folder; choose another folder (output.directory in the scene, or --output)",
+            dir.display()
+        );
+    }
     std::fs::create_dir_all(dir).with_context(|| format!("{what} {}: cannot create the directory", dir.display()))?;
     let probe = dir.join(".flyby-write-test");
     std::fs::write(&probe, b"").with_context(|| format!("{what} {}: the directory is not writable", dir.display()))?;

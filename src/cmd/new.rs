@@ -52,9 +52,17 @@ pub fn run(args: NewArgs) -> anyhow::Result<ExitCode> {
     mesh.place(&args.mesh, up, true, None)?;
     let radius = f64::from(mesh.bounding_radius());
     ensure_parent(&args.scene, "scene folder")?;
-    let folder = args.scene.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let folder = args
+        .scene
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let mesh_path = relative_to(&args.mesh, folder)?;
-    let name = args.scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = args
+        .scene
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let up_line = match &args.up {
         Some(u) if u != "y" => format!("up = \"{u}\"          # the file's up axis, turned to +Y"),
         _ => "# up = \"z\"          # the file's up axis if it is not Y (Blender and CAD write Z up)".into(),

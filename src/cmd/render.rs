@@ -98,13 +98,28 @@ fn watch_stop_signals() -> anyhow::Result<Arc<AtomicUsize>> {
 /// optionally with a step (`0..100:5`). The frames in increasing order,
 /// each once.
 pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Vec<usize>> {
-    let outside = || anyhow::anyhow!("--frames {text}: the scene has {frames} frames, numbered 0..{frames}");
+    let outside = || match frames {
+        1 => anyhow::anyhow!("--frames {text}: the scene has 1 frame, numbered 0"),
+        _ => anyhow::anyhow!(
+            "--frames {text}: the scene has {frames} frames, numbered 0 to {} (0..{frames} names them all)",
+            frames - 1
+        ),
+    };
     let mut all = Vec::new();
     for item in text.split(',').map(str::trim) {
         let num = |s: &str| -> anyhow::Result<usize> {
-            s.trim()
-                .parse()
-                .with_context(|| format!("--frames {text}: {s:?} is not a frame number"))
+            s.trim().parse().map_err(|_| match s.split_once('-') {
+                Some((a, b)) if a.trim().parse::<usize>().is_ok() && b.trim().parse::<usize>().is_ok() => anyhow::anyhow!(
+                    "--frames {text}: {s:?} is not a frame number; a range is written {}..{} (end excluded) or {}..={} (end included)",
+                    a.trim(),
+                    b.trim(),
+                    a.trim(),
+                    b.trim()
+                ),
+                _ => anyhow::anyhow!(
+                    "--frames {text}: {s:?} is not a frame number (frames are given like 7, 0..10, 0..=9 or 0..100:5)"
+                ),
+            })
         };
         let (span, step) = match item.split_once(':') {
             Some((span, step)) => {
@@ -466,14 +481,16 @@ fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &std::path::Pa
         }));
     } else if !args.quiet && t.rendered == 0 && !t.interrupted {
         eprintln!(
-            "nothing to render: {} frames up to date -> {}",
+            "nothing to render: {} frame{} up to date -> {}",
             t.kept,
+            if t.kept == 1 { "" } else { "s" },
             directory.display()
         );
     } else if !args.quiet {
         eprintln!(
-            "rendered {} frames{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
+            "rendered {} frame{}{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
             t.rendered,
+            if t.rendered == 1 { "" } else { "s" },
             match t.kept {
                 0 => String::new(),
                 kept => format!(" ({kept} up to date, kept)"),
@@ -652,7 +669,7 @@ mod tests {
         assert_eq!(parse_frames("0..10", 10).unwrap(), v(0..10));
         assert_eq!(
             parse_frames("5..11", 10).unwrap_err().to_string(),
-            "--frames 5..11: the scene has 10 frames, numbered 0..10"
+            "--frames 5..11: the scene has 10 frames, numbered 0 to 9 (0..10 names them all)"
         );
         assert_eq!(
             parse_frames("5..5", 10).unwrap_err().to_string(),
@@ -660,7 +677,7 @@ mod tests {
         );
         assert_eq!(
             parse_frames("a..5", 10).unwrap_err().to_string(),
-            "--frames a..5: \"a\" is not a frame number"
+            "--frames a..5: \"a\" is not a frame number (frames are given like 7, 0..10, 0..=9 or 0..100:5)"
         );
     }
 
@@ -688,8 +705,14 @@ mod tests {
             ("0..10:0", "--frames 0..10:0: the step \"0\" is not a whole number ≥ 1"),
             ("0..10:x", "--frames 0..10:x: the step \"x\" is not a whole number ≥ 1"),
             ("4:2", "--frames 4:2: a step belongs to a range, like 0..100:2"),
-            ("1,,2", "--frames 1,,2: \"\" is not a frame number"),
-            ("1,12", "--frames 1,12: the scene has 10 frames, numbered 0..10"),
+            (
+                "1,,2",
+                "--frames 1,,2: \"\" is not a frame number (frames are given like 7, 0..10, 0..=9 or 0..100:5)",
+            ),
+            (
+                "1,12",
+                "--frames 1,12: the scene has 10 frames, numbered 0 to 9 (0..10 names them all)",
+            ),
             ("1,4..2", "--frames 1,4..2: the range 4..2 is empty"),
         ] {
             assert_eq!(parse_frames(text, 10).unwrap_err().to_string(), message);

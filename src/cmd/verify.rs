@@ -4,11 +4,11 @@
 
 use super::batch::{FrameState, check_frame};
 use super::manifest::Manifest;
-use flyby::warnings::compress_ranges;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::output::write_bytes_atomically;
 use flyby::scene::Override;
+use flyby::warnings::compress_ranges;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};

@@ -21,7 +21,10 @@ impl Pchip {
     /// The interpolant through `(x[i], y[i])`; `x` strictly increasing and
     /// at least one knot (one knot is a constant).
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Pchip {
-        assert!(!x.is_empty() && x.len() == y.len(), "PCHIP needs matching, non-empty knots");
+        assert!(
+            !x.is_empty() && x.len() == y.len(),
+            "PCHIP needs matching, non-empty knots"
+        );
         let n = x.len();
         let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
         let s: Vec<f64> = (0..n.saturating_sub(1)).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
@@ -67,10 +70,8 @@ impl Pchip {
         let (y0, y1, d0, d1) = (self.y[i], self.y[i + 1], self.d[i] * h, self.d[i + 1] * h);
         let u2 = u * u;
         let u3 = u2 * u;
-        let value = (2.0 * u3 - 3.0 * u2 + 1.0) * y0
-            + (u3 - 2.0 * u2 + u) * d0
-            + (-2.0 * u3 + 3.0 * u2) * y1
-            + (u3 - u2) * d1;
+        let value =
+            (2.0 * u3 - 3.0 * u2 + 1.0) * y0 + (u3 - 2.0 * u2 + u) * d0 + (-2.0 * u3 + 3.0 * u2) * y1 + (u3 - u2) * d1;
         let slope = ((6.0 * u2 - 6.0 * u) * y0
             + (3.0 * u2 - 4.0 * u + 1.0) * d0
             + (-6.0 * u2 + 6.0 * u) * y1
@@ -109,7 +110,10 @@ mod tests {
             let (lo, hi) = (y[w].min(y[w + 1]), y[w].max(y[w + 1]));
             for k in 0..=100 {
                 let v = p.eval(x[w] + (x[w + 1] - x[w]) * k as f64 / 100.0);
-                assert!(v >= lo - 1e-12 && v <= hi + 1e-12, "interval {w}: {v} outside [{lo}, {hi}]");
+                assert!(
+                    v >= lo - 1e-12 && v <= hi + 1e-12,
+                    "interval {w}: {v} outside [{lo}, {hi}]"
+                );
             }
         }
     }

@@ -208,7 +208,13 @@ const CLOSING_PASSES: usize = 2;
 /// The segment from `from` to `to` that starts with the arrival's frame:
 /// [`continue_chain`], or where both look along one axis (a push-in or
 /// pull-back) the radial segment, whose view direction and frame stay put.
-fn next_segment(arrival: Arrival, from: &Keyframe, to: &Keyframe, k: usize, motion: Motion) -> Result<Segment, PathError> {
+fn next_segment(
+    arrival: Arrival,
+    from: &Keyframe,
+    to: &Keyframe,
+    k: usize,
+    motion: Motion,
+) -> Result<Segment, PathError> {
     if from.position.angle_between(to.position) < SAME_DIRECTION_TOL {
         return Ok(radial(from, to, arrival.frame, k)?);
     }
@@ -267,8 +273,7 @@ pub(super) fn solve_chain(
                 frame: segments[0].rmdf(0.0),
                 velocity: segments.last().expect("a chain has segments").velocity(1.0),
             };
-            let first =
-                next_segment(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
+            let first = next_segment(arrival, &keys[0], &keys[1], 0, motion).map_err(|e| e.at_path_parameter(0, n))?;
             segments = rest(first)?;
         }
     }
@@ -428,7 +433,9 @@ pub(super) fn solve_planned(
             distance,
             reference: radii[leg(keyframe)].min(radii[leg(keyframe) + 1]),
         },
-        PathError::AtObject { keyframe } => PathError::AtObject { keyframe: leg(keyframe) },
+        PathError::AtObject { keyframe } => PathError::AtObject {
+            keyframe: leg(keyframe),
+        },
         e => e,
     })?;
     Ok((segments, key_t))

@@ -63,7 +63,10 @@ impl CameraPath {
         let directions: Vec<DVec3> = keys.iter().map(|k| k.normalize()).collect();
         let azimuths = unwrapped_azimuths(&directions);
         let elevations: Vec<f64> = directions.iter().map(|d| azimuth_elevation(*d).1).collect();
-        let range = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let range = |v: &[f64]| {
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+        };
         let (e_lo, e_hi) = range(&elevations);
         let (a_lo, a_hi) = range(&azimuths);
         let n = self.segments.len() * SAMPLES_PER_SEGMENT;

@@ -176,8 +176,8 @@ impl CameraPath {
                     (vec![sol.segment], sol.branches)
                 }
                 PathSpec::Chain(keys) => {
-                    let closed = (keys[keys.len() - 1].position - keys[0].position).length()
-                        <= SAME_POSITION_REL_TOL * radii[0];
+                    let closed =
+                        (keys[keys.len() - 1].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
                     (chain::solve_chain(keys, motion, &radii, closed)?, 0)
                 }
             };
@@ -251,10 +251,14 @@ impl CameraPath {
     fn spread_roll(&mut self, keys: &[Keyframe]) -> Result<(), PathError> {
         let mut knots: Vec<(f64, f64)> = Vec::new();
         for (k, key) in keys.iter().enumerate() {
-            let Orientation::Roll(r) = key.orientation else { continue };
+            let Orientation::Roll(r) = key.orientation else {
+                continue;
+            };
             let t = self.keyframe_t[k];
             let rmdf = self.rmdf_frame(t);
-            let target = level_frame(rmdf.e1).ok_or(PathError::LevelUndefined { keyframe: k })?.rolled(r);
+            let target = level_frame(rmdf.e1)
+                .ok_or(PathError::LevelUndefined { keyframe: k })?
+                .rolled(r);
             let previous = knots.last().map_or(0.0, |k| k.1);
             knots.push((t, previous + wrap(rmdf.roll_to(&target) - previous)));
         }
@@ -308,7 +312,10 @@ impl CameraPath {
     /// The keyframe that begins segment `k`'s leg.
     fn leg_of(&self, k: usize) -> usize {
         let t = (k as f64 + 0.5) / self.segments.len() as f64;
-        self.keyframe_t.partition_point(|&x| x <= t).clamp(1, self.radii.len() - 1) - 1
+        self.keyframe_t
+            .partition_point(|&x| x <= t)
+            .clamp(1, self.radii.len() - 1)
+            - 1
     }
 
     /// Each keyframe's path parameter.
@@ -338,7 +345,11 @@ impl CameraPath {
             let r = l.exp();
             return (r, r * dl * ds);
         }
-        let leg = self.keyframe_s.partition_point(|&x| x <= s).clamp(1, self.radii.len() - 1) - 1;
+        let leg = self
+            .keyframe_s
+            .partition_point(|&x| x <= s)
+            .clamp(1, self.radii.len() - 1)
+            - 1;
         // The segment's own leg where a radial leg makes two keyframes' s equal.
         let leg = leg.min(self.leg_of(k));
         let (s0, s1) = (self.keyframe_s[leg], self.keyframe_s[leg + 1]);
@@ -610,7 +621,10 @@ fn arc_position(a: &[f64; 4], tau: f64) -> (f64, f64) {
     let (u, u2) = (tau, tau * tau);
     let u3 = u2 * u;
     let s = (2.0 * u3 - 3.0 * u2 + 1.0) * s0 + (u3 - 2.0 * u2 + u) * d0 + (-2.0 * u3 + 3.0 * u2) * s1 + (u3 - u2) * d1;
-    let ds = (6.0 * u2 - 6.0 * u) * s0 + (3.0 * u2 - 4.0 * u + 1.0) * d0 + (-6.0 * u2 + 6.0 * u) * s1 + (3.0 * u2 - 2.0 * u) * d1;
+    let ds = (6.0 * u2 - 6.0 * u) * s0
+        + (3.0 * u2 - 4.0 * u + 1.0) * d0
+        + (-6.0 * u2 + 6.0 * u) * s1
+        + (3.0 * u2 - 2.0 * u) * d1;
     (s, ds)
 }
 

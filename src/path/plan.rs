@@ -43,6 +43,9 @@ const POLAR_LENGTH_RATIO: f64 = 1.1;
 /// its negative): lower down, azimuth and elevation describe a leg well
 /// even where the line is long.
 const POLAR_ELEVATION: f64 = 60.0 * std::f64::consts::PI / 180.0;
+/// The share of a polar leg at each end over which the azimuth-elevation
+/// curve hands over to the great circle.
+const POLAR_BLEND: f64 = 0.15;
 /// Directions closer than this (radians) are one direction: the leg is a
 /// push-in or pull-back along the view axis.
 pub const SAME_DIRECTION_TOL: f64 = 1e-9;
@@ -125,16 +128,22 @@ pub fn plan(keys: &[DVec3]) -> Plan {
             .map(|i| elevation_of(slerp(a, b, i as f64 / LENGTH_SAMPLES as f64)).abs())
             .fold(0.0, f64::max)
             > POLAR_ELEVATION;
-        let polar = near_pole && measure(|f| lat_long(k as f64 + f)).line > POLAR_LENGTH_RATIO * great + SAME_DIRECTION_TOL;
-        let (lo, hi) = (elevation_of(a).min(elevation_of(b)), elevation_of(a).max(elevation_of(b)));
+        let polar =
+            near_pole && measure(|f| lat_long(k as f64 + f)).line > POLAR_LENGTH_RATIO * great + SAME_DIRECTION_TOL;
+        let (lo, hi) = (
+            elevation_of(a).min(elevation_of(b)),
+            elevation_of(a).max(elevation_of(b)),
+        );
         let curve = |f: f64| {
             if polar {
                 // The great circle, blended in from the azimuth-elevation
-                // curve at the keyframes (w = (4f(1 − f))², so that the
-                // directions of motion there are the neighbouring legs'),
+                // curve over the first and last POLAR_BLEND of the leg (a
+                // smoothstep, so that the directions of motion at the
+                // keyframes are the neighbouring legs'),
                 // and kept within the leg's elevations: it would otherwise
                 // climb past the higher keyframe.
-                let w = (4.0 * f * (1.0 - f)).powi(2);
+                let u = (f.min(1.0 - f) / POLAR_BLEND).min(1.0);
+                let w = u * u * (3.0 - 2.0 * u);
                 let blend = (lat_long(k as f64 + f) * (1.0 - w) + slerp(a, b, f) * w).normalize();
                 let (az, e) = azimuth_elevation(blend);
                 direction(az, e.clamp(lo, hi))
@@ -206,7 +215,11 @@ impl LegMeasure {
     fn at_effort(&self, e: f64) -> f64 {
         let i = self.effort.partition_point(|&x| x < e).clamp(1, LENGTH_SAMPLES);
         let (a, b) = (self.effort[i - 1], self.effort[i]);
-        let within = if b > a { ((e - a) / (b - a)).clamp(0.0, 1.0) } else { 0.0 };
+        let within = if b > a {
+            ((e - a) / (b - a)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         (i as f64 - 1.0 + within) / LENGTH_SAMPLES as f64
     }
 }
@@ -248,7 +261,11 @@ fn slerp(a: DVec3, b: DVec3, f: f64) -> DVec3 {
     let axis = a.cross(b);
     if axis.length() < SAME_DIRECTION_TOL {
         // Opposite directions: over the top, through +Y (or +X if vertical).
-        let side = if a.cross(DVec3::Y).length() > 1e-6 { DVec3::Y } else { DVec3::X };
+        let side = if a.cross(DVec3::Y).length() > 1e-6 {
+            DVec3::Y
+        } else {
+            DVec3::X
+        };
         let up = side.reject_from_normalized(a).normalize();
         return a * (theta * f).cos() + up * (theta * f).sin();
     }
@@ -284,9 +301,13 @@ mod tests {
     #[test]
     fn a_fly_over_follows_the_great_circle() {
         let p = plan(&[at(0.0, 10.0), at(0.0, 89.0), at(180.0, 10.0)]);
-        // Near the keyframes the neighbouring legs' directions blend in.
+        // Over the top along the great circle; near the keyframes the
+        // neighbouring legs' directions blend in (within POLAR_BLEND).
         for d in &p.directions {
-            assert!(d.x.abs() < 1e-2, "stays near the plane x = 0: {d}");
+            let e = elevation_of(*d).to_degrees();
+            if e > 25.0 && e < 75.0 {
+                assert!(d.x.abs() < 1e-9, "stays in the plane x = 0: {d}");
+            }
         }
     }
 

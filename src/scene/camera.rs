@@ -55,7 +55,11 @@ pub const MAX_FIT: f64 = 1.0;
 /// little from above, as product turntables use.
 pub const DEFAULT_ORBIT_ELEVATION_DEG: f64 = 20.0;
 
-fn orbit(ctx: &Ctx, o: &Spanned<file::OrbitTable>, fitted: &dyn Fn(f64) -> Result<f64, SceneError>) -> Result<Orbit, SceneError> {
+fn orbit(
+    ctx: &Ctx,
+    o: &Spanned<file::OrbitTable>,
+    fitted: &dyn Fn(f64) -> Result<f64, SceneError>,
+) -> Result<Orbit, SceneError> {
     let table = o.span();
     let o = o.get_ref();
     let auto = match &o.radius {
@@ -75,7 +79,12 @@ fn orbit(ctx: &Ctx, o: &Spanned<file::OrbitTable>, fitted: &dyn Fn(f64) -> Resul
     };
     let radius = if auto {
         let fit = match &o.fit {
-            Some(f) => ctx.number(f, "camera.orbit.fit", |x| x > 0.0 && x <= MAX_FIT, "must be above 0 and at most 1 (the bounding sphere's share of the frame's shorter side)")?,
+            Some(f) => ctx.number(
+                f,
+                "camera.orbit.fit",
+                |x| x > 0.0 && x <= MAX_FIT,
+                "must be above 0 and at most 1 (the bounding sphere's share of the frame's shorter side)",
+            )?,
             None => DEFAULT_FIT,
         };
         fitted(fit)?

@@ -137,3 +137,63 @@ pub(super) fn size_range() -> String {
         SIZE_LIMITS.0, SIZE_LIMITS.1
     )
 }
+
+/// serde's type errors in the file's words: `invalid type: string "48",
+/// expected i64` at `frames = "48"` becomes `frames = "48" is text, but it
+/// must be a whole number: write frames = 48 (no quotes)`. Other messages
+/// pass unchanged.
+pub(super) fn plain_type_error(src: &str, span: Range<usize>, message: &str) -> String {
+    let Some(rest) = message.strip_prefix("invalid type: ") else {
+        return message.to_string();
+    };
+    let Some((found, expected)) = rest.split_once(", expected ") else {
+        return message.to_string();
+    };
+    let want = match expected {
+        "i64" | "u32" | "u64" | "usize" => "a whole number",
+        "f64" | "f32" => "a number",
+        "a boolean" => "true or false",
+        "a sequence" => "a list like [1, 2, 3]",
+        "a string" => "text in quotes",
+        other => other,
+    };
+    // The key: what stands before `=` on the value's line.
+    let line_start = src[..span.start.min(src.len())].rfind('\n').map_or(0, |i| i + 1);
+    let bare = src[line_start..span.start.min(src.len())]
+        .trim_end()
+        .trim_end_matches('=')
+        .trim();
+    // Under the last table header before it: `[camera]` makes `camera.frames`.
+    let table = src[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let key = match table {
+        Some(t) if !bare.is_empty() => format!("{t}.{bare}"),
+        _ => bare.to_string(),
+    };
+    let inner_key = bare;
+    let value = src.get(span.clone()).unwrap_or("").trim();
+    match found.strip_prefix("string ") {
+        Some(quoted) => {
+            let inner = quoted.trim_matches('"');
+            let unquoted_fits = match want {
+                "a whole number" => inner.parse::<i64>().is_ok(),
+                "a number" => inner.parse::<f64>().is_ok(),
+                "true or false" => inner == "true" || inner == "false",
+                _ => false,
+            };
+            if unquoted_fits && !key.is_empty() {
+                format!("{key} = {value} is text, but it must be {want}: write {inner_key} = {inner} (no quotes)")
+            } else if !key.is_empty() {
+                format!("{key} = {value}: must be {want}")
+            } else {
+                format!("{value}: must be {want}")
+            }
+        }
+        None if !key.is_empty() => format!("{key} = {value}: must be {want}"),
+        None => message.to_string(),
+    }
+}

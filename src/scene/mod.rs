@@ -11,8 +11,8 @@ mod output;
 mod overrides;
 mod render;
 
-pub use error::{Place, SceneError};
 pub use camera::{DEFAULT_FIT, DEFAULT_ORBIT_ELEVATION_DEG, MAX_FIT};
+pub use error::{Place, SceneError};
 pub use overrides::Override;
 
 use crate::output::OutputSettings;
@@ -131,6 +131,19 @@ impl Scene {
 
     /// Read and validate a scene file, solving its camera path.
     pub fn load(file: &Path) -> Result<(Scene, CameraPath), SceneError> {
+        let name = file.to_string_lossy().to_ascii_lowercase();
+        if [".obj", ".obj.gz", ".mtl", ".ply", ".stl", ".glb", ".gltf", ".fbx"]
+            .iter()
+            .any(|e| name.ends_with(e))
+        {
+            return Err(SceneError::whole(
+                file,
+                format!(
+                    "is a mesh, not a scene file (TOML); make a scene that shows it with: flyby new SCENE.toml --mesh {}",
+                    file.display()
+                ),
+            ));
+        }
         let bytes =
             std::fs::read(file).map_err(|e| SceneError::whole(file, format!("cannot read the scene file: {e}")))?;
         let text = String::from_utf8(bytes).map_err(|e| {
@@ -168,7 +181,10 @@ impl Scene {
     pub fn parse(file: &Path, text: String) -> Result<(Scene, CameraPath), SceneError> {
         let ctx = Ctx { file, src: &text };
         let raw: SceneFile = toml::from_str(&text).map_err(|e| match e.span() {
-            Some(span) => ctx.err(span, e.message().trim_end().to_string()),
+            Some(span) => {
+                let message = fields::plain_type_error(&text, span.clone(), e.message().trim_end());
+                ctx.err(span, message)
+            }
             None => SceneError::whole(file, e.message().trim_end().to_string()),
         })?;
         let base = file.parent().unwrap_or(Path::new("."));
@@ -215,7 +231,12 @@ impl Scene {
                 Some(r) => r,
                 None => mesh_radius(&mesh).map_err(|e| ctx.err(raw.mesh.path.span(), format!("mesh.path: {e}")))?,
             };
-            Ok(fitted_distance(radius, fov.to_radians(), f64::from(render.width) / f64::from(render.height), fit))
+            Ok(fitted_distance(
+                radius,
+                fov.to_radians(),
+                f64::from(render.width) / f64::from(render.height),
+                fit,
+            ))
         };
         let (spec, orbit) = camera::camera_spec(&ctx, cam, orientation, &fitted)?;
         let is_chain = matches!(spec, PathSpec::Chain(_));

@@ -95,7 +95,7 @@ fn bad_overrides_are_refused_like_bad_files_naming_the_flag() {
     for (flags, message) in [
         (
             &["--set", "render.samples=abc"][..],
-            "--set render.samples=abc: invalid type: string \"abc\", expected i64",
+            "--set render.samples=abc: render.samples = \"abc\": must be a whole number",
         ),
         (
             &["--samples", "0"],
