@@ -74,7 +74,7 @@ fn unknown_keys_are_rejected_with_line_and_column() {
 fn wrong_types_and_syntax_name_the_place() {
     let e = parse(&with("frames = 10", "frames = \"ten\"")).unwrap_err();
     assert!(
-        e.starts_with("scenes/test.toml:6:10: invalid type: string \"ten\", expected i64"),
+        e.starts_with("scenes/test.toml:6:10: camera.frames = \"ten\": must be a whole number"),
         "{e}"
     );
     let e = parse(&with("frames = 10", "frames = ")).unwrap_err();
@@ -185,7 +185,7 @@ fn path_errors_point_at_the_keyframe() {
         (GOOD.replace("[camera]\nframes = 10\n\n[[camera.keyframe]]\nposition = [0, 1, 4]\n\n[[camera.keyframe]]\nposition = [4, 1, 0]\nroll_deg = 5\n", thesis), "scenes/test.toml:8:1: the camera path passes 0.011353 from the object at t = 0.491697 (between camera.keyframe[0] and camera.keyframe[1]), closer than 5% of the nearer keyframe's distance 10.246951; change camera.shape_deg, camera.branch or the keyframes"),
         (with("position = [4, 1, 0]", "position = [4, 1, 1]").replace("frames = 10", "frames = 10\ndistance = \"constant\""), "scenes/test.toml:13:12: camera.distance = \"constant\" needs the keyframes at one distance from the object, but camera.keyframe[0] is at 4.123105625617661 and camera.keyframe[1] at 4.242640687119285"),
         (with("position = [4, 1, 0]", "position = [0, 1, 4]"), "scenes/test.toml:9:12: camera.keyframe[0] is at the same position as camera.keyframe[1]: a segment needs two different places"),
-        (with("roll_deg = 5", "").replace("frames = 10", "frames = 10\norientation = \"level\"").replace("[0, 1, 4]", "[0, 1, 0.0000001]").replace("[4, 1, 0]", "[0, 1, -0.0000001]"), "scenes/test.toml:9:1: camera.orientation = \"level\": the path passes straight above or below the object at t = 0.000000, where a level horizon is undefined; use orientation = \"rmdf\" or move the path off the vertical axis"),
+        (with("roll_deg = 5", "").replace("frames = 10", "frames = 10\norientation = \"level\"").replace("[0, 1, 4]", "[0, 1, 0.0000001]").replace("[4, 1, 0]", "[0, 1, -0.0000001]"), "scenes/test.toml:9:1: camera.orientation = \"level\": the path passes straight above or below the object at t = 0.062352, where a level horizon is undefined; use orientation = \"rmdf\" or move the path off the vertical axis"),
         (with("frames = 10", "frames = 10\norientation = \"rmdf-closed\""), "scenes/test.toml:9:1: camera.orientation = \"rmdf-closed\" needs a closed path (the last keyframe at the first one's position, or camera.orbit.sweep_deg = 360), but the path ends 5.656854 away from its start"),
         (with("position = [0, 1, 4]", "position = [0, nan, 4]"), "scenes/test.toml:9:12: camera.keyframe[0].position = [0.0, NaN, 4.0]: every component must be a finite number"),
         (with("roll_deg = 5", "roll_deg = inf"), "scenes/test.toml:13:12: camera.keyframe[1].roll_deg = inf: must be a finite number"),

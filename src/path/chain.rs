@@ -216,7 +216,7 @@ fn next_segment(
     motion: Motion,
 ) -> Result<Segment, PathError> {
     if from.position.angle_between(to.position) < SAME_DIRECTION_TOL {
-        return Ok(radial(from, to, arrival.frame, k)?);
+        return radial(from, to, arrival.frame, k);
     }
     continue_chain(arrival, from, to, k, motion)
 }

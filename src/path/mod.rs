@@ -70,7 +70,7 @@ pub struct CameraPath {
     /// the path position advances there per unit of the segment's own
     /// parameter, `[s₀, s₁, ṡ₀, ṡ₁]` (see [`ArcTable`]).
     arc: Vec<[f64; 4]>,
-    /// Each keyframe's path position `s`, and its leg's first segment.
+    /// Each keyframe's path position `s` ([`ArcTable`]).
     keyframe_s: Vec<f64>,
     /// The roll about the view axis added to the RMDF, by `t`: through the
     /// keyframes whose orientation is prescribed, so that the spin is the
@@ -331,14 +331,12 @@ impl CameraPath {
     /// The camera's distance to the object within segment `k` at `tau`,
     /// and its derivative by `tau`.
     fn radius(&self, k: usize, tau: f64) -> (f64, f64) {
-        let n = self.segments.len() as f64;
         let seg = &self.segments[k];
         if self.distance == Distance::Curve {
             let (p, v) = (seg.position(tau), seg.velocity(tau));
             let r = p.length();
             return (r, p.dot(v) / r);
         }
-        let _ = n;
         let (s, ds) = arc_position(&self.arc[k], tau);
         if self.distance == Distance::Smooth {
             let (l, dl) = self.smooth.eval_with_slope(s);

@@ -151,7 +151,7 @@ pub fn plan(keys: &[DVec3]) -> Plan {
                 lat_long(k as f64 + f)
             }
         };
-        let m = measure(&curve);
+        let m = measure(curve);
         let total = *m.effort.last().expect("samples");
         let pieces = if great < SAME_DIRECTION_TOL {
             1

@@ -175,15 +175,13 @@ fn flyby_new_writes_scenes_that_render_and_keep_what_exists() {
     let fb = dir.path().join("fb.toml");
     let o = flyby(&["new", fb.to_str().unwrap(), "--mesh", mesh.to_str().unwrap(), "--flyby"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    for scene in [&fb] {
-        let o = flyby(&["check-roll", scene.to_str().unwrap()]);
-        let out = String::from_utf8_lossy(&o.stdout);
-        assert_eq!(o.status.code(), Some(0), "{out}");
-        assert!(
-            out.contains("no more spin than the keyframes' orientations need"),
-            "{out}"
-        );
-    }
+    let o = flyby(&["check-roll", fb.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}");
+    assert!(
+        out.contains("no more spin than the keyframes' orientations need"),
+        "{out}"
+    );
     let o = flyby(&[
         "render",
         fb.to_str().unwrap(),
