@@ -218,7 +218,7 @@ fn drawn_layouts(count: usize, seed: u64) -> Vec<Vec<Keyframe>> {
 /// the camera stays within the keyframes' elevations and azimuths (2° of
 /// slack) and travels at most 1.15× the spherical polyline; the
 /// prescribed orientations are met; no kink in the direction of motion.
-fn assert_follows_its_keyframes(keys: &[Keyframe], distance: Distance) {
+fn assert_follows_its_keyframes(keys: &[Keyframe], distance: Distance) -> [f64; 4] {
     let spec = PathSpec::Chain(keys.to_vec());
     let path = CameraPath::with_mode(&spec, distance, flyby::path::OrientationMode::Rmdf)
         .unwrap_or_else(|e| panic!("{keys:?}: {e}"));
@@ -231,14 +231,15 @@ fn assert_follows_its_keyframes(keys: &[Keyframe], distance: Distance) {
     }
     let worst = path.junctions().iter().map(|j| j.kink_deg).fold(0.0, f64::max);
     assert!(worst < 1.0, "kink {worst}° for {keys:?}");
+    [x.elevation_excess_deg, x.azimuth_overshoot_deg, x.length_ratio, worst]
 }
 
 #[test]
 fn drawn_keyframe_layouts_stay_where_their_keyframes_are() {
     use rayon::prelude::*;
-    drawn_layouts(48, 25)
-        .par_iter()
-        .for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
+    drawn_layouts(48, 25).par_iter().for_each(|keys| {
+        assert_follows_its_keyframes(keys, Distance::Smooth);
+    });
 }
 
 /// The large set: `cargo test --release --test path_properties -- --ignored`.
@@ -246,9 +247,14 @@ fn drawn_keyframe_layouts_stay_where_their_keyframes_are() {
 #[ignore]
 fn a_thousand_drawn_layouts_stay_where_their_keyframes_are() {
     use rayon::prelude::*;
-    drawn_layouts(1000, 2525)
+    let worst = drawn_layouts(1000, 2525)
         .par_iter()
-        .for_each(|keys| assert_follows_its_keyframes(keys, Distance::Smooth));
+        .map(|keys| assert_follows_its_keyframes(keys, Distance::Smooth))
+        .reduce(|| [0.0; 4], |a, b| [0, 1, 2, 3].map(|i| a[i].max(b[i])));
+    eprintln!(
+        "1000 layouts: elevation excess {:.4}°, azimuth overshoot {:.4}°, length ratio {:.4}, kink {:.4}°",
+        worst[0], worst[1], worst[2], worst[3]
+    );
 }
 
 fn at(x: f64, y: f64, z: f64) -> Keyframe {
@@ -294,7 +300,8 @@ fn the_reported_layouts_stay_where_their_keyframes_are() {
         vec![at(-4.0, 0.3, 3.0), free(at(0.0, 1.5, 4.5)), at(4.0, 3.0, 2.0)],
     ];
     for keys in &layouts {
-        assert_follows_its_keyframes(keys, Distance::Smooth);
+        let [e, a, l, k] = assert_follows_its_keyframes(keys, Distance::Smooth);
+        eprintln!("elevation excess {e:.4}°, azimuth overshoot {a:.4}°, length ratio {l:.4}, kink {k:.4}°");
     }
     // The first: level all the way (the arc is a circle of latitude, where
     // the roll the ends need is the level camera's own).
