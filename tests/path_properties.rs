@@ -326,3 +326,22 @@ fn the_bundled_scenes_stay_where_their_keyframes_are() {
         );
     }
 }
+
+/// A loop of keyframes that ends where it starts closes without a seam: no
+/// kink in the direction of motion and no roll where it closes.
+#[test]
+fn a_keyframe_loop_closes_smoothly() {
+    let keys = vec![
+        at(0.0, 1.5, 4.0),
+        free(at(4.0, 2.5, 0.0)),
+        free(at(0.0, 1.5, -4.0)),
+        free(at(-4.0, 0.5, 0.0)),
+        at(0.0, 1.5, 4.0),
+    ];
+    let path = CameraPath::new(&PathSpec::Chain(keys), Distance::Smooth).unwrap();
+    assert!(path.is_closed());
+    let seam = path.junctions().last().copied().unwrap();
+    assert_eq!((seam.keyframe, seam.t), (Some(4), 1.0));
+    assert!(seam.kink_deg < 0.01, "{seam:?}");
+    assert!(path.net_roll().abs() < 1e-9, "{}", path.net_roll());
+}

@@ -49,6 +49,29 @@ impl Pchip {
         Pchip { x, y, d }
     }
 
+    /// As [`Pchip::new`] for a closed loop, which goes on from its last
+    /// knot into its first (their values may differ by a constant, as a roll
+    /// that closes a loop does): both end slopes are the interior rule's for
+    /// the last interval followed by the first, so that the loop has no kink
+    /// where it closes.
+    pub fn closed(x: Vec<f64>, y: Vec<f64>) -> Pchip {
+        let mut p = Pchip::new(x, y);
+        let n = p.x.len();
+        if n >= 3 {
+            let (h0, h1) = (p.x[1] - p.x[0], p.x[n - 1] - p.x[n - 2]);
+            let (s0, s1) = ((p.y[1] - p.y[0]) / h0, (p.y[n - 1] - p.y[n - 2]) / h1);
+            let d = if s0 * s1 > 0.0 {
+                let (w1, w2) = (2.0 * h0 + h1, h0 + 2.0 * h1);
+                (w1 + w2) / (w1 / s1 + w2 / s0)
+            } else {
+                0.0
+            };
+            p.d[0] = d;
+            p.d[n - 1] = d;
+        }
+        p
+    }
+
     /// The value at `x` (constant beyond the end knots).
     pub fn eval(&self, x: f64) -> f64 {
         self.eval_with_slope(x).0
@@ -130,6 +153,13 @@ mod tests {
             let numeric = (p.eval(x + h) - p.eval(x - h)) / (2.0 * h);
             assert!((numeric - p.eval_with_slope(x).1).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn a_closed_loop_has_one_slope_where_it_closes() {
+        let p = Pchip::closed(vec![0.0, 1.0, 2.0, 3.0], vec![1.0, 2.0, 0.5, 1.0]);
+        let (a, b) = (p.eval_with_slope(0.0).1, p.eval_with_slope(3.0).1);
+        assert!((a - b).abs() < 1e-15, "{a} vs {b}");
     }
 
     #[test]

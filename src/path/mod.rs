@@ -196,7 +196,9 @@ impl CameraPath {
                 if j < arc.len() { arc[j][0] } else { arc[j - 1][1] }
             })
             .collect();
-        let smooth = Pchip::new(keyframe_s.clone(), radii.iter().map(|r| r.ln()).collect());
+        let closed = (keys[keys.len() - 1].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
+        let fit = if closed { Pchip::closed } else { Pchip::new };
+        let smooth = fit(keyframe_s.clone(), radii.iter().map(|r| r.ln()).collect());
         let mut path = CameraPath {
             segments,
             distance,
@@ -277,7 +279,10 @@ impl CameraPath {
             return Ok(());
         }
         self.no_roll = knots.iter().all(|k| k.1 == 0.0);
-        self.roll = Pchip::new(knots.iter().map(|k| k.0).collect(), knots.iter().map(|k| k.1).collect());
+        // A loop that ends as it starts spins the same at both ends.
+        let loops = knots.len() >= 3 && knots[0].0 == 0.0 && knots[knots.len() - 1].0 == 1.0 && self.is_closed();
+        let fit = if loops { Pchip::closed } else { Pchip::new };
+        self.roll = fit(knots.iter().map(|k| k.0).collect(), knots.iter().map(|k| k.1).collect());
         Ok(())
     }
 
