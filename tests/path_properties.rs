@@ -345,3 +345,33 @@ fn a_keyframe_loop_closes_smoothly() {
     assert!(seam.kink_deg < 0.01, "{seam:?}");
     assert!(path.net_roll().abs() < 1e-9, "{}", path.net_roll());
 }
+
+/// A push-in on the P-curve's own distance goes straight in, nearer all the
+/// way; a closed loop whose first keyframe is free still closes in
+/// `rmdf-closed`.
+#[test]
+fn push_ins_go_straight_in_and_free_loops_close() {
+    let keys = vec![at(1.0, 1.0, 6.0), at(0.5, 0.5, 3.0)];
+    let path = CameraPath::new(&PathSpec::Chain(keys), Distance::Curve).unwrap();
+    let mut last = f64::INFINITY;
+    for i in 0..=100 {
+        let p = path.position(i as f64 / 100.0);
+        assert!(p.length() <= last + 1e-12, "moves away at {i}");
+        assert!(p.normalize().angle_between(DVec3::new(1.0, 1.0, 6.0).normalize()) < 1e-9);
+        last = p.length();
+    }
+    let keys = vec![
+        free(at(0.0, 1.5, 4.0)),
+        free(at(4.0, 1.5, 0.0)),
+        free(at(0.0, 1.5, -4.0)),
+        free(at(-4.0, 1.5, 0.0)),
+        free(at(0.0, 1.5, 4.0)),
+    ];
+    let path = CameraPath::with_mode(
+        &PathSpec::Chain(keys),
+        Distance::Smooth,
+        flyby::path::OrientationMode::RmdfClosed,
+    )
+    .unwrap();
+    assert!(path.net_roll().abs() < 1e-9, "{}", path.net_roll());
+}

@@ -22,7 +22,7 @@ use super::{
 use crate::math::{Frame, Pchip, Quat, nelder_mead, solve_a_i_abar};
 use glam::DVec3;
 use rayon::prelude::*;
-use std::f64::consts::{FRAC_PI_2, TAU};
+use std::f64::consts::TAU;
 
 /// The weight of the squared kink (radians²) against the distance
 /// deviation `E`. Exact continuity would make each segment inherit the last
@@ -221,15 +221,16 @@ fn next_segment(
     continue_chain(arrival, from, to, k, motion)
 }
 
-/// The radial segment from `from` to `to` (one view direction) starting
-/// with `frame`: `φ₂ − φ₀ = π/2` makes `b = 0`, so `A₁ = 0` and
-/// `A(t) = s₀((1−t)²U(φ₀) + √c t²U(φ₀ + π/2))` keeps the direction
-/// ([§9](crate::math)).
+/// The radial segment from `from` to `to` (one view direction, `P₁ = cP₀`)
+/// starting with `frame`: with equal angles `solve(P₁) = √c·solve(P₀)` and
+/// `b = √c·P₀`, so `A₁ = c^¼ A₀` and `A(t) = A₀((1−t) + c^¼ t)²`: the view
+/// direction and the frame stay put and the distance
+/// `|P₀|((1−t) + c^¼ t)⁴` runs monotonically from one end to the other.
 fn radial(from: &Keyframe, to: &Keyframe, frame: Frame, k: usize) -> Result<Segment, PathError> {
     let s0 = solve_a_i_abar(from.position).ok_or(PathError::AtObject { keyframe: k })?;
     let s1 = solve_a_i_abar(to.position).ok_or(PathError::AtObject { keyframe: k + 1 })?;
     let phi0 = Frame::euler_rodrigues(s0).roll_to(&frame) / 2.0;
-    Ok(Segment::from_solutions(s0, s1, [phi0, phi0, phi0 + FRAC_PI_2]))
+    Ok(Segment::from_solutions(s0, s1, [phi0; 3]))
 }
 
 /// Solve a chain of keyframes (see [`chain`](self)); `closed` when the last
@@ -290,10 +291,12 @@ const PIECE_DEVIATION_WEIGHT: f64 = 1.0;
 /// The angles `(δ, σ)` (relative to `φ₀`) of the segment from `from` to `to`
 /// (unit directions) whose directions of motion at its ends come closest to
 /// `leave` and `arrive` (zero: not prescribed), a G¹ Hermite fit on the
-/// sphere; among the clear of the object ([`MIN_CLEARANCE_FRACTION`]).
-fn fit_piece(from: DVec3, to: DVec3, leave: DVec3, arrive: DVec3) -> Option<(f64, f64)> {
-    let s0 = solve_a_i_abar(from)?;
-    let s1 = solve_a_i_abar(to)?;
+/// sphere; among those clear of the object ([`MIN_CLEARANCE_FRACTION`]).
+/// Without one, the closest approach of the best refused (on the unit
+/// sphere).
+fn fit_piece(from: DVec3, to: DVec3, leave: DVec3, arrive: DVec3) -> Result<(f64, f64), f64> {
+    let s0 = solve_a_i_abar(from).ok_or(0.0)?;
+    let s1 = solve_a_i_abar(to).ok_or(0.0)?;
     let problem = Problem {
         s0,
         s1,
@@ -316,10 +319,13 @@ fn fit_piece(from: DVec3, to: DVec3, leave: DVec3, arrive: DVec3) -> Option<(f64
         miss(leave, from, v0) + miss(arrive, to, v1) + PIECE_DEVIATION_WEIGHT * problem.deviation([0.0, sigma, delta])
     };
     let mut best: Option<(f64, (f64, f64))> = None;
+    let mut nearest: f64 = 0.0;
     for (d, s) in grid_minima(&objective) {
         let x = nelder_mead(|x| objective(x[0], x[1]), [d, s], TAU / GRID as f64, SIMPLEX_TOL);
         let seg = Segment::from_solutions(s0, s1, [0.0, x[1], x[0]]);
-        if seg.closest_approach().1 < MIN_CLEARANCE_FRACTION {
+        let approach = seg.closest_approach().1;
+        if approach < MIN_CLEARANCE_FRACTION {
+            nearest = nearest.max(approach);
             continue;
         }
         let j = objective(x[0], x[1]);
@@ -327,7 +333,7 @@ fn fit_piece(from: DVec3, to: DVec3, leave: DVec3, arrive: DVec3) -> Option<(f64
             best = Some((j, (x[0], x[1])));
         }
     }
-    best.map(|b| b.1)
+    best.map(|b| b.1).ok_or(nearest)
 }
 
 /// Solve a planned keyframe path ([`plan`](super::plan)): the chain through
@@ -354,11 +360,15 @@ pub(super) fn solve_planned(
     let last = keys.len() - 1;
     // A chain point's leg: the keyframe it follows.
     let leg = |j: usize| (plan.keyframe_index.partition_point(|&i| i <= j).clamp(1, keys.len()) - 1).min(last - 1);
-    let too_close = |j: usize, t: f64| PathError::TooClose {
-        keyframe: leg(j),
-        t,
-        distance: 0.0,
-        reference: radii[leg(j)].min(radii[leg(j) + 1]),
+    // On the unit sphere: `near` in the leg's nearer keyframe's distances.
+    let too_close = |j: usize, t: f64, near: f64| {
+        let reference = radii[leg(j)].min(radii[leg(j) + 1]);
+        PathError::TooClose {
+            keyframe: leg(j),
+            t,
+            distance: near * reference,
+            reference,
+        }
     };
     if distance != Distance::Curve {
         let d = &plan.directions;
@@ -370,7 +380,7 @@ pub(super) fn solve_planned(
                 }
                 fit_piece(d[j], d[j + 1], plan.leave[j], plan.arrive[j + 1])
                     .map(Some)
-                    .ok_or_else(|| too_close(j, (j as f64 + 0.5) / n as f64))
+                    .map_err(|near| too_close(j, (j as f64 + 0.5) / n as f64, near))
             })
             .collect::<Vec<_>>()
             .into_iter()
@@ -426,12 +436,12 @@ pub(super) fn solve_planned(
             keyframe,
             t,
             distance,
-            reference: _,
+            reference,
         } => PathError::TooClose {
             keyframe: leg(keyframe),
             t,
             distance,
-            reference: radii[leg(keyframe)].min(radii[leg(keyframe) + 1]),
+            reference,
         },
         PathError::AtObject { keyframe } => PathError::AtObject {
             keyframe: leg(keyframe),

@@ -67,9 +67,12 @@ pub struct KeyframePair {
     pub start_orientation: Orientation,
     /// How the camera is turned at the second.
     pub end_orientation: Orientation,
-    /// The shape angle `σ = φ₁ − φ₀` in radians; `None` lets the solver choose.
+    /// The shape angle `σ = φ₁ − φ₀` in radians; `None` lets the solver
+    /// choose. Used by [`OrientationMode::ZeroSpin`](super::OrientationMode::ZeroSpin)
+    /// only: other modes plan the path.
     pub shape: Option<f64>,
-    /// Which branch to take where two paths meet both orientations.
+    /// Which branch to take where two paths meet both orientations
+    /// (`zero-spin` only).
     pub branch: Branch,
 }
 

@@ -265,6 +265,10 @@ impl CameraPath {
             knots.push((t, previous + wrap(rmdf.roll_to(&target) - previous)));
         }
         if self.mode == OrientationMode::RmdfClosed {
+            // The start as it is, when no keyframe prescribes it.
+            if knots.is_empty() {
+                knots.push((0.0, 0.0));
+            }
             let first = knots.first().map_or(0.0, |k| k.1);
             let start = self.rmdf_frame(0.0).rolled(first);
             let raw = self.rmdf_frame(1.0).roll_to(&start);
@@ -584,7 +588,8 @@ impl CameraPath {
 /// sides of a junction and the camera's direction of motion has no kink
 /// there; within a segment, the cubic Hermite through the segment's ends
 /// with the exact end rates `ṡ = |o′(τ)|` (end rates beyond three times the
-/// mean are clamped to it, which keeps the cubic increasing). A leg along
+/// mean are clamped to it, which keeps the cubic increasing, and leaves a
+/// small kink at that junction). A leg along
 /// the view axis (a push-in) advances by its change of `ln r` instead, at a
 /// constant rate. An unplanned path (`zero-spin`, the thesis' raw segment)
 /// uses `s = k + τ`: linear in `t`, as its profiles always were.

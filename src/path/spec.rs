@@ -80,9 +80,11 @@ pub enum Distance {
     /// [`SAME_DISTANCE_REL_TOL`]; what difference there is, is spread
     /// linearly so that both keyframes are met exactly).
     Constant,
-    /// Linear in `t` from `|P₀|` to `|P₁|`.
+    /// Linear from one keyframe's distance to the next's: over the angle
+    /// the view turns on a planned path, in `t` on a `zero-spin` one.
     Linear,
-    /// Smoothstep `3t² − 2t³` in `t` from `|P₀|` to `|P₁|`.
+    /// Smoothstep `3u² − 2u³` from one keyframe's distance to the next's,
+    /// `u` as for [`Linear`](Self::Linear).
     Eased,
     /// A monotone cubic in `ln r` through every keyframe's distance
     /// ([`Pchip`](crate::math::Pchip)): continuous radial speed through the
