@@ -119,7 +119,7 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
     let mut promise = None;
     let mut orientation = None;
     let mut keyframe_misses = Vec::new();
-    let (source, mut frames, net) = if args.input.is_dir() {
+    let (source, frames, net) = if args.input.is_dir() {
         let frames = from_images(&args.input)?;
         ("images", frames, None)
     } else {
@@ -167,9 +167,6 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
         }
         (source, frames, roll::net_roll(&poses))
     };
-    if let Some(f) = frames.first_mut() {
-        f.intended_spin_deg = f.intended_spin_deg.map(|_| 0.0);
-    }
     let scene = source == "scene";
     let thresholds = Thresholds {
         max_spin_deg: args.max_spin_deg.or((!scene).then_some(DEFAULT_MAX_SPIN_DEG)),

@@ -100,6 +100,22 @@ pub fn load_mesh(scene: &Scene) -> anyhow::Result<(Mesh, Placement)> {
     Ok((mesh, placement))
 }
 
+/// The path's warnings ([`flyby::warnings`]) for these frames and this mesh.
+pub fn mesh_warnings(
+    scene: &Scene,
+    path: &flyby::path::CameraPath,
+    mesh: &Mesh,
+    samples: &[flyby::poses::FrameSample],
+) -> Vec<String> {
+    let vertices: Vec<glam::DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
+    let facts = flyby::warnings::MeshFacts {
+        radius: f64::from(mesh.bounding_radius()),
+        ground_y: scene.render.ground.then(|| f64::from(mesh.bounds().0.y)),
+        vertices: &vertices,
+    };
+    flyby::warnings::path_warnings(path, samples, &facts, &scene.intrinsics())
+}
+
 /// The fingerprint base of a scene's frames in `format` (reads the mesh file).
 pub fn scene_fingerprints(scene: &Scene, format: ImageFormat) -> anyhow::Result<FingerprintBase> {
     let mesh_bytes = std::fs::read(&scene.mesh.path).with_context(|| {

@@ -28,7 +28,7 @@ pub fn run(args: PathArgs) -> anyhow::Result<ExitCode> {
     // The mesh places the poses and tells where the path would surprise.
     let (mesh, placement) = load_mesh(&scene)?;
     let samples = frame_samples_of(&scene, &path, 0..scene.camera.frames);
-    for w in super::render::mesh_warnings(&scene, &path, &mesh, &samples) {
+    for w in super::mesh_warnings(&scene, &path, &mesh, &samples) {
         eprintln!("warning: {w}");
     }
     let doc = PoseDocument::new(&scene, &path, placement);

@@ -15,7 +15,6 @@ use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::mesh::{Mesh, Placement};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::{Override, Scene};
-use flyby::warnings::{MeshFacts, path_warnings};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -279,7 +278,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if !args.json && !args.quiet {
         eprintln!("{}", start_line(&scene, &mesh, &chosen, &output.directory));
     }
-    for w in mesh_warnings(&scene, &path, &mesh, &chosen) {
+    for w in super::mesh_warnings(&scene, &path, &mesh, &chosen) {
         eprintln!("warning: {w}");
     }
 
@@ -577,17 +576,6 @@ fn start_line(scene: &Scene, mesh: &Mesh, samples: &[FrameSample], out: &std::pa
         r.samples,
         out.display()
     )
-}
-
-/// The path's warnings ([`flyby::warnings`]) for these frames and this mesh.
-pub fn mesh_warnings(scene: &Scene, path: &CameraPath, mesh: &Mesh, samples: &[FrameSample]) -> Vec<String> {
-    let vertices: Vec<glam::DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
-    let facts = MeshFacts {
-        radius: f64::from(mesh.bounding_radius()),
-        ground_y: scene.render.ground.then(|| f64::from(mesh.bounds().0.y)),
-        vertices: &vertices,
-    };
-    path_warnings(path, samples, &facts, &scene.intrinsics())
 }
 
 /// A progress bar on a terminal; plain lines at most once a second otherwise.

@@ -16,8 +16,8 @@
 use super::interpolate::{Problem, minimize_periodic};
 use super::plan::SAME_DIRECTION_TOL;
 use super::{
-    Branch, Distance, KeyframePair, MIN_CLEARANCE_FRACTION, Orientation, PathError, SAME_POSITION_REL_TOL, Segment,
-    check_clearance, check_rolls, interpolate, level_frame, level_roll,
+    Branch, Distance, KeyframePair, MIN_CLEARANCE_FRACTION, Orientation, PathError, Segment, check_clearance,
+    check_rolls, interpolate, level_frame, level_roll,
 };
 use crate::math::{Frame, Pchip, Quat, nelder_mead, solve_a_i_abar};
 use glam::DVec3;
@@ -227,10 +227,16 @@ fn next_segment(
 /// direction and the frame stay put and the distance
 /// `|P₀|((1−t) + c^¼ t)⁴` runs monotonically from one end to the other.
 fn radial(from: &Keyframe, to: &Keyframe, frame: Frame, k: usize) -> Result<Segment, PathError> {
-    let s0 = solve_a_i_abar(from.position).ok_or(PathError::AtObject { keyframe: k })?;
-    let s1 = solve_a_i_abar(to.position).ok_or(PathError::AtObject { keyframe: k + 1 })?;
+    shaped(from.position, to.position, frame, (0.0, 0.0), k)
+}
+
+/// The segment from `p0` to `p1` (keyframes `k`, `k + 1` in errors) of
+/// shape `(δ, σ)` that starts with `frame` (which sets `φ₀`, [§6](crate::math)).
+fn shaped(p0: DVec3, p1: DVec3, frame: Frame, (delta, sigma): (f64, f64), k: usize) -> Result<Segment, PathError> {
+    let s0 = solve_a_i_abar(p0).ok_or(PathError::AtObject { keyframe: k })?;
+    let s1 = solve_a_i_abar(p1).ok_or(PathError::AtObject { keyframe: k + 1 })?;
     let phi0 = Frame::euler_rodrigues(s0).roll_to(&frame) / 2.0;
-    Ok(Segment::from_solutions(s0, s1, [phi0; 3]))
+    Ok(Segment::from_solutions(s0, s1, [phi0, phi0 + sigma, phi0 + delta]))
 }
 
 /// Solve a chain of keyframes (see [`chain`](self)); `closed` when the last
@@ -352,6 +358,7 @@ pub(super) fn solve_planned(
     radii: &[f64],
     distance: Distance,
     motion: Motion,
+    closed: bool,
 ) -> Result<(Vec<Segment>, Vec<f64>), PathError> {
     let directions: Vec<DVec3> = keys.iter().zip(radii).map(|(k, r)| k.position / *r).collect();
     let plan = super::plan::plan(&directions);
@@ -372,42 +379,26 @@ pub(super) fn solve_planned(
     };
     if distance != Distance::Curve {
         let d = &plan.directions;
+        // A push-in piece is radial: shape (0, 0) ([`radial`]).
         let shapes = (0..n)
             .into_par_iter()
             .map(|j| {
                 if d[j].angle_between(d[j + 1]) < SAME_DIRECTION_TOL {
-                    return Ok(None);
+                    return Ok((0.0, 0.0));
                 }
                 fit_piece(d[j], d[j + 1], plan.leave[j], plan.arrive[j + 1])
-                    .map(Some)
                     .map_err(|near| too_close(j, (j as f64 + 0.5) / n as f64, near))
             })
             .collect::<Vec<_>>()
             .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
-        let start = start_frame(&keys[0])?;
         let mut segments: Vec<Segment> = Vec::with_capacity(n);
         for (j, shape) in shapes.into_iter().enumerate() {
-            let frame = segments.last().map_or(start, |s| s.rmdf(1.0));
-            let (from, to) = (
-                Keyframe {
-                    position: d[j],
-                    orientation: Orientation::Free,
-                },
-                Keyframe {
-                    position: d[j + 1],
-                    orientation: Orientation::Free,
-                },
-            );
-            segments.push(match shape {
-                None => radial(&from, &to, frame, leg(j))?,
-                Some((delta, sigma)) => {
-                    let s0 = solve_a_i_abar(d[j]).ok_or(PathError::AtObject { keyframe: leg(j) })?;
-                    let s1 = solve_a_i_abar(d[j + 1]).ok_or(PathError::AtObject { keyframe: leg(j) + 1 })?;
-                    let phi0 = Frame::euler_rodrigues(s0).roll_to(&frame) / 2.0;
-                    Segment::from_solutions(s0, s1, [phi0, phi0 + sigma, phi0 + delta])
-                }
-            });
+            let frame = match segments.last() {
+                Some(s) => s.rmdf(1.0),
+                None => start_frame(&keys[0])?,
+            };
+            segments.push(shaped(d[j], d[j + 1], frame, shape, leg(j))?);
         }
         return Ok((segments, key_t));
     }
@@ -430,7 +421,6 @@ pub(super) fn solve_planned(
         })
         .collect();
     let chain_radii: Vec<f64> = points.iter().map(|p| p.length()).collect();
-    let closed = (keys[last].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
     let segments = solve_chain(&chain, motion, &chain_radii, closed).map_err(|e| match e {
         PathError::TooClose {
             keyframe,

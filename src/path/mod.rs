@@ -142,13 +142,14 @@ impl CameraPath {
         if let Some(k) = radii.iter().position(|&r| r == 0.0) {
             return Err(PathError::AtObject { keyframe: k });
         }
+        let closed = (keys[keys.len() - 1].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
         let motion = match distance {
             Distance::Curve => Motion::Velocity,
             _ => Motion::Tangential,
         };
         let planned = mode != OrientationMode::ZeroSpin && !matches!(spec, PathSpec::Raw(_));
         let (segments, keyframe_t, branches) = if planned {
-            let (segments, t) = solve_planned(&keys, &radii, distance, motion)?;
+            let (segments, t) = solve_planned(&keys, &radii, distance, motion, closed)?;
             (segments, t, 0)
         } else {
             let (segments, branches) = match spec {
@@ -175,11 +176,7 @@ impl CameraPath {
                     let sol = interpolate(k, 0)?;
                     (vec![sol.segment], sol.branches)
                 }
-                PathSpec::Chain(keys) => {
-                    let closed =
-                        (keys[keys.len() - 1].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
-                    (chain::solve_chain(keys, motion, &radii, closed)?, 0)
-                }
+                PathSpec::Chain(keys) => (chain::solve_chain(keys, motion, &radii, closed)?, 0),
             };
             let n = segments.len() as f64;
             for (k, seg) in segments.iter().enumerate() {
@@ -196,7 +193,6 @@ impl CameraPath {
                 if j < arc.len() { arc[j][0] } else { arc[j - 1][1] }
             })
             .collect();
-        let closed = (keys[keys.len() - 1].position - keys[0].position).length() <= SAME_POSITION_REL_TOL * radii[0];
         let fit = if closed { Pchip::closed } else { Pchip::new };
         let smooth = fit(keyframe_s.clone(), radii.iter().map(|r| r.ln()).collect());
         let mut path = CameraPath {
