@@ -46,6 +46,19 @@ pub struct FrameRoll {
     pub frame: usize,
     /// Twist from the previous frame (0 for the first).
     pub spin_deg: f64,
+    /// Half the width of the spin's 95 % interval, where the spin is an
+    /// estimate (from images).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_uncertainty_deg: Option<f64>,
+    /// How an estimated spin was measured ("camera": two-view geometry of
+    /// point tracks; "picture": the whole frames' alignment;
+    /// "picture-unchecked": the same where parallax could not be ruled out).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_method: Option<&'static str>,
+    /// Whether the spin may include parallax: such a frame never fails a
+    /// threshold, and is inconclusive where its interval reaches past it.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub spin_may_include_parallax: bool,
     /// The analytic `ω₁` where the source has it, radians per unit t.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub omega1: Option<f64>,
@@ -95,6 +108,10 @@ pub struct RollSummary {
     pub mean_abs_spin_deg: f64,
     /// The sum of the spins: the image's total turn.
     pub total_spin_deg: f64,
+    /// Half the width of the total's 95 % interval, where the spins are
+    /// estimates (their errors taken as independent).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub total_spin_uncertainty_deg: Option<f64>,
     /// The largest horizon tilt.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_abs_tilt_deg: Option<f64>,
@@ -141,6 +158,22 @@ pub struct Violation {
     pub frame: Option<usize>,
 }
 
+/// A frame whose estimate's interval straddles a threshold: neither within
+/// it nor beyond it for certain.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Inconclusive {
+    /// Which measure.
+    pub measure: &'static str,
+    /// The frame.
+    pub frame: usize,
+    /// Its estimate.
+    pub value_deg: f64,
+    /// Half the width of the estimate's 95 % interval.
+    pub uncertainty_deg: f64,
+    /// The limit the interval straddles.
+    pub limit_deg: f64,
+}
+
 /// Positions this close (relative to their distance from the object) make
 /// a sequence closed: pose files written with 6–7 significant digits agree
 /// to this.
@@ -182,6 +215,9 @@ pub fn from_poses(poses: &[PoseSample]) -> Vec<FrameRoll> {
             } else {
                 twist(poses[i - 1].orientation, p.orientation).to_degrees()
             },
+            spin_uncertainty_deg: None,
+            spin_method: None,
+            spin_may_include_parallax: false,
             omega1: p.omega1,
             tilt_deg: Some(tilt(p.orientation).to_degrees()),
             aim_error_deg: Some(aim_error(p.position, p.orientation).to_degrees()),
@@ -218,6 +254,12 @@ pub fn summarize(frames: &[FrameRoll], net_roll_deg: Option<f64>) -> RollSummary
         max_abs_spin_deg: max_abs(&spins),
         mean_abs_spin_deg: mean_abs(&spins),
         total_spin_deg: spins.iter().sum(),
+        total_spin_uncertainty_deg: frames
+            .iter()
+            .skip(1)
+            .map(|f| f.spin_uncertainty_deg.map(|u| u * u))
+            .sum::<Option<f64>>()
+            .map(f64::sqrt),
         max_abs_tilt_deg: (!tilts.is_empty()).then(|| max_abs(&tilts)),
         mean_abs_tilt_deg: (!tilts.is_empty()).then(|| mean_abs(&tilts)),
         max_aim_error_deg: (!aims.is_empty()).then(|| max_abs(&aims)),
@@ -226,35 +268,44 @@ pub fn summarize(frames: &[FrameRoll], net_roll_deg: Option<f64>) -> RollSummary
     }
 }
 
-/// Every threshold the sequence exceeds.
+/// Every threshold the sequence exceeds. An estimated spin exceeds its
+/// limit only when its whole 95 % interval does ([`inconclusive`] lists
+/// those that straddle it).
 pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -> Vec<Violation> {
     let mut out = Vec::new();
-    let mut per_frame = |measure: &'static str, limit: Option<f64>, value: &dyn Fn(&FrameRoll) -> Option<f64>| {
-        let Some(limit) = limit else { return };
-        let worst = frames
-            .iter()
-            .filter_map(|f| value(f).map(|v| (f.frame, v.abs())))
-            .filter(|&(_, v)| v > limit)
-            .fold(None, |w: Option<(usize, f64)>, x| match w {
-                Some(w) if w.1 >= x.1 => Some(w),
-                _ => Some(x),
-            });
-        if let Some((frame, v)) = worst {
-            out.push(Violation {
-                measure,
-                value_deg: v,
-                limit_deg: limit,
-                frame: Some(frame),
-            });
-        }
-    };
-    per_frame("spin", limits.max_spin_deg, &|f| Some(f.spin_deg));
-    per_frame("extra spin", limits.max_extra_spin_deg, &|f| {
-        f.intended_spin_deg
-            .map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees())
+    // Each frame's value and the least it can be (its interval's near end).
+    let mut per_frame =
+        |measure: &'static str, limit: Option<f64>, value: &dyn Fn(&FrameRoll) -> Option<(f64, f64)>| {
+            let Some(limit) = limit else { return };
+            let worst = frames
+                .iter()
+                .filter_map(|f| value(f).map(|(v, least)| (f.frame, v.abs(), least)))
+                .filter(|&(_, _, least)| least > limit)
+                .fold(None, |w: Option<(usize, f64, f64)>, x| match w {
+                    Some(w) if w.1 >= x.1 => Some(w),
+                    _ => Some(x),
+                });
+            if let Some((frame, v, _)) = worst {
+                out.push(Violation {
+                    measure,
+                    value_deg: v,
+                    limit_deg: limit,
+                    frame: Some(frame),
+                });
+            }
+        };
+    let exact = |v: Option<f64>| v.map(|v| (v, v.abs()));
+    per_frame("spin", limits.max_spin_deg, &|f| {
+        (!f.spin_may_include_parallax).then(|| (f.spin_deg, f.spin_deg.abs() - f.spin_uncertainty_deg.unwrap_or(0.0)))
     });
-    per_frame("tilt", limits.max_tilt_deg, &|f| f.tilt_deg);
-    per_frame("aim error", limits.max_aim_deg, &|f| f.aim_error_deg);
+    per_frame("extra spin", limits.max_extra_spin_deg, &|f| {
+        exact(
+            f.intended_spin_deg
+                .map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees()),
+        )
+    });
+    per_frame("tilt", limits.max_tilt_deg, &|f| exact(f.tilt_deg));
+    per_frame("aim error", limits.max_aim_deg, &|f| exact(f.aim_error_deg));
     if let (Some(limit), Some(net)) = (limits.max_net_roll_deg, summary.net_roll_deg)
         && net.abs() > limit
     {
@@ -266,6 +317,30 @@ pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -
         });
     }
     out
+}
+
+/// The frames whose estimated spin's 95 % interval straddles `--max-spin`
+/// (the estimate is within the limit but its interval reaches past it),
+/// and those beyond it whose spin may include parallax.
+pub fn inconclusive(frames: &[FrameRoll], limits: &Thresholds) -> Vec<Inconclusive> {
+    let Some(limit) = limits.max_spin_deg else {
+        return Vec::new();
+    };
+    frames
+        .iter()
+        .filter_map(|f| {
+            let u = f.spin_uncertainty_deg?;
+            let v = f.spin_deg.abs();
+            let straddles = v - u <= limit || f.spin_may_include_parallax;
+            (straddles && v + u > limit).then_some(Inconclusive {
+                measure: "spin",
+                frame: f.frame,
+                value_deg: f.spin_deg,
+                uncertainty_deg: u,
+                limit_deg: limit,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

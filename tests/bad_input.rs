@@ -991,7 +991,7 @@ const CASES: &[Case] = &[
         args: &["render", "s.toml", "--set", "render.sampels=4"],
         env: &[],
         code: 2,
-        stderr: "error: --set render.sampels=4: unknown field `sampels`, expected one of `width`, `height`, `samples`, `background`, `sky`, `ambient_occlusion`, `ground`, `ground_color`, `light`\n",
+        stderr: "error: --set render.sampels=4: unknown field `sampels`, expected one of `width`, `height`, `samples`, `seed`, `background`, `sky`, `ambient_occlusion`, `ground`, `ground_color`, `light`\n",
     },
     Case {
         name: "override without a value",

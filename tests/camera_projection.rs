@@ -87,6 +87,7 @@ fn settings(fov_y: f64) -> RenderSettings {
         height: 90,
         fov_y,
         samples: 16,
+        seed: 0,
         background: Background::Color([1.0; 3]),
         sky: [0.5; 3],
         ambient_occlusion: false,

@@ -88,6 +88,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         height: args.height,
         fov_y: PEER_FOV_Y_DEG.to_radians(),
         samples: args.samples,
+        seed: 0,
         background: Background::Color([0.0; 3]),
         sky: [0.0; 3],
         ambient_occlusion: false,

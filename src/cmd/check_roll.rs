@@ -4,11 +4,11 @@
 use super::frame_files;
 use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
-use flyby::image_roll::{GrayFrame, Prepared};
+use flyby::image_roll::{GrayFrame, Prepared, SpinMethod, TurnEstimate};
 use flyby::path::OrientationMode;
 use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;
-use flyby::roll::{self, FrameRoll, PoseSample, Promise, RollSummary, Thresholds, Violation};
+use flyby::roll::{self, FrameRoll, Inconclusive, PoseSample, Promise, RollSummary, Thresholds, Violation};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -43,6 +43,14 @@ pub struct CheckRollArgs {
     /// scene: 0.01; for pose files not checked unless given]
     #[arg(long)]
     max_net_roll_deg: Option<f64>,
+    /// Frames from another renderer: the camera's vertical field of view,
+    /// degrees (flyby's own frames carry it in manifest.json).
+    #[arg(long, conflicts_with = "fov_x_deg")]
+    fov_y_deg: Option<f64>,
+    /// Frames from another renderer: the camera's horizontal field of view,
+    /// degrees (Blender's "Field of View" with the sensor fit horizontal).
+    #[arg(long)]
+    fov_x_deg: Option<f64>,
     /// Camera axes of a pose file from another tool.
     #[arg(long, value_enum, default_value_t = ConventionFlag::Gl)]
     convention: ConventionFlag,
@@ -86,9 +94,20 @@ struct Report<'a> {
     orientation: Option<&'static str>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     keyframe_misses: Vec<KeyframeMiss>,
+    /// Images: the vertical field of view the frames were measured with,
+    /// degrees, and where it came from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fov_y_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fov_source: Option<String>,
     thresholds: Thresholds,
     ok: bool,
+    /// Whether some frame's interval straddles a threshold (and none is
+    /// exceeded): exit code 3.
+    inconclusive: bool,
     violations: &'a [Violation],
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    inconclusive_frames: &'a [Inconclusive],
     summary: RollSummary,
     frames: &'a [FrameRoll],
 }
@@ -119,8 +138,12 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
     let mut promise = None;
     let mut orientation = None;
     let mut keyframe_misses = Vec::new();
+    let mut fov = None;
     let (source, frames, net) = if args.input.is_dir() {
-        let frames = from_images(&args.input)?;
+        let files = frame_list(&args.input)?;
+        let (fov_y, from) = field_of_view(&args, &files[0])?;
+        fov = Some((fov_y, from));
+        let frames = from_images(&files, fov_y.to_radians())?;
         ("images", frames, None)
     } else {
         let (source, poses, intended) = match args.input.extension().and_then(|e| e.to_str()) {
@@ -190,15 +213,20 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
             });
         }
     }
+    let inconclusive = roll::inconclusive(&frames, &thresholds);
     let report = Report {
         input: args.input.display().to_string(),
         source,
         promise,
         orientation,
         keyframe_misses,
+        fov_y_deg: fov.as_ref().map(|f| f.0),
+        fov_source: fov.map(|f| f.1),
         thresholds,
-        ok: violations.is_empty(),
+        ok: violations.is_empty() && inconclusive.is_empty(),
+        inconclusive: violations.is_empty() && !inconclusive.is_empty(),
         violations: &violations,
+        inconclusive_frames: &inconclusive,
         summary,
         frames: &frames,
     };
@@ -209,17 +237,19 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
     }
     Ok(if report.ok {
         ExitCode::SUCCESS
+    } else if report.inconclusive {
+        ExitCode::from(INCONCLUSIVE_EXIT)
     } else {
         ExitCode::from(1)
     })
 }
 
-/// Frames prepared at a time: enough to keep every core busy, few enough
-/// that a long sequence does not have to fit in memory at once.
-const WINDOW: usize = 32;
+/// The exit code when no threshold is exceeded for certain but some
+/// frame's interval straddles one.
+pub const INCONCLUSIVE_EXIT: u8 = 3;
 
-/// Per-frame spins estimated from the images of a folder (PNG or EXR).
-fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
+/// The frame files of a folder (PNG or EXR, one format), in natural order.
+fn frame_list(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     let files = frame_files::list(dir, &["png", "exr"])
         .with_context(|| format!("{}: cannot list the folder", dir.display()))?;
     let is_exr = |p: &PathBuf| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr"));
@@ -236,11 +266,58 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
             files.len()
         );
     }
+    Ok(files)
+}
+
+/// The vertical field of view of a folder's frames (degrees) and where it
+/// came from: the flags, else the folder's render manifest.
+fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, String)> {
+    let check = |name: &str, v: f64| -> anyhow::Result<f64> {
+        if !(v.is_finite() && v > 0.0 && v < 180.0) {
+            bail!("{name} {v}: a field of view is a number of degrees in (0, 180)");
+        }
+        Ok(v)
+    };
+    if let Some(v) = args.fov_y_deg {
+        return Ok((check("--fov-y-deg", v)?, "--fov-y-deg".into()));
+    }
+    if let Some(v) = args.fov_x_deg {
+        let v = check("--fov-x-deg", v)?;
+        let (w, h) = image::image_dimensions(first).with_context(|| first.display().to_string())?;
+        let half_y = ((0.5 * v).to_radians().tan() * f64::from(h) / f64::from(w)).atan();
+        return Ok(((2.0 * half_y).to_degrees(), format!("--fov-x-deg {v}")));
+    }
+    let dir = &args.input;
+    let manifests = super::manifest::Manifest::find(dir).unwrap_or_default();
+    let Some(file) = manifests.first() else {
+        bail!(
+            "{}: no manifest.json to give the camera's field of view; for frames from another renderer pass --fov-y-deg or --fov-x-deg",
+            dir.display()
+        );
+    };
+    let m = super::manifest::Manifest::read(file)?;
+    let fov = m.intrinsics.get("fov_y_deg").and_then(serde_json::Value::as_f64);
+    match fov {
+        Some(v) if v.is_finite() && v > 0.0 && v < 180.0 => Ok((v, file.display().to_string())),
+        _ => bail!(
+            "{}: intrinsics.fov_y_deg is missing or not a field of view; pass --fov-y-deg",
+            file.display()
+        ),
+    }
+}
+
+/// Frames prepared at a time: enough to keep every core busy, few enough
+/// that a long sequence does not have to fit in memory at once.
+const WINDOW: usize = 32;
+
+/// Per-frame spins estimated from the images (PNG or EXR) of a camera of
+/// vertical field of view `fov_y` (radians).
+fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> {
     let prepare = |f: &PathBuf| -> anyhow::Result<Prepared> {
         let frame = GrayFrame::load(f).with_context(|| f.display().to_string())?;
         Prepared::new(&frame).with_context(|| f.display().to_string())
     };
-    let mut spins = vec![0.0];
+    let mut turns: Vec<Option<TurnEstimate>> = vec![None];
     let mut previous: Option<(usize, Prepared)> = None;
     for start in (0..files.len()).step_by(WINDOW) {
         let end = (start + WINDOW).min(files.len());
@@ -265,12 +342,12 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
             .map(|(i, p)| (*i, p, &window[0]))
             .chain(window.windows(2).enumerate().map(|(k, w)| (start + k, &w[0], &w[1])))
             .collect();
-        let turns = pairs
+        let measured = pairs
             .par_iter()
             .map(|(i, a, b)| {
-                a.rotation_to(b).with_context(|| {
+                a.camera_turn_to(b, fov_y).map(Some).with_context(|| {
                     format!(
-                        "{} → {}: too little detail in common to measure a turn",
+                        "{} → {}: too little detail in common to measure the camera's turn",
                         files[*i].display(),
                         files[*i + 1].display()
                     )
@@ -278,16 +355,23 @@ fn from_images(dir: &Path) -> anyhow::Result<Vec<FrameRoll>> {
             })
             .collect::<Vec<_>>()
             .into_iter()
-            .collect::<anyhow::Result<Vec<f64>>>()?;
-        spins.extend(turns);
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        turns.extend(measured);
         previous = window.into_iter().next_back().map(|p| (end - 1, p));
     }
-    Ok(spins
+    Ok(turns
         .into_iter()
         .enumerate()
-        .map(|(i, spin_deg)| FrameRoll {
+        .map(|(i, t)| FrameRoll {
             frame: i,
-            spin_deg,
+            spin_deg: t.map_or(0.0, |t| t.spin_deg),
+            spin_uncertainty_deg: t.map(|t| t.uncertainty_deg),
+            spin_method: t.map(|t| match t.method {
+                SpinMethod::Camera => "camera",
+                SpinMethod::Picture => "picture",
+                SpinMethod::PictureUnchecked => "picture-unchecked",
+            }),
+            spin_may_include_parallax: t.is_some_and(|t| t.method == SpinMethod::PictureUnchecked),
             omega1: None,
             tilt_deg: None,
             aim_error_deg: None,
@@ -302,15 +386,23 @@ fn print_table(r: &Report) {
     if let (Some(p), Some(o)) = (r.promise, r.orientation) {
         println!("promise of orientation = \"{o}\": {}", p.describe());
     }
+    if let (Some(fov), Some(from)) = (r.fov_y_deg, &r.fov_source) {
+        println!(
+            "camera: vertical field of view {fov}° ({from}); spin = the camera's turn about its view axis, \
+             from point tracks (\"camera\") or, where they show no parallax, the whole frames (\"picture\")"
+        );
+    }
     println!(
-        "{:>6} {:>12} {:>12} {:>14} {:>10} {:>10}",
-        "frame", "spin °", "intended °", "ω₁ rad/t", "tilt °", "aim °"
+        "{:>6} {:>12} {:>10} {:>17} {:>12} {:>14} {:>10} {:>10}",
+        "frame", "spin °", "± °", "from", "intended °", "ω₁ rad/t", "tilt °", "aim °"
     );
     for f in r.frames {
         println!(
-            "{:>6} {:>12.6} {:>12} {:>14} {:>10} {:>10}",
+            "{:>6} {:>12.6} {:>10} {:>17} {:>12} {:>14} {:>10} {:>10}",
             f.frame,
             f.spin_deg,
+            show(f.spin_uncertainty_deg, 4),
+            f.spin_method.unwrap_or("-"),
             show(f.intended_spin_deg, 6),
             show(f.omega1, 9),
             show(f.tilt_deg, 4),
@@ -319,11 +411,14 @@ fn print_table(r: &Report) {
     }
     let s = &r.summary;
     println!(
-        "summary: {} frames; spin per frame max {:.6}°, mean {:.6}°, total {:.4}°; tilt max {}°, mean {}°; aim error max {}°; {}",
+        "summary: {} frames; spin per frame max {:.6}°, mean {:.6}°, total {:.4}°{}; tilt max {}°, mean {}°; aim error max {}°; {}",
         s.frames,
         s.max_abs_spin_deg,
         s.mean_abs_spin_deg,
         s.total_spin_deg,
+        s.total_spin_uncertainty_deg
+            .map(|u| format!(" ± {u:.4}°"))
+            .unwrap_or_default(),
         show(s.max_abs_tilt_deg, 4),
         show(s.mean_abs_tilt_deg, 4),
         show(s.max_aim_error_deg, 6),
@@ -343,6 +438,28 @@ fn print_table(r: &Report) {
             Some(_) => println!("ok: the camera keeps its promise"),
             None => println!("ok: within the thresholds"),
         }
+    }
+    let unchecked = r.frames.iter().filter(|f| f.spin_may_include_parallax).count();
+    if unchecked > 0 {
+        println!(
+            "note: {unchecked} frames are \"picture-unchecked\": too few point tracks to tell the camera's turn from parallax; \
+             their spin is the whole picture's turn and decides no failure (more detail in the frames, larger frames, or closer frames help)"
+        );
+    }
+    for i in r.inconclusive_frames {
+        let (verb, why) = if r
+            .frames
+            .iter()
+            .any(|f| f.frame == i.frame && f.spin_may_include_parallax)
+        {
+            ("reaches past", "but may include parallax")
+        } else {
+            ("straddles", "render more samples or larger frames to narrow it")
+        };
+        println!(
+            "INCONCLUSIVE: frame {} {} {:.4}° ± {:.4}° {verb} {:.4}° ({why})",
+            i.frame, i.measure, i.value_deg, i.uncertainty_deg, i.limit_deg
+        );
     }
     for v in r.violations {
         println!(

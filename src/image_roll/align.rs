@@ -74,7 +74,15 @@ pub struct Motion {
     pub gain: f64,
     /// See `gain`.
     pub offset: f64,
+    /// The standard deviation of `turn` from the fit (radians): the
+    /// residuals' variance times the turn's entry of `H⁻¹`, times
+    /// [`BLUR_AREA`] because neighbouring blurred pixels share their noise.
+    pub turn_sigma: f64,
 }
+
+/// How many pixels share one pixel's noise after the blur: the area of the
+/// Gaussian, `4πσ²`.
+const BLUR_AREA: f64 = 4.0 * std::f64::consts::PI * BLUR_SIGMA * BLUR_SIGMA;
 
 fn blur(width: usize, height: usize, pixels: &[f32]) -> Vec<f32> {
     let radius = (3.0 * BLUR_SIGMA).ceil() as isize;
@@ -146,11 +154,18 @@ impl Pyramid {
         }
         Pyramid { levels }
     }
+
+    /// The finest level's size and blurred grey values (frames larger than
+    /// [`MAX_SIDE`] are reduced by a whole factor first).
+    pub fn finest(&self) -> (usize, usize, &[f32]) {
+        let l = &self.levels[0];
+        (l.width, l.height, &l.pixels)
+    }
 }
 
 /// Catmull–Rom weights of the four taps around a point `t ∈ [0, 1)` past
 /// the second, and their derivatives.
-fn catmull_rom(t: f32) -> ([f32; 4], [f32; 4]) {
+pub(super) fn catmull_rom(t: f32) -> ([f32; 4], [f32; 4]) {
     let (t2, t3) = (t * t, t * t * t);
     (
         [
@@ -173,6 +188,8 @@ fn catmull_rom(t: f32) -> ([f32; 4], [f32; 4]) {
 struct Normal {
     h: [[f64; 5]; 5],
     g: [f64; 5],
+    /// The residuals' sum of squares.
+    rss: f64,
     pixels: usize,
 }
 
@@ -184,6 +201,7 @@ impl Normal {
             }
             self.g[i] += other.g[i];
         }
+        self.rss += other.rss;
         self.pixels += other.pixels;
     }
 
@@ -275,6 +293,7 @@ fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal {
                         }
                         n.g[a] += jac[a] * r;
                     }
+                    n.rss += r * r;
                     n.pixels += 1;
                 }
             }
@@ -318,11 +337,15 @@ pub fn refine(reference: &Pyramid, next: &Pyramid, turn: f64) -> Option<Motion> 
             p[2] *= 2.0;
         }
     }
+    let n = normal_equations(&reference.levels[0], &next.levels[0], &p);
+    let h = nalgebra::SMatrix::<f64, 5, 5>::from_fn(|i, j| if i <= j { n.h[i][j] } else { n.h[j][i] });
+    let turn_var = h.try_inverse()?[(0, 0)] * n.rss / (n.pixels.saturating_sub(5).max(1)) as f64 * BLUR_AREA;
     Some(Motion {
         turn: p[0],
         shift: [p[1], p[2]],
         gain: p[3],
         offset: p[4],
+        turn_sigma: turn_var.max(0.0).sqrt(),
     })
 }
 

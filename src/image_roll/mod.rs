@@ -21,7 +21,9 @@
 //! its +Z.
 
 pub mod align;
+pub mod motion;
 pub mod spectrum;
+pub mod track;
 
 use std::path::Path;
 
@@ -109,14 +111,74 @@ impl GrayFrame {
     }
 }
 
-/// A frame made ready for comparison: its spectrum signature and its
-/// alignment pyramid.
+/// A frame made ready for comparison: its spectrum signature, its
+/// alignment pyramid and its tracker image.
 pub struct Prepared {
     /// The frame's own size (the alignment may work on a reduced copy).
     size: (usize, usize),
     coarse: spectrum::Signature,
     fine: align::Pyramid,
+    tracker: track::TrackImage,
 }
+
+/// The camera's turn between two frames as the images tell it.
+#[derive(Clone, Copy, Debug)]
+pub struct TurnEstimate {
+    /// The spin about the view axis, degrees (sign as in [`crate::roll`]).
+    pub spin_deg: f64,
+    /// Half the width of its 95 % interval, degrees.
+    pub uncertainty_deg: f64,
+    /// The second camera's orientation in the first one's axes (flyby's
+    /// camera axes).
+    pub rotation: glam::DQuat,
+    /// How it was measured.
+    pub method: SpinMethod,
+    /// The point tracks followed (for [`SpinMethod::Camera`], those the fit kept).
+    pub points: usize,
+}
+
+/// How a frame's spin was measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpinMethod {
+    /// From point tracks by the two-view geometry of a moving camera
+    /// ([`motion`]): parallax is not counted as turn.
+    Camera,
+    /// From the whole frames' alignment ([`align`]): exact for a camera
+    /// that only turns, which is what the tracks showed.
+    Picture,
+    /// The whole frames' turn where the point tracks were too few to show
+    /// whether the camera moved, or to measure its turn apart from the
+    /// parallax they show: parallax may be part of it, so no verdict can
+    /// rest on it alone.
+    PictureUnchecked,
+}
+
+/// Tracks show parallax when a pure turn of the camera leaves them further
+/// than this (pixels, median) from where they went, and more than
+/// [`PARALLAX_RATIO`] times further than the moving camera's fit does.
+/// Tracks on 16-sample renders scatter by about a tenth of a pixel.
+const PARALLAX_TOL_PX: f64 = 0.1;
+/// Without parallax the two fits differ by the noise's share along the
+/// epipolar lines: a median distance in 2D is about 1.8 times one in 1D.
+const PARALLAX_RATIO: f64 = 3.0;
+
+/// The 95 % interval's half-width in standard deviations of the fit, for
+/// spins from point tracks: the normal quantile 1.96 times a factor for
+/// what the fit's own residuals do not show (tracks of neighbouring corners
+/// share pixels, the object's outline moves over it). Calibrated on the
+/// bundled scenes' fly-bys at 640×360 against their poses
+/// (`cargo test --release --test image_roll image_spins_against_poses --
+/// --ignored`): 95 % of those frames' errors are within it.
+pub const INTERVAL_SIGMAS: f64 = 1.96 * 6.8;
+/// The same for the whole-frame alignment's turn, calibrated on the
+/// planted-turn set (`cargo test --release --test image_roll
+/// planted_turns_full_table -- --ignored`): the intervals cover 96 % of
+/// its planted turns.
+pub const PICTURE_INTERVAL_SIGMAS: f64 = 1.96 * 2.0;
+/// The interval is never narrower than this, degrees: the resolution of
+/// the tracker's sub-pixel positions.
+pub const MIN_UNCERTAINTY_DEG: f64 = 0.0005;
 
 impl Prepared {
     /// Prepare a frame; refused when it is smaller than [`MIN_SIDE`].
@@ -127,10 +189,17 @@ impl Prepared {
                 height: frame.height as u32,
             });
         }
+        let fine = align::Pyramid::new(frame);
+        let (w, h, pixels) = fine.finest();
+        let tracker = track::TrackImage::new(w, h, pixels.to_vec()).ok_or(ImageRollError::TooSmall {
+            width: frame.width as u32,
+            height: frame.height as u32,
+        })?;
         Ok(Prepared {
             size: (frame.width, frame.height),
             coarse: spectrum::Signature::new(frame),
-            fine: align::Pyramid::new(frame),
+            fine,
+            tracker,
         })
     }
 
@@ -139,11 +208,89 @@ impl Prepared {
         self.size
     }
 
-    /// The turn from this frame to `next` in degrees, in (−90, 90]; `None`
-    /// when the frames have too little detail in common to measure one.
-    /// Both frames must have the same size.
+    /// The turn of the picture from this frame to `next` about the image
+    /// centre, degrees, in (−90, 90]; `None` when the frames have too little
+    /// detail in common to measure one. Both frames must have the same size.
+    /// On a moving camera this includes parallax; [`Prepared::camera_turn_to`]
+    /// measures the camera.
     pub fn rotation_to(&self, next: &Prepared) -> Option<f64> {
+        self.picture_motion(next).map(|m| m.turn.to_degrees())
+    }
+
+    fn picture_motion(&self, next: &Prepared) -> Option<align::Motion> {
         let start = self.coarse.rotation_to(&next.coarse);
-        align::refine(&self.fine, &next.fine, start.to_radians()).map(|m| m.turn.to_degrees())
+        align::refine(&self.fine, &next.fine, start.to_radians())
+    }
+
+    /// The camera's turn from this frame to `next`, for a camera of vertical
+    /// field of view `fov_y` (radians) with its principal point at the
+    /// frame's centre. Both frames must have the same size.
+    ///
+    /// Point tracks decide how: when they move as a turning camera's do
+    /// (no parallax), the whole-frame alignment's turn is the camera's
+    /// ([`SpinMethod::Picture`]: every pixel counts, so it is the more
+    /// precise); with parallax the tracks' two-view geometry gives it
+    /// ([`SpinMethod::Camera`]); too few to tell, the picture's turn is
+    /// reported as [`SpinMethod::PictureUnchecked`].
+    pub fn camera_turn_to(&self, next: &Prepared, fov_y: f64) -> Result<TurnEstimate, motion::MotionError> {
+        let picture = self.picture_motion(next);
+        // The whole picture's turn and shift put each track's start near its end.
+        let guess = picture.unwrap_or(align::Motion {
+            turn: self.coarse.rotation_to(&next.coarse).to_radians(),
+            shift: [0.0, 0.0],
+            gain: 1.0,
+            offset: 0.0,
+            turn_sigma: f64::INFINITY,
+        });
+        let (w, h, _) = self.fine.finest();
+        let pairs = track::track(&self.tracker, &next.tracker, &guess);
+        // A frame the alignment reduced keeps its own field of view.
+        let camera = motion::Pinhole::from_fov_y(fov_y, w, h);
+        let moving = motion::camera_turn(&pairs, &camera, motion::MIN_POINTS_FOR_PARALLAX);
+        // Parallax shows as tracks that a pure turn of the camera cannot
+        // explain but a moving camera can (a model choice in the manner of
+        // Torr's GRIC, by the residuals' medians).
+        let parallax = match &moving {
+            Ok(t) => motion::rotation_only_median_px(&pairs, &camera)
+                .map(|turning| turning > PARALLAX_TOL_PX && turning > PARALLAX_RATIO * t.median_residual_px),
+            Err(_) => None,
+        };
+        if let Some(m) = picture.filter(|m| m.turn_sigma.is_finite() && parallax != Some(true)) {
+            return Ok(TurnEstimate {
+                spin_deg: m.turn.to_degrees(),
+                uncertainty_deg: (PICTURE_INTERVAL_SIGMAS * m.turn_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+                rotation: glam::DQuat::from_rotation_z(m.turn),
+                method: if parallax.is_some() {
+                    SpinMethod::Picture
+                } else {
+                    SpinMethod::PictureUnchecked
+                },
+                points: pairs.len(),
+            });
+        }
+        let turn = moving?;
+        if turn.inliers < motion::MIN_POINTS {
+            // Parallax shown, but too few tracks to measure the turn apart from it.
+            if let Some(m) = picture.filter(|m| m.turn_sigma.is_finite()) {
+                return Ok(TurnEstimate {
+                    spin_deg: m.turn.to_degrees(),
+                    uncertainty_deg: (PICTURE_INTERVAL_SIGMAS * m.turn_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+                    rotation: glam::DQuat::from_rotation_z(m.turn),
+                    method: SpinMethod::PictureUnchecked,
+                    points: pairs.len(),
+                });
+            }
+            return Err(motion::MotionError::TooFewPoints {
+                found: turn.inliers,
+                needed: motion::MIN_POINTS,
+            });
+        }
+        Ok(TurnEstimate {
+            spin_deg: turn.spin.to_degrees(),
+            uncertainty_deg: (INTERVAL_SIGMAS * turn.spin_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+            rotation: turn.rotation,
+            method: SpinMethod::Camera,
+            points: turn.inliers,
+        })
     }
 }

@@ -453,7 +453,8 @@ impl Renderer {
             return None;
         }
         let pixel = u64::from(y) * u64::from(self.world.settings().width) + u64::from(x);
-        let seed = |dim: u64| sampler::pattern_seed(frame, pixel, dim);
+        let stream = frame ^ (u64::from(self.world.settings().seed) << 32);
+        let seed = |dim: u64| sampler::pattern_seed(stream, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));
         let pattern = &self.pattern;
         let first_sample = batch.len();

@@ -32,6 +32,11 @@ pub struct RenderSettings {
     pub fov_y: f64,
     /// Camera samples per pixel.
     pub samples: u32,
+    /// Mixed into the sample patterns with the frame number: renders with
+    /// different seeds have independent noise (0, the default, is left out
+    /// of records so that they read as before seeds existed).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub seed: u32,
     /// What PNG frames are composited over.
     pub background: Background,
     /// Linear RGB radiance of the uniform sky.
@@ -44,6 +49,10 @@ pub struct RenderSettings {
     pub ground_color: [f32; 3],
     /// Directional lights.
     pub lights: Vec<Light>,
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
 }
 
 impl RenderSettings {

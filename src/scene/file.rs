@@ -95,6 +95,9 @@ pub struct RenderTable {
     pub height: Spanned<i64>,
     #[serde(default = "default_samples")]
     pub samples: Spanned<i64>,
+    /// Mixed into every pixel's sample pattern: another seed, another noise.
+    #[serde(default)]
+    pub seed: Option<Spanned<i64>>,
     /// A linear RGB colour, or "transparent".
     #[serde(default = "default_background")]
     pub background: Spanned<toml::Value>,
@@ -116,6 +119,7 @@ impl Default for RenderTable {
             width: default_width(),
             height: default_height(),
             samples: default_samples(),
+            seed: None,
             background: default_background(),
             sky: default_sky(),
             ambient_occlusion: true,

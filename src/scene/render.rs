@@ -23,6 +23,10 @@ pub(super) fn render_settings(ctx: &Ctx, r: &file::RenderTable, fov_y: f64) -> R
         height,
         fov_y,
         samples: ctx.integer(&r.samples, "render.samples", 1, MAX_SAMPLES)? as u32,
+        seed: match &r.seed {
+            Some(s) => ctx.integer(s, "render.seed", 0, i64::from(u32::MAX))? as u32,
+            None => 0,
+        },
         background: background(ctx, &r.background)?,
         sky: ctx.color(&r.sky, "render.sky")?,
         ambient_occlusion: r.ambient_occlusion,
