@@ -622,6 +622,17 @@ fn frames_without_a_field_of_view_are_refused() {
         v["frames"][1]["spin_deg"].as_f64().unwrap()
     };
     assert!((spin(&by_x) - spin(&by_y)).abs() < 1e-6);
+    // A field of view means nothing to a scene or a pose file.
+    let scene = repo().join("scenes/bunny.toml");
+    let o = flyby(&["check-roll", scene.to_str().unwrap(), "--fov-y-deg", "36"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: --fov-y-deg: gives the field of view of a folder of frames, but {} is not a folder\n",
+            scene.display()
+        )
+    );
 }
 
 /// The bundled scenes rendered at 640×360 and 16 samples, as a user

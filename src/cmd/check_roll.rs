@@ -135,6 +135,16 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
             args.input.display()
         );
     }
+    if !args.input.is_dir()
+        && let Some(flag) = [("--fov-y-deg", args.fov_y_deg), ("--fov-x-deg", args.fov_x_deg)]
+            .iter()
+            .find_map(|(name, v)| v.map(|_| *name))
+    {
+        bail!(
+            "{flag}: gives the field of view of a folder of frames, but {} is not a folder",
+            args.input.display()
+        );
+    }
     let mut promise = None;
     let mut orientation = None;
     let mut keyframe_misses = Vec::new();
