@@ -1,20 +1,16 @@
-//! Estimating the in-plane turn between two frames from the images alone.
+//! The camera's turn between two frames, from the images alone.
 //!
-//! Two stages, because each is good where the other is not:
-//!
-//! 1. [`spectrum`]: log-polar correlation of windowed magnitude spectra
-//!    (Reddy & Chatterji 1996). It ignores shifts and finds any turn in
-//!    (−90°, 90°] to a few tenths of a degree, on the central square
-//!    resampled to one working size.
-//! 2. [`align`]: direct Gauss–Newton alignment of the whole frames at their
-//!    own resolution over a turn about the image centre, a shift and a
-//!    brightness gain and offset (Lucas & Kanade 1981), started from the
-//!    first estimate. It measures the turn to thousandths of a degree on
-//!    renders, and shifts or shading changes between frames do not bias it
-//!    because they are parameters of the fit.
-//!
-//! What is measured is the apparent turn of the whole picture: on an orbit
-//! that includes the object's own turn in view, not only the camera's roll.
+//! - [`spectrum`] and [`align`] find the whole picture's turn about the
+//!   image centre (log-polar correlation of magnitude spectra, Reddy &
+//!   Chatterji 1996; then Gauss–Newton over turn, shift, gain and offset,
+//!   Lucas & Kanade 1981): precise, since every pixel counts, and the
+//!   camera's own turn when the camera only turns.
+//! - [`track`] follows corners from one frame to the next, and [`motion`]
+//!   fits a moving camera to them (five-point essential matrix in RANSAC,
+//!   then Gauss–Newton on the Sampson distances), in which parallax is not
+//!   turn.
+//! - [`Prepared::camera_turn_to`] picks by whether the tracks show
+//!   parallax, and gives each turn a 95 % interval from its fit.
 //!
 //! The sign follows [`crate::roll`]: positive when the image content turns
 //! clockwise on screen, as it does when the camera rolls right-handed about
