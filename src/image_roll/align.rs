@@ -76,7 +76,7 @@ pub struct Motion {
     pub offset: f64,
     /// The standard deviation of `turn` from the fit (radians): the
     /// residuals' variance times the turn's entry of `H⁻¹`, times
-    /// [`BLUR_AREA`] because neighbouring blurred pixels share their noise.
+    /// `BLUR_AREA` because neighbouring blurred pixels share their noise.
     pub turn_sigma: f64,
 }
 
@@ -156,7 +156,7 @@ impl Pyramid {
     }
 
     /// The finest level's size and blurred grey values (frames larger than
-    /// [`MAX_SIDE`] are reduced by a whole factor first).
+    /// `MAX_SIDE` are reduced by a whole factor first).
     pub fn finest(&self) -> (usize, usize, &[f32]) {
         let l = &self.levels[0];
         (l.width, l.height, &l.pixels)

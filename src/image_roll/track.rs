@@ -4,12 +4,12 @@
 //! (Bouguet 2000), both from `kornia-imgproc`.
 //!
 //! Corners are spread over the frame, at most one per cell of
-//! [`CELL`] pixels, so that no textured patch outweighs the rest, and kept
+//! `CELL` pixels, so that no textured patch outweighs the rest, and kept
 //! off an empty background's outline. The second frame is first brought
 //! back onto the first by the whole-frame motion of [`super::align`], so
 //! turns of several degrees and shifts of many pixels are followed as
 //! easily as small ones; a track is kept only when tracking it back lands
-//! within [`ROUND_TRIP_TOL_PX`] of where it started (Kalal et al. 2010,
+//! within `ROUND_TRIP_TOL_PX` of where it started (Kalal et al. 2010,
 //! forward–backward error).
 
 use super::align::Motion;
