@@ -375,7 +375,7 @@ fn check_roll_reads_png_and_exr_folders() {
 
 /// Per-frame spins that `flyby check-roll INPUT --json` reports (exit 0 expected).
 fn spins(input: &Path) -> Vec<f64> {
-    let o = flyby(&[
+    let mut args = vec![
         "check-roll",
         input.to_str().unwrap(),
         "--json",
@@ -383,9 +383,12 @@ fn spins(input: &Path) -> Vec<f64> {
         "90",
         "--max-net-roll-deg",
         "360",
-        "--fov-y-deg",
-        "36",
-    ]);
+    ];
+    // Plain folders of frames need the field of view; scenes have their own.
+    if input.is_dir() && !input.join("manifest.json").exists() {
+        args.extend(["--fov-y-deg", "36"]);
+    }
+    let o = flyby(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     v["frames"]
