@@ -214,8 +214,12 @@ impl Prepared {
     }
 
     fn picture_motion(&self, next: &Prepared) -> Option<align::Motion> {
-        let start = self.coarse.rotation_to(&next.coarse);
-        align::refine(&self.fine, &next.fine, start.to_radians())
+        align::refine(&self.fine, &next.fine, self.picture_start(next))
+    }
+
+    /// The spectra's first estimate of the picture's turn, radians.
+    fn picture_start(&self, next: &Prepared) -> f64 {
+        self.coarse.rotation_to(&next.coarse).to_radians()
     }
 
     /// The camera's turn from this frame to `next`, for a camera of vertical
@@ -229,10 +233,11 @@ impl Prepared {
     /// ([`SpinMethod::Camera`]); too few to tell, the picture's turn is
     /// reported as [`SpinMethod::PictureUnchecked`].
     pub fn camera_turn_to(&self, next: &Prepared, fov_y: f64) -> Result<TurnEstimate, motion::MotionError> {
-        let picture = self.picture_motion(next);
+        let start = self.picture_start(next);
+        let picture = align::refine(&self.fine, &next.fine, start);
         // The whole picture's turn and shift put each track's start near its end.
         let guess = picture.unwrap_or(align::Motion {
-            turn: self.coarse.rotation_to(&next.coarse).to_radians(),
+            turn: start,
             shift: [0.0, 0.0],
             gain: 1.0,
             offset: 0.0,
@@ -251,30 +256,31 @@ impl Prepared {
                 .map(|turning| turning > PARALLAX_TOL_PX && turning > PARALLAX_RATIO * t.median_residual_px),
             Err(_) => None,
         };
-        if let Some(m) = picture.filter(|m| m.turn_sigma.is_finite() && parallax != Some(true)) {
-            return Ok(TurnEstimate {
+        // The picture's turn as the answer, measured as `method` says.
+        let from_picture = |method| {
+            picture.filter(|m| m.turn_sigma.is_finite()).map(|m| TurnEstimate {
                 spin_deg: m.turn.to_degrees(),
                 uncertainty_deg: (PICTURE_INTERVAL_SIGMAS * m.turn_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
                 rotation: glam::DQuat::from_rotation_z(m.turn),
-                method: if parallax.is_some() {
-                    SpinMethod::Picture
-                } else {
-                    SpinMethod::PictureUnchecked
-                },
+                method,
                 points: pairs.len(),
-            });
+            })
+        };
+        let method = if parallax.is_some() {
+            SpinMethod::Picture
+        } else {
+            SpinMethod::PictureUnchecked
+        };
+        if parallax != Some(true)
+            && let Some(e) = from_picture(method)
+        {
+            return Ok(e);
         }
         let turn = moving?;
         if turn.inliers < motion::MIN_POINTS {
             // Parallax shown, but too few tracks to measure the turn apart from it.
-            if let Some(m) = picture.filter(|m| m.turn_sigma.is_finite()) {
-                return Ok(TurnEstimate {
-                    spin_deg: m.turn.to_degrees(),
-                    uncertainty_deg: (PICTURE_INTERVAL_SIGMAS * m.turn_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
-                    rotation: glam::DQuat::from_rotation_z(m.turn),
-                    method: SpinMethod::PictureUnchecked,
-                    points: pairs.len(),
-                });
+            if let Some(e) = from_picture(SpinMethod::PictureUnchecked) {
+                return Ok(e);
             }
             return Err(motion::MotionError::TooFewPoints {
                 found: turn.inliers,

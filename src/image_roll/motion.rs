@@ -210,7 +210,7 @@ pub fn camera_turn(
         return Err(no_motion);
     }
     model = refine(model, &inliers, camera.focal_px);
-    let (jtj, rss) = normal_matrix(&model, &inliers, camera.focal_px);
+    let (jtj, _, rss) = normal_equations(&model, &inliers, camera.focal_px);
     let n = inliers.len();
     let s2 = rss / (n - 5) as f64;
     let cov = pseudo_inverse(&jtj) * s2;
@@ -360,11 +360,6 @@ fn normal_equations(model: &Model, points: &[(DVec3, DVec3)], focal: f64) -> (Ma
         rss += r * r;
     }
     (jtj, jtr, rss)
-}
-
-fn normal_matrix(model: &Model, points: &[(DVec3, DVec3)], focal: f64) -> (Mat5, f64) {
-    let (jtj, _, rss) = normal_equations(model, points, focal);
-    (jtj, rss)
 }
 
 /// `H⁺`, leaving out the directions the data leave flat.
