@@ -27,7 +27,7 @@
 //!   positive roll turns the image's content clockwise.
 //! - **Angles**: degrees in files (`*_deg` keys), radians in code.
 //! - **Parameters**: `t ∈ [0, 1]` is the curve parameter, not arc length.
-//! - **Lengths**: scene units, the OBJ file's after [`render::mesh::Placement`];
+//! - **Lengths**: scene units, the OBJ file's after [`mesh::Placement`];
 //!   [`export`] states a unit as one metre.
 //! - **Precision**: camera math in f64; ray tracing in f32, converted once
 //!   per frame in [`render::camera`].
@@ -39,7 +39,7 @@
 //! Solve a scene's camera path and render a frame into memory:
 //!
 //! ```
-//! use flyby::render::{Renderer, mesh::Mesh};
+//! use flyby::{mesh::Mesh, render::Renderer};
 //! use flyby::scene::Scene;
 //! use std::path::Path;
 //!
@@ -80,6 +80,7 @@
 pub mod export;
 pub mod image_roll;
 pub mod math;
+pub mod mesh;
 pub mod output;
 pub mod path;
 pub mod plot;

@@ -55,6 +55,11 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
         libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
     }
+    // FLYBY_SIMD=sse2 runs the baseline builds of the hot loops, so that a
+    // test can check that the AVX2 builds give the same bits.
+    if std::env::var_os("FLYBY_SIMD").is_some_and(|v| v == "sse2") {
+        flyby::render::use_baseline_simd();
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),

@@ -13,9 +13,11 @@
 //! `FLYBY_FUZZ_SEED` changes the inputs (default: a fixed seed per target);
 //! `FLYBY_FUZZ_REPLAY=target/tmp/fuzz-failures/NAME-K.bin` replays a saved one.
 
+#[path = "it/common.rs"]
 mod common;
 
 use flyby::image_roll::GrayFrame;
+use flyby::mesh::Mesh;
 use flyby::output::ImageFormat;
 use flyby::output::{
     ExrCompression, FrameEncoding, FrameFacts, PngStyle, png_bytes, read_fingerprint_from, write_frame,
@@ -23,7 +25,6 @@ use flyby::output::{
 use flyby::poses::file::{self as pose_file, Convention};
 use flyby::render::FrameImage;
 use flyby::render::accel::Accel;
-use flyby::render::mesh::Mesh;
 use flyby::scene::Scene;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
@@ -425,12 +426,7 @@ fn fuzz_obj_and_mtl() {
         let mtl = mtl.as_bytes().to_vec();
         if let Ok((mut mesh, _)) = Mesh::from_obj_text(Path::new("/fuzz/m.obj"), obj, |_| Ok(mtl.clone()))
             && mesh
-                .place(
-                    Path::new("/fuzz/m.obj"),
-                    flyby::render::mesh::UpAxis::Y,
-                    true,
-                    Some(1.0),
-                )
+                .place(Path::new("/fuzz/m.obj"), flyby::mesh::UpAxis::Y, true, Some(1.0))
                 .is_ok()
         {
             let (accel, _) = Accel::build(mesh.triangles());

@@ -9,16 +9,13 @@
 //! camera ray and one shadow ray per sample).
 
 use super::load_scene;
+use flyby::mesh::Mesh;
 use flyby::path::{CameraPose, level_frame};
-use flyby::render::accel::{Accel, LANES, RayPacket};
-use flyby::render::light_grid::CellGroups;
+use flyby::render::accel::Accel;
 use flyby::render::memory::{available_memory, check_frame_memory};
-use flyby::render::mesh::Mesh;
-use flyby::render::screen_bins::ScreenBins;
-use flyby::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings, Renderer, TILE};
+use flyby::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings, Renderer};
 use flyby::scene::MAX_SAMPLES;
 use glam::{DQuat, DVec3, Vec3A};
-use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -61,11 +58,6 @@ fn peak_rss() -> Option<u64> {
     Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
 }
 
-/// Rows of pixels whose primary and shadow rays are made and timed
-/// together: bounds the memory of the ray-only figures (8 rows of 1280 px:
-/// 20 MB of packets and hits, beside the renderer's 300 MB).
-const ROWS_PER_CHUNK: u32 = 8;
-
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     check_frame_memory(args.width, args.height, false, available_memory())
         .map_err(|e| anyhow::anyhow!("--width × --height = {} × {} {e}", args.width, args.height))?;
@@ -80,7 +72,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     let (mut mesh, _) = Mesh::load(&mesh_path)?;
     let load = t.elapsed();
     // The peers' workload, as in the module doc.
-    mesh.place(&mesh_path, flyby::render::mesh::UpAxis::Y, true, Some(1.0))?;
+    mesh.place(&mesh_path, flyby::mesh::UpAxis::Y, true, Some(1.0))?;
     mesh.set_color([PEER_ALBEDO; 3]);
     mesh.use_flat_normals();
     let settings = RenderSettings {
@@ -125,103 +117,15 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             .collect();
         // The renderer takes the mesh and gives it back at the end, so that
         // the peak memory holds one copy, as a render's does.
+        super::release_free_memory();
         let renderer = pool.install(|| Renderer::new(mesh, settings.clone()));
-        let cam = renderer.camera(pose);
-        let world = &renderer.world;
+        super::release_free_memory();
         let (w, h, spp) = (args.width, args.height, args.samples);
-        // Primary rays alone, traced as the renderer traces them (each
-        // pixel's samples in packets of LANES), then shadow rays alone from
-        // their hits towards the light, as the renderer traces those; a
-        // band of rows at a time so that the rays need little memory.
-        let light = Vec3A::from(settings.lights[0].direction);
-        let grid = world
-            .light_grid(0)
+        let rates = pool
+            .install(|| renderer.ray_rates(pose, args.frames))
             .expect("the bench's light has no extent, so it has a grid");
-        let mut prim = Vec::new();
-        let mut shadow = Vec::new();
-        // As the renderer does, each frame's bins reuse the last one's buffers.
-        let mut recycled = None;
-        for _ in 0..args.frames {
-            let (mut prim_s, mut shadow_s, mut shadow_rays) = (0.0, 0.0, 0usize);
-            // The frame's screen bins are part of what camera rays cost.
-            let t = Instant::now();
-            let bins = pool.install(|| ScreenBins::build(&world.accel, &cam, world.bounding_radius(), recycled.take()));
-            prim_s += t.elapsed().as_secs_f64();
-            for row0 in (0..h).step_by(ROWS_PER_CHUNK as usize) {
-                let rows = ROWS_PER_CHUNK.min(h - row0);
-                let mut packets: Vec<RayPacket> = pool.install(|| {
-                    (row0 * w..(row0 + rows) * w)
-                        .into_par_iter()
-                        .flat_map_iter(|p| (0..spp.div_ceil(LANES as u32)).map(move |c| (p, c)))
-                        .map(|(p, c)| {
-                            let mut packet = RayPacket::default();
-                            for k in 0..(spp - c * LANES as u32).min(LANES as u32) {
-                                let s = c * LANES as u32 + k;
-                                let off = (s as f32 + 0.5) / spp as f32;
-                                packet.set(
-                                    k as usize,
-                                    cam.origin,
-                                    cam.direction((p % w) as f32 + off, (p / w) as f32 + 1.0 - off),
-                                    0.0,
-                                    f32::INFINITY,
-                                );
-                            }
-                            packet
-                        })
-                        .collect()
-                });
-                let t = Instant::now();
-                let per_pixel = spp.div_ceil(LANES as u32);
-                let hits = pool.install(|| {
-                    packets
-                        .par_iter_mut()
-                        .enumerate()
-                        .map(|(i, p)| {
-                            let pixel = row0 * w + i as u32 / per_pixel;
-                            match &bins {
-                                Some(b) => b.closest_packet(&world.accel, pixel % w, pixel / w, p),
-                                None => world.accel.closest_packet(p),
-                            }
-                        })
-                        .collect::<Vec<_>>()
-                });
-                prim_s += t.elapsed().as_secs_f64();
-                // Shadow rays go to the light grid a tile of TILE columns at
-                // a time, as the renderer's tiles send theirs.
-                let mut tiles: Vec<Vec<Vec3A>> = vec![Vec::new(); w.div_ceil(TILE) as usize];
-                for (i, (primary, hit)) in packets.iter().zip(&hits).enumerate() {
-                    let x = (i as u32 / per_pixel) % w;
-                    for k in 0..LANES {
-                        if hit.t[k].is_finite() {
-                            tiles[(x / TILE) as usize].push(primary.point(k, hit.t[k]) + light * 1e-4);
-                            shadow_rays += 1;
-                        }
-                    }
-                }
-                let t = Instant::now();
-                let n: usize = pool.install(|| {
-                    tiles
-                        .par_iter()
-                        .map_init(
-                            || (CellGroups::default(), Vec::new()),
-                            |(groups, occluded), origins| {
-                                occluded.resize(origins.len(), false);
-                                grid.occluded_many(&world.accel, origins, groups, occluded);
-                                occluded.iter().filter(|&&b| b).count()
-                            },
-                        )
-                        .sum()
-                });
-                std::hint::black_box(n);
-                shadow_s += t.elapsed().as_secs_f64();
-            }
-            prim.push(f64::from(w * h * spp) / prim_s / 1e6);
-            shadow.push(shadow_rays as f64 / shadow_s / 1e6);
-            recycled = bins;
-        }
-        // The renderer keeps bins of its own: two sets at once would
-        // double their share of the peak memory.
-        drop(recycled);
+        let prim: Vec<f64> = rates.iter().map(|r| r.primary).collect();
+        let shadow: Vec<f64> = rates.iter().map(|r| r.shadow).collect();
         // Whole frames, shading included.
         let mut frame_secs = Vec::new();
         for f in 0..args.frames as usize {

@@ -10,10 +10,10 @@
 //! (an f32 as its shortest form) and their keys in order.
 
 use super::batch::Shard;
+use flyby::mesh::Placement;
 use flyby::output::ImageFormat;
 use flyby::path::CameraPath;
 use flyby::poses::{CONVENTIONS, FramePose, summary};
-use flyby::render::mesh::Placement;
 use flyby::scene::Scene;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;

@@ -15,9 +15,9 @@ pub mod verify;
 
 use anyhow::Context;
 use batch::FingerprintBase;
+use flyby::mesh::{Mesh, MeshError, Placement};
 use flyby::output::{ImageFormat, WriteError, write_bytes_atomically};
 use flyby::path::CameraPath;
-use flyby::render::mesh::{Mesh, MeshError, Placement};
 use flyby::scene::{Override, Scene};
 use std::io::Write;
 use std::path::Path;
@@ -200,5 +200,18 @@ pub fn write_named(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         })
     } else {
         write_bytes_atomically(path, bytes)
+    }
+}
+
+/// Hand the memory freed so far back to the system. The OBJ text, the
+/// loader's and the BVH builder's temporaries (about 125 MB on the 871k
+/// dragon) lie between blocks that stay, where glibc's allocator keeps them
+/// resident; `malloc_trim` releases every free page, not only the heap's
+/// top. Elsewhere this does nothing.
+pub fn release_free_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free pages; it is thread-safe.
+    unsafe {
+        libc::malloc_trim(0);
     }
 }

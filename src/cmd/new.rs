@@ -3,8 +3,8 @@
 
 use super::ensure_parent;
 use anyhow::{Context, bail};
+use flyby::mesh::{Mesh, UpAxis};
 use flyby::output::write_bytes_atomically;
-use flyby::render::mesh::{Mesh, UpAxis};
 use flyby::scene::{DEFAULT_FIT, fitted_distance};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -6,13 +6,13 @@ use super::batch::{
 use super::manifest::{FrameRecord, Manifest, MeshRecord};
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
+use flyby::mesh::{Mesh, Placement};
 use flyby::output::{
     FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
 };
 use flyby::path::{CameraPath, CameraPose};
 use flyby::poses::{FramePose, FrameSample, frame_samples_of};
 use flyby::render::memory::{available_memory, check_frame_memory};
-use flyby::render::mesh::{Mesh, Placement};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::{Override, Scene};
 use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -283,7 +283,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
 
     let facts = mesh_record(&scene, &mesh, placement);
+    super::release_free_memory();
     let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone()));
+    super::release_free_memory();
     // EXR frames carry the compositing passes; PNG frames need none.
     renderer.keep_passes(output.format.carries_passes());
 

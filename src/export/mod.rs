@@ -15,10 +15,10 @@
 pub mod gltf;
 pub mod usd;
 
+use crate::mesh::Mesh;
 use crate::poses::FramePose;
 use crate::render::Light;
 use crate::render::camera::Intrinsics;
-use crate::render::mesh::Mesh;
 use glam::{DQuat, DVec3};
 
 /// Near and far clipping planes keep this share of slack around the

@@ -17,8 +17,8 @@
 //! Blender's) by default; OpenCV/COLMAP files are converted.
 
 use super::{Conventions, FramePose, PathSummary};
+use crate::mesh::Placement;
 use crate::render::camera::Intrinsics;
-use crate::render::mesh::Placement;
 use crate::roll::PoseSample;
 use glam::{DMat3, DQuat, DVec3};
 use serde::Serialize;

@@ -1,8 +1,8 @@
 //! Per-frame camera poses: what `flyby path` exports and the render manifest
 //! records.
 
+use crate::mesh::Placement;
 use crate::path::{CameraPath, CameraPose, Junction, OrbitDeviation, OrientationMode};
-use crate::render::mesh::Placement;
 use crate::roll::PoseSample;
 use crate::scene::Scene;
 use serde::Serialize;

@@ -2,7 +2,7 @@
 //! paths, each error placed at the field's span.
 
 use super::SceneError;
-use crate::render::SIZE_LIMITS;
+use crate::mesh::SIZE_LIMITS;
 use glam::DVec3;
 use std::ops::Range;
 use std::path::{Path, PathBuf};

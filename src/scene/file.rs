@@ -1,9 +1,9 @@
 //! The scene file as written: TOML, every table closed to unknown keys.
 //! [`super::Scene::load`] validates it into settings.
 
+use crate::mesh::UpAxis;
 use crate::output::{ExrCompression, ImageFormat, ViewTransform};
 use crate::path::{Branch, Distance, Ease, OrientationMode, Spacing};
-use crate::render::mesh::UpAxis;
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 

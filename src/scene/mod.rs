@@ -15,11 +15,11 @@ pub use camera::{DEFAULT_FIT, DEFAULT_ORBIT_ELEVATION_DEG, MAX_FIT};
 pub use error::{Place, SceneError};
 pub use overrides::Override;
 
+use crate::mesh::{Mesh, UpAxis};
 use crate::output::OutputSettings;
 use crate::path::{CameraPath, Distance, Ease, Orbit, OrientationMode, PathSpec, Spacing};
 use crate::render::RenderSettings;
 use crate::render::camera::Intrinsics;
-use crate::render::mesh::{Mesh, UpAxis};
 use fields::Ctx;
 use file::SceneFile;
 use serde::Serialize;
@@ -103,7 +103,7 @@ pub fn fitted_distance(radius: f64, fov_y: f64, aspect: f64, fit: f64) -> f64 {
 }
 
 /// The bounding radius of the scene's mesh as placed (read from the file).
-fn mesh_radius(mesh: &MeshSettings) -> Result<f64, crate::render::mesh::MeshError> {
+fn mesh_radius(mesh: &MeshSettings) -> Result<f64, crate::mesh::MeshError> {
     let (mut m, _) = Mesh::load(&mesh.path)?;
     m.place(&mesh.path, mesh.up, mesh.recenter, None)?;
     Ok(f64::from(m.bounding_radius()))

@@ -206,7 +206,7 @@ mod tests {
     /// layouts differ), and the same triangles in each leaf.
     #[test]
     fn collapses_as_obvhs_does() {
-        let mesh = crate::render::mesh::bundled_bunny();
+        let mesh = crate::mesh::bundled_bunny();
         let tris: Vec<Triangle> = mesh.triangles().map(|[v0, v1, v2]| Triangle { v0, v1, v2 }).collect();
         let p = BvhBuildParams {
             reinsertion_batch_ratio: 0.0,

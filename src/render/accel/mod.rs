@@ -9,12 +9,18 @@
 //! - [`packet`]: rays traced together, lane by lane;
 //! - `boxes`: a packet's box tests (per lane, or as one interval);
 //! - `leaf`: a packet's triangle test and what a leaf keeps;
-//! - `traverse`: the packet traversal with its stack.
+//! - `traverse`: the packet traversal with its stack;
+//! - [`screen_bins`]: a frame's camera rays answered by the triangles
+//!   binned on its screen;
+//! - [`light_grid`]: shadow rays towards a light without extent answered
+//!   by the triangles binned across the light.
 
 mod boxes;
 mod collapse;
 mod leaf;
+pub mod light_grid;
 pub mod packet;
+pub mod screen_bins;
 mod traverse;
 
 pub(crate) use leaf::keep_nearest;
@@ -168,7 +174,7 @@ mod tests {
     /// Packets find exactly what single rays find.
     #[test]
     fn packets_agree_with_single_rays() {
-        let mesh = crate::render::mesh::bundled_bunny();
+        let mesh = crate::mesh::bundled_bunny();
         let (accel, _) = Accel::build(mesh.triangles());
         let origin = Vec3A::new(1.0, 2.0, 12.0);
         let mut hits = 0;
@@ -206,3 +212,6 @@ mod tests {
         assert!(hits > 100, "{hits}");
     }
 }
+
+#[cfg(test)]
+mod exact_tests;

@@ -4,7 +4,7 @@
 //! frames of an uninterrupted run byte for byte.
 #![cfg(unix)]
 
-mod common;
+use crate::common;
 use common::*;
 use std::io::BufRead;
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! camera compared with `flyby path`'s poses; the Khronos validator and
 //! Pixar's USD library check them where they are installed.
 
-mod common;
+use crate::common;
 
 use common::{bunny, files, flyby, repo, stderr, tiny_scene, write};
 use serde_json::Value;

@@ -1,7 +1,7 @@
 //! `flyby check-roll` as a user runs it: scenes, pose files from flyby and
 //! from other tools, planted spins, exit codes and bad input.
 
-mod common;
+use crate::common;
 use common::*;
 use glam::{DQuat, DVec3};
 

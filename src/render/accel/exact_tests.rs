@@ -4,19 +4,22 @@
 //! the same `t` and barycentrics to the bit, the same occlusion.
 //!
 //! The bundled meshes run in `cargo test`; `FLYBY_BIG_MESH=PATH cargo test
-//! --release --test exact_traversal -- --ignored` runs the same on another
-//! mesh (the 871k-triangle dragon of the benchmark).
+//! --release --lib exact -- --ignored` runs the same on another mesh (the
+//! 871k-triangle dragon of the benchmark).
 
-mod common;
-
-use flyby::path::{CameraPose, level_frame};
-use flyby::render::accel::{Accel, LANES, RayPacket};
-use flyby::render::camera::PinholeCamera;
-use flyby::render::light_grid::{CellGroups, LightGrid};
-use flyby::render::mesh::Mesh;
-use flyby::render::screen_bins::ScreenBins;
+use super::light_grid::{CellGroups, LightGrid};
+use super::screen_bins::ScreenBins;
+use super::{Accel, LANES, RayPacket};
+use crate::mesh::Mesh;
+use crate::path::{CameraPose, level_frame};
+use crate::render::camera::PinholeCamera;
 use glam::{DQuat, DVec3, Vec3A};
 use std::path::Path;
+
+/// The repository's root.
+fn repo() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
 
 /// A deterministic stream of numbers in [0, 1).
 struct Rng(u64);
@@ -32,8 +35,7 @@ impl Rng {
 
 fn load(path: &Path) -> (Mesh, Accel) {
     let (mut mesh, _) = Mesh::load(path).unwrap();
-    mesh.place(path, flyby::render::mesh::UpAxis::Y, true, Some(1.0))
-        .unwrap();
+    mesh.place(path, crate::mesh::UpAxis::Y, true, Some(1.0)).unwrap();
     let (accel, _) = Accel::build(mesh.triangles());
     (mesh, accel)
 }
@@ -169,12 +171,12 @@ fn check_mesh(path: &Path, step: u32, scale: u32) {
 
 #[test]
 fn bins_and_grid_agree_with_the_bvh_on_the_bunny() {
-    check_mesh(&common::bunny(), 1, 1);
+    check_mesh(&repo().join("scenes/meshes/bunny.obj"), 1, 1);
 }
 
 #[test]
 fn bins_and_grid_agree_with_the_bvh_on_the_dragon() {
-    check_mesh(&common::repo().join("scenes/meshes/dragon_res3.obj"), 2, 1);
+    check_mesh(&repo().join("scenes/meshes/dragon_res3.obj"), 2, 1);
 }
 
 #[test]

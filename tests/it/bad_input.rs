@@ -7,7 +7,7 @@
 //!
 //! The README's "Exit codes" section links here.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -12,9 +12,9 @@
 //! are sorted by how far they reach towards the light (`v·L`), so a ray
 //! stops at the first one that lies wholly behind its origin.
 
-use super::accel::RtTriangle;
-use super::accel::{Accel, LANES, RayPacket};
-use super::warp::basis;
+use super::RtTriangle;
+use super::{Accel, LANES, RayPacket};
+use crate::render::warp::basis;
 use glam::Vec3A;
 use rayon::prelude::*;
 

@@ -1,7 +1,7 @@
 //! The binary as a user runs it: renders, pose export, and bad input (clear
 //! message, exit code 2, nothing written).
 
-mod common;
+use crate::common;
 // Parts of this test binary kept in their own files (one binary links
 // faster than three).
 #[path = "cli/exr_output.rs"]

@@ -1,6 +1,6 @@
 //! Batch runs as a farm runs them: shards, resume after SIGKILL, verify.
 
-mod common;
+use crate::common;
 use common::*;
 use std::path::Path;
 use std::process::Command;

@@ -15,9 +15,9 @@
 //! sorted near to far by the triangles' nearest depth, so a packet stops
 //! once every ray has a hit nearer than the next triangle can be.
 
-use super::accel::{Accel, LANES, PacketHits, RayPacket, keep_nearest};
-use super::camera::PinholeCamera;
-use super::sampler::SAMPLE_REACH;
+use super::{Accel, LANES, PacketHits, RayPacket, keep_nearest};
+use crate::render::camera::PinholeCamera;
+use crate::render::sampler::SAMPLE_REACH;
 use glam::{Vec2, Vec3A};
 use rayon::prelude::*;
 
@@ -109,7 +109,7 @@ impl ScreenBins {
         });
         bins.width = w;
         bins.forward = forward;
-        let place = |(i, t): (usize, &super::accel::RtTriangle)| -> Option<Placed> {
+        let place = |(i, t): (usize, &super::RtTriangle)| -> Option<Placed> {
             let vs = [t.v0, t.v0 - t.e1, t.v0 + t.e2];
             let mut z_min = f32::INFINITY;
             let mut z_max = f32::NEG_INFINITY;

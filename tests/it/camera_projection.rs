@@ -1,8 +1,8 @@
 //! The rendered image agrees with the camera model: analytic spheres land
 //! where the pinhole projection says, with the size it says.
 
+use flyby::mesh::Mesh;
 use flyby::path::{CameraPath, CameraPose, Distance, KeyframePair, Orientation, PathSpec, level_frame};
-use flyby::render::mesh::Mesh;
 use flyby::render::{Background, Light, RenderSettings, Renderer};
 use glam::{DQuat, DVec3};
 use std::collections::HashMap;

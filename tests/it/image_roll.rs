@@ -5,7 +5,7 @@
 //! default sizes; `cargo test --release --test image_roll -- --ignored
 //! --nocapture` the longer one over every scene and size.
 
-mod common;
+use crate::common;
 
 use common::{files, flyby, repo, stderr, write};
 use flyby::image_roll::{GrayFrame, MIN_SIDE, Prepared, SpinMethod};

@@ -2,7 +2,7 @@
 //! PNGs. `FLYBY_BLESS=1 cargo test --test golden` rewrites them; on a
 //! mismatch the actual image is saved under target/golden-out/.
 
-mod common;
+use crate::common;
 use common::*;
 
 /// Mean absolute difference allowed, in 8-bit levels: rounding and FMA

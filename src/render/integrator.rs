@@ -1,0 +1,305 @@
+//! The integrator: the frame's pixel loop and how many samples a pixel
+//! gets. A frame is cut into bands of `TILE` rows and each band into tiles,
+//! rendered in parallel; a tile traces its pixels' samples up to their
+//! shadow rays pixel by pixel, then those rays together (`Shading::finish`),
+//! then sums each pixel (`film`). A pixel's value is the mean of its `n`
+//! samples: `(1/n) Σ L(x_j)`, positions from the sampler's pattern.
+//!
+//! What a tile keeps from pixel to pixel lives in [`TileState`], which every
+//! tile of a thread gets in turn: the place for anything shared across
+//! tiles without a lock.
+
+use super::accel::LANES;
+use super::accel::screen_bins::ScreenBins;
+use super::camera::PinholeCamera;
+use super::film::{FrameImage, PassPixel, PassSums, Pixel};
+use super::sampler;
+use super::shade::{PacketDims, RayCounts, Shading, ShadingBatch};
+use super::world::World;
+use super::{FrameView, RenderSettings};
+use glam::Vec3A;
+use rayon::prelude::*;
+
+/// Tile side in pixels: small enough to balance two cores on small frames,
+/// large enough that scheduling costs nothing.
+pub const TILE: u32 = 16;
+
+/// A rendered tile: its pixels, row-major within the tile, and its rays.
+type Tile = (Vec<Pixel>, RayCounts);
+
+/// What a thread's tiles reuse from one to the next.
+struct TileState {
+    batch: ShadingBatch,
+    passes: PassSums,
+}
+
+/// The samples of every pixel: their count and positions.
+pub(super) struct Integrator {
+    /// The sample pattern (correlated multi-jittered, one per pixel and dimension).
+    pattern: sampler::Cmj,
+    samples: u32,
+    width: u32,
+    height: u32,
+    seed: u32,
+}
+
+impl Integrator {
+    /// The integrator of frames with `settings`' size, samples and seed.
+    pub(super) fn new(settings: &RenderSettings) -> Integrator {
+        Integrator {
+            pattern: sampler::Cmj::new(settings.samples),
+            samples: settings.samples,
+            width: settings.width,
+            height: settings.height,
+            seed: settings.seed,
+        }
+    }
+
+    /// Render frame number `frame` (which seeds its samples) seen by `cam`
+    /// (with the frame's screen `bins`), in parallel on the current rayon pool.
+    pub(super) fn render(
+        &self,
+        world: &World,
+        shading: &Shading,
+        frame: usize,
+        cam: &PinholeCamera,
+        bins: Option<&ScreenBins>,
+    ) -> (FrameImage, RayCounts) {
+        let (w, h) = (self.width, self.height);
+        let passes = shading.passes();
+        let mut image = FrameImage::empty(w, h, passes);
+        // Bands of TILE rows, and the tiles of a band, in parallel: tiles
+        // keep the work finely divided among the threads, and each band
+        // copies its tiles straight into the frame, so that the frame's
+        // pixels are not held twice.
+        let band = (w * TILE) as usize;
+        // Without passes, each band gets an empty slice of them.
+        let pass_bands: Vec<&mut [PassPixel]> = if passes {
+            image.passes.chunks_mut(band).collect()
+        } else {
+            (0..h.div_ceil(TILE)).map(|_| &mut [][..]).collect()
+        };
+        let view = FrameView { cam, bins };
+        let rays = image
+            .rgba
+            .par_chunks_mut(band)
+            .zip(image.depth.par_chunks_mut(band))
+            .zip(pass_bands)
+            .enumerate()
+            .map(|(b, ((rgba, depth), pass))| {
+                let y0 = b as u32 * TILE;
+                let tiles: Vec<Tile> = (0..w.div_ceil(TILE))
+                    .into_par_iter()
+                    .map_init(
+                        || TileState {
+                            batch: ShadingBatch::new(shading.light_count()),
+                            passes: PassSums::default(),
+                        },
+                        |state, tx| self.tile(world, shading, frame as u64, view, (tx * TILE, y0), state),
+                    )
+                    .collect();
+                let mut rays = RayCounts::default();
+                for (tx, (pixels, counts)) in tiles.into_iter().enumerate() {
+                    rays += counts;
+                    let x0 = tx as u32 * TILE;
+                    let tw = TILE.min(w - x0);
+                    for (i, (c, d, p)) in pixels.into_iter().enumerate() {
+                        let k = ((i as u32 / tw) * w + x0 + i as u32 % tw) as usize;
+                        rgba[k] = c;
+                        depth[k] = d;
+                        if let Some(slot) = pass.get_mut(k) {
+                            *slot = p;
+                        }
+                    }
+                }
+                rays
+            })
+            .reduce(RayCounts::default, |mut a, b| {
+                a += b;
+                a
+            });
+        (image, rays)
+    }
+
+    /// One tile's pixels, row-major within the tile.
+    fn tile(
+        &self,
+        world: &World,
+        shading: &Shading,
+        frame: u64,
+        view: FrameView,
+        corner: (u32, u32),
+        state: &mut TileState,
+    ) -> Tile {
+        #[cfg(target_arch = "x86_64")]
+        if crate::render::use_avx2() {
+            // SAFETY: use_avx2() checked that the CPU has AVX2.
+            return unsafe { self.tile_avx2(world, shading, frame, view, corner, state) };
+        }
+        self.tile_any(world, shading, frame, view, corner, state)
+    }
+
+    /// The same code compiled for AVX2: the sampling and shading loops are
+    /// lane-parallel. Results are bit-identical to the SSE2 build (no fused
+    /// multiply-add; every operation exactly rounded either way).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn tile_avx2(
+        &self,
+        world: &World,
+        shading: &Shading,
+        frame: u64,
+        view: FrameView,
+        corner: (u32, u32),
+        state: &mut TileState,
+    ) -> Tile {
+        self.tile_any(world, shading, frame, view, corner, state)
+    }
+
+    #[inline(always)]
+    fn tile_any(
+        &self,
+        world: &World,
+        shading: &Shading,
+        frame: u64,
+        view: FrameView,
+        (x0, y0): (u32, u32),
+        state: &mut TileState,
+    ) -> Tile {
+        let (w, h) = (self.width, self.height);
+        let n = self.samples as usize;
+        let mut rays = RayCounts::default();
+        let TileState { batch, passes: acc } = state;
+        batch.clear();
+        let mut traced = Vec::with_capacity((TILE * TILE) as usize);
+        // Per light, the packet's points on its disc (allocated once a tile).
+        let mut light_u = vec![[[0.0; 2]; LANES]; shading.light_count()];
+        for y in y0..(y0 + TILE).min(h) {
+            for x in x0..(x0 + TILE).min(w) {
+                traced.push(self.pixel(world, shading, frame, view, (x, y), &mut light_u, &mut rays, batch));
+            }
+        }
+        shading.finish(world, batch);
+        let passes = shading.passes();
+        let out = traced
+            .into_iter()
+            .map(|first| {
+                let Some(first) = first else {
+                    return ([0.0; 4], f32::INFINITY, PassPixel::default());
+                };
+                let (mut color, mut alpha, mut weighted_depth) = (Vec3A::ZERO, 0.0, 0.0);
+                acc.clear();
+                for j in first..first + n {
+                    let sample = shading.sample(batch, j);
+                    color += sample.color;
+                    alpha += sample.alpha;
+                    if sample.alpha > 0.0 {
+                        weighted_depth += sample.alpha * sample.depth;
+                    }
+                    if passes {
+                        acc.add(&sample, shading.facts(batch, j));
+                    }
+                }
+                let inv = 1.0 / n as f32;
+                let c = color * inv;
+                let depth = if alpha > 0.0 {
+                    weighted_depth / alpha
+                } else {
+                    f32::INFINITY
+                };
+                let pass = if passes {
+                    acc.finish(n, &world.mesh)
+                } else {
+                    PassPixel::default()
+                };
+                ([c.x, c.y, c.z, alpha * inv], depth, pass)
+            })
+            .collect();
+        (out, rays)
+    }
+
+    /// The seed of pixel `(x, y)`'s sample positions in frame `frame`.
+    #[inline(always)]
+    pub(super) fn position_seed(&self, frame: u64, (x, y): (u32, u32)) -> u32 {
+        let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
+        sampler::pattern_seed(frame ^ (u64::from(self.seed) << 32), pixel, 0)
+    }
+
+    /// The unit directions of `cam`'s rays through pixel `(x, y)`'s samples
+    /// `first..first + LANES` (positions seeded by `pos_seed`): the pixel
+    /// centre plus the tent-filtered pattern offset.
+    #[inline(always)]
+    pub(super) fn directions(
+        &self,
+        cam: &PinholeCamera,
+        (x, y): (u32, u32),
+        first: u32,
+        pos_seed: u32,
+    ) -> [Vec3A; LANES] {
+        let offsets = self.pattern.samples(first, pos_seed);
+        let (mut px, mut py) = ([0f32; LANES], [0f32; LANES]);
+        for k in 0..LANES {
+            let [ux, uy] = offsets[k];
+            px[k] = x as f32 + 0.5 + sampler::tent(ux);
+            py[k] = y as f32 + 0.5 + sampler::tent(uy);
+        }
+        cam.directions(&px, &py)
+    }
+
+    /// The samples per pixel.
+    pub(super) fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    /// Trace pixel `(x, y)`'s samples into `batch`: the index of its first
+    /// sample there, or `None` when it sees nothing at all.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn pixel(
+        &self,
+        world: &World,
+        shading: &Shading,
+        frame: u64,
+        view: FrameView,
+        (x, y): (u32, u32),
+        light_u: &mut [[[f32; 2]; LANES]],
+        rays: &mut RayCounts,
+        batch: &mut ShadingBatch,
+    ) -> Option<usize> {
+        let n = self.samples;
+        // Every sample of such a pixel misses the mesh and (when there is a
+        // ground, which only falling rays reach) the ground: nothing to
+        // sample or shade.
+        if view.bins.is_some_and(|b| b.sees_nothing(x, y)) && (!world.has_ground() || view.cam.pixel_rays_rise(x, y)) {
+            rays.primary += u64::from(n);
+            return None;
+        }
+        let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
+        let stream = frame ^ (u64::from(self.seed) << 32);
+        let seed = |dim: u64| sampler::pattern_seed(stream, pixel, dim);
+        let (pos_seed, sky_seed) = (seed(0), seed(1));
+        let pattern = &self.pattern;
+        let first_sample = batch.len();
+        // The pixel's samples go through the BVH together, LANES at a time.
+        for first in (0..n).step_by(LANES) {
+            let lanes = (n - first).min(LANES as u32) as usize;
+            let dirs = self.directions(view.cam, (x, y), first, pos_seed);
+            for (i, u) in light_u.iter_mut().enumerate() {
+                // A point light direction needs no random numbers.
+                if shading.light_is_soft(i) {
+                    *u = pattern.samples(first, seed(2 + i as u64));
+                }
+            }
+            let sky = if shading.ambient_occlusion() {
+                pattern.samples(first, sky_seed)
+            } else {
+                [[0.0; 2]; LANES]
+            };
+            let dims = PacketDims { sky, lights: light_u };
+            rays.primary += lanes as u64;
+            let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
+            shading.shade_packet(world, &surfaces, lanes, &dims, rays, batch);
+        }
+        Some(first_sample)
+    }
+}
