@@ -9,6 +9,7 @@ use std::process::ExitCode;
 /// Render camera fly-by frames of a 3D object along exact rotation-minimizing camera paths.
 ///
 /// Exit codes: 0 success, 1 a check failed (check-roll, verify), 2 bad input or any other error,
+/// 3 check-roll of images inconclusive (an interval straddles a threshold, none is exceeded),
 /// 130 or 143 a render stopped by SIGINT (Ctrl-C) or SIGTERM after finishing the frames in flight.
 #[derive(Parser)]
 #[command(name = "flyby", version, about, long_about)]

@@ -8,7 +8,7 @@
 //! Any panic fails the test, with the input saved to replay.
 //!
 //! Bounded by time: `FLYBY_FUZZ_SECONDS` per target (default 10, which CI
-//! uses). A long run, as the README gives it:
+//! uses). A long run, as CONTRIBUTING.md gives it:
 //! `FLYBY_FUZZ_SECONDS=900 cargo test --release --test fuzz -- --nocapture`.
 //! `FLYBY_FUZZ_SEED` changes the inputs (default: a fixed seed per target);
 //! `FLYBY_FUZZ_REPLAY=target/tmp/fuzz-failures/NAME-K.bin` replays a saved one.

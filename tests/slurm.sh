@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The README's Slurm recipe on a real one-node Slurm cluster.
+# The Slurm recipe of docs/farm.md on a real one-node Slurm cluster.
 #
 # As root on Debian it installs slurm-wlm and munge if needed, starts munged,
 # slurmctld and slurmd directly (no systemd) with their own socket, ports and
-# state in a temporary folder, submits the recipe exactly as the README
+# state in a temporary folder, submits the recipe exactly as docs/farm.md
 # writes it, and checks: frames byte-identical to a single render and
 # `verify` exit 0; a cancelled run keeps only complete frames, writes
 # manifests and is recorded by Slurm with exit 143; resubmitting the shards
@@ -90,10 +90,10 @@ done
 [ "$(sinfo -h -o %t)" = idle ] || fail "the Slurm node did not come up: $(tail -5 "$T/slurmctld.log")"
 echo "tests/slurm.sh: one-node Slurm cluster up ($(slurmctld -V))"
 
-# --- the recipe, copied from the README ------------------------------------
+# --- the recipe, copied from docs/farm.md ------------------------------------
 awk '/<!-- slurm-recipe/ {on = 1; next} on && /^```sh/ {inside = 1; next} inside && /^```/ {exit} inside' \
-  "$REPO/README.md" >"$T/recipe.sh"
-grep -q '^exec flyby render' "$T/recipe.sh" || fail "no Slurm recipe found in the README"
+  "$REPO/docs/farm.md" >"$T/recipe.sh"
+grep -q '^exec flyby render' "$T/recipe.sh" || fail "no Slurm recipe found in docs/farm.md"
 ln -s "$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")" "$T/bin/flyby"
 export PATH="$T/bin:$PATH"
 

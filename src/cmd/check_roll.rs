@@ -16,7 +16,7 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct CheckRollArgs {
-    /// A scene (.toml), a pose file (.csv or .json; layouts in the README) or
+    /// A scene (.toml), a pose file (.csv or .json; layouts in docs/interchange.md) or
     /// a folder of rendered PNG or EXR frames (read in natural file-name order).
     input: PathBuf,
     /// Largest spin about the view axis allowed between consecutive frames,

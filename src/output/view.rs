@@ -17,7 +17,7 @@
 //!   guard rail, clipped.
 //!
 //! Checked against Blender 5.0's own pipeline (OpenColorIO 2.6 with its
-//! config): within 0.12/255 on 2000 colours; see the README.
+//! config): within 0.12/255 on 2000 colours.
 
 use glam::{DMat3, DVec3};
 use std::sync::OnceLock;

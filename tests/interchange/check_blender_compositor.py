@@ -1,8 +1,8 @@
 """Check flyby's EXR and PNG frames against Blender (PyPI `bpy`, 4.2+ / 5.x).
 
-Run with Blender's Python, after rendering the frame three ways (see README):
+Run with Blender's Python, after rendering the frame three ways (see docs/interchange.md):
 
-    python tests/blender/compositor_check.py FRAME.exr STANDARD.png AGX.png R,G,B
+    python tests/interchange/check_blender_compositor.py FRAME.exr STANDARD.png AGX.png R,G,B
 
 It loads the EXR into the compositor's Image node and checks that:
 1. the node exposes every pass flyby writes (Combined and Alpha, depth,

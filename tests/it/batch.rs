@@ -94,7 +94,7 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
         assert!(o.status.success(), "{}", stderr(&o));
     }
     same_frames(&full, &env_dir);
-    // The README's Kubernetes Indexed Job command, as the Job runs it.
+    // docs/farm.md's Kubernetes Indexed Job command, as the Job runs it.
     let k8s = dir.path().join("k8s");
     for i in 0..3 {
         let o = Command::new(env!("CARGO_BIN_EXE_flyby"))
@@ -107,7 +107,7 @@ fn shards_together_are_the_full_run_and_verify_merges_them() {
         assert!(o.status.success(), "{}", stderr(&o));
     }
     same_frames(&full, &k8s);
-    // The README's GitHub Actions verify step names the scene.
+    // docs/farm.md's GitHub Actions verify step names the scene.
     let o = flyby(&["verify", k8s.to_str().unwrap(), "--scene", scene.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
     let o = flyby(&["render", scene.to_str().unwrap(), "--shard-from-env"]);
@@ -211,7 +211,7 @@ fn signal_stops_after_the_frames_in_flight(signal: &str, code: i32) {
     let dir = tempfile::tempdir().unwrap();
     let text = tiny_scene(&bunny(), 12, "", "").replace(
         "width = 64\nheight = 36\nsamples = 4",
-        "width = 320\nheight = 180\nsamples = 16",
+        "width = 192\nheight = 108\nsamples = 16",
     );
     let scene = write(dir.path(), "s.toml", &text);
     let out_dir = dir.path().join("out");

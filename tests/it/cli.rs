@@ -4,10 +4,14 @@
 use crate::common;
 // Parts of this test binary kept in their own files (one binary links
 // faster than three).
+#[path = "cli/commands.rs"]
+mod commands;
 #[path = "cli/exr_output.rs"]
 mod exr_output;
 #[path = "cli/overrides.rs"]
 mod overrides;
+#[path = "cli/plots.rs"]
+mod plots;
 #[path = "cli/png_output.rs"]
 mod png_output;
 #[path = "cli/turntable.rs"]
@@ -15,7 +19,7 @@ mod turntable;
 
 use common::*;
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 #[test]
 fn render_writes_every_frame_atomically_with_a_manifest() {
@@ -364,15 +368,6 @@ fn surprising_paths_are_warned_about_with_frames_and_figures() {
 }
 
 #[test]
-fn help_explains_every_subcommand() {
-    let o = flyby(&["--help"]);
-    let text = String::from_utf8(o.stdout).unwrap();
-    for sub in ["render", "path", "bench"] {
-        assert!(text.contains(&format!("  {sub} ")), "{text}");
-    }
-}
-
-#[test]
 fn mtl_diffuse_colours_are_used_and_can_be_overridden() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
@@ -410,33 +405,6 @@ fn mtl_diffuse_colours_are_used_and_can_be_overridden() {
         left[1] > 2 * left[0] && right[1] > 2 * right[2],
         "override: left {left:?}, right {right:?}"
     );
-}
-
-/// Sizes and counts that measure nothing are refused before any work
-/// (the median of no frames used to panic; a 0-pixel frame "rendered" at
-/// tens of thousands of frames per second).
-#[test]
-fn bench_refuses_empty_workloads() {
-    for (flag, value, range) in [
-        ("--frames", "0", "1..=1000"),
-        ("--width", "0", "1..=32768"),
-        ("--height", "0", "1..=32768"),
-        ("--samples", "0", "1..=65536"),
-        ("--width", "4294967296", "1..=32768"),
-        ("--threads", "2,0", "1..=1024"),
-    ] {
-        let mesh = bunny();
-        let o = flyby(&["bench", "--mesh", mesh.to_str().unwrap(), flag, value]);
-        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
-        let upper = flag.trim_start_matches('-').to_uppercase();
-        let bad = value.rsplit(',').next().unwrap();
-        let first = stderr(&o).lines().next().unwrap_or_default().to_string();
-        assert_eq!(
-            first,
-            format!("error: invalid value '{bad}' for '{flag} <{upper}>': {bad} is not in {range}"),
-            "{flag} {value}"
-        );
-    }
 }
 
 /// Outputs into what is not a regular file: a device is written, never
@@ -478,35 +446,6 @@ fn outputs_never_replace_links_devices_or_fifos() {
     assert_eq!(stderr(&o), "");
 }
 
-/// A closed pipe ends flyby quietly, by SIGPIPE, as it does `cat` or `seq`.
-#[cfg(unix)]
-#[test]
-fn a_closed_pipe_ends_quietly() {
-    use std::os::unix::process::ExitStatusExt;
-    let dir = tempfile::tempdir().unwrap();
-    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2000, "", ""));
-    for args in [&["path", "--csv", "-"][..], &["check-roll"]] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_flyby"))
-            .args(&args[..1])
-            .arg(&scene)
-            .args(&args[1..])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take()); // the reader goes away at once
-        let o = child.wait_with_output().unwrap();
-        assert_eq!(
-            o.status.signal(),
-            Some(libc::SIGPIPE),
-            "{args:?}: {:?} {}",
-            o.status,
-            stderr(&o)
-        );
-        assert_eq!(stderr(&o), "", "{args:?}");
-    }
-}
-
 /// Two hundred thousand copies of one triangle, and as many of zero area:
 /// both used to make the BVH build quadratic (minutes); they are dropped
 /// with a warning that counts them.
@@ -527,66 +466,4 @@ fn repeated_and_zero_area_triangles_are_dropped_with_a_count() {
             mesh.display()
         )
     );
-}
-
-/// The plots as a person sees them: axes labelled with their units, and,
-/// rasterised with `rsvg-convert` (Debian's librsvg2-bin) where it is
-/// installed, ink where the curves are.
-#[test]
-fn plots_are_readable_charts() {
-    let dir = tempfile::tempdir().unwrap();
-    let o = flyby(&[
-        "plot",
-        repo().join("scenes/dragon.toml").to_str().unwrap(),
-        "-o",
-        dir.path().to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let rsvg = Command::new("rsvg-convert")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !rsvg {
-        eprintln!("not rasterising the plots: rsvg-convert is not installed (apt install librsvg2-bin)");
-    }
-    for (file, labels) in [
-        (
-            "spin.svg",
-            &[
-                "dragon: spin about the view axis",
-                ">frame<",
-                "spin ω₁ (°/frame)",
-                "Euler–Rodrigues frame",
-                "camera frame",
-                ">60<",
-            ][..],
-        ),
-        ("tilt.svg", &["dragon: horizon tilt", ">frame<", "tilt (°)", ">8<"]),
-        (
-            "path.svg",
-            &["dragon: camera path and frames", "image right", "view direction"],
-        ),
-    ] {
-        let svg = dir.path().join(file);
-        let text = std::fs::read_to_string(&svg).unwrap();
-        for label in labels {
-            assert!(text.contains(label), "{file} lacks {label:?}");
-        }
-        if !rsvg {
-            continue;
-        }
-        let png = svg.with_extension("png");
-        let r = Command::new("rsvg-convert")
-            .arg(&svg)
-            .arg("-o")
-            .arg(&png)
-            .output()
-            .unwrap();
-        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        let img = image::open(&png).unwrap().to_rgb8();
-        assert_eq!(img.dimensions(), (720, 380));
-        let ink = img.pixels().filter(|p| p.0.iter().any(|&c| c < 200)).count();
-        let share = ink as f64 / (720.0 * 380.0);
-        assert!((0.005..0.2).contains(&share), "{file}: {share:.4} of the pixels inked");
-    }
 }

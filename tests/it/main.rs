@@ -19,5 +19,6 @@ mod image_roll;
 mod interchange;
 mod path_cases;
 mod path_properties;
+mod readme;
 mod scene_file;
 mod thesis_examples;

@@ -1,4 +1,5 @@
-//! MATH §9: the inputs that need care, and each path error message.
+//! The inputs that need care (keyframes nearly opposite, or on one line
+//! through the object), and each path error message.
 
 use flyby::math::{Quat, solve_a_i_abar};
 use flyby::path::*;
@@ -40,7 +41,7 @@ fn keyframe_at_the_object_is_rejected() {
 
 #[test]
 fn path_through_the_object_is_rejected_with_where_and_how_close() {
-    // φ₁ − φ₀ ≈ π sends the thesis' path almost through the origin (MATH §9).
+    // φ₁ − φ₀ ≈ π sends the thesis' path almost through the origin.
     let (p0, p1) = (DVec3::new(1.0, 2.0, 10.0), DVec3::new(10.0, 5.0, 0.0));
     let worst = (0..3600)
         .map(|i| i as f64 * std::f64::consts::TAU / 3600.0)
@@ -101,7 +102,7 @@ fn antipode_of_i_has_a_defined_solution_everywhere() {
 
 #[test]
 fn radial_path_has_a_constant_frame() {
-    // b = 0: P₁ = cP₀ with c > 0 and φ₂ − φ₀ = π/2 (MATH §9).
+    // b = 0: P₁ = cP₀ with c > 0 and φ₂ − φ₀ = π/2.
     let p0 = DVec3::new(1.0, 2.0, 3.0);
     let s = Segment::new(p0, 2.0 * p0, [0.3, 1.0, 0.3 + FRAC_PI_2]).unwrap();
     assert_eq!(s.a.coeffs()[1], Quat::ZERO);

@@ -8,7 +8,7 @@ use proptest::prelude::*;
 /// f64 round-off after a few dozen operations on unit-sized numbers.
 const FRAME_TOL: f64 = 1e-12;
 /// RMDF spin relative to the view direction's angular speed: zero up to
-/// rounding (MATH §5 reports ~1e-14).
+/// rounding (about 1e-14 here; the bound leaves room for harder inputs).
 const REL_SPIN_TOL: f64 = 1e-10;
 
 fn position() -> impl Strategy<Value = DVec3> {

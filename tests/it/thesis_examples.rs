@@ -1,4 +1,4 @@
-//! MATH §8: the thesis' Examples 1 and 2, reproduced to the printed digits.
+//! The thesis' Examples 1 and 2, reproduced to the printed digits.
 
 use flyby::math::{Quat, erf_spin_rational};
 use flyby::path::Segment;

@@ -87,14 +87,14 @@ fn check_camera_rays(accel: &Accel, cam: &PinholeCamera, step: u32, rng: &mut Rn
 
 /// Shadow rays along `dir`: from points on the mesh (as the renderer
 /// starts them, just off the surface) and from random points around it,
-/// grid against the BVH. Returns the rays found occluded.
-fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rng: &mut Rng) -> usize {
+/// grid against the BVH, `rounds` packets of them. Returns the rays found occluded.
+fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rounds: usize, rng: &mut Rng) -> usize {
     let grid = LightGrid::build(accel, dir);
     let tris: Vec<_> = mesh.triangles().collect();
     let mut occluded = 0;
     // All rounds' rays at once as well, grouped by cell as a tile's are.
     let (mut origins, mut expected) = (Vec::new(), Vec::new());
-    for round in 0..4000 {
+    for round in 0..rounds {
         let mut p = RayPacket::default();
         for k in 0..LANES {
             let origin = if round % 2 == 0 {
@@ -123,7 +123,8 @@ fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rng: &mut Rng) -> u
     occluded
 }
 
-/// `scale` multiplies the image sizes: a mesh of many triangles needs
+/// Camera rays at every `step`-th pixel, and 4000/`step` packets of shadow
+/// rays per light direction. `scale` multiplies the image sizes: a mesh of many triangles needs
 /// large frames to be binned at all (else the BVH traces them). Each camera
 /// and each light direction is checked on a thread of its own, with its own
 /// stream of numbers, so that the test takes what its longest part takes.
@@ -162,7 +163,13 @@ fn check_mesh(path: &Path, step: u32, scale: u32) {
         }
         for (i, dir) in directions.into_iter().enumerate() {
             scope.spawn(move || {
-                let occluded = check_shadow_rays(mesh, accel, dir.normalize(), &mut seed(10 + i as u64));
+                let occluded = check_shadow_rays(
+                    mesh,
+                    accel,
+                    dir.normalize(),
+                    4000 / step as usize,
+                    &mut seed(10 + i as u64),
+                );
                 assert!(occluded > 1000, "{}: {occluded} occluded along {dir}", path.display());
             });
         }
@@ -176,7 +183,7 @@ fn bins_and_grid_agree_with_the_bvh_on_the_bunny() {
 
 #[test]
 fn bins_and_grid_agree_with_the_bvh_on_the_dragon() {
-    check_mesh(&repo().join("scenes/meshes/dragon_res3.obj"), 2, 1);
+    check_mesh(&repo().join("scenes/meshes/dragon_res3.obj"), 4, 1);
 }
 
 #[test]

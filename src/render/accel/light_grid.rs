@@ -22,10 +22,9 @@ use rayon::prelude::*;
 /// mesh's extent: far above f32 rounding of the projections (1e-7
 /// relative), far below a triangle's size.
 const MARGIN_REL: f32 = 1e-4;
-/// Cells per triangle. Few and large, so that the 16 shadow rays of a
-/// pixel mostly share one cell and are tested together (with 2 per
-/// triangle they spread over 5 cells on the 871k dragon); 0.03–3 measured
-/// alike within this machine's noise, 0.3 best on the 871k dragon.
+/// Cells per triangle. Few and large, so that the shadow rays of a pixel
+/// mostly share one cell and are tested together; a wide range of values
+/// renders alike.
 const CELLS_PER_TRIANGLE: f32 = 0.3;
 /// The most cells along one side of the grid.
 const MAX_SIDE: usize = 4096;

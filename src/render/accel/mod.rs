@@ -58,12 +58,10 @@ impl Accel {
     /// Build the BVH with obvhs' very fast preset (PLOC at its smallest
     /// search distance, light reinsertion, leaves of up to 8 triangles).
     /// Camera rays and the shadow rays of lights without extent rarely
-    /// reach the BVH (screen bins and light grids answer them), so its
-    /// quality shows only in soft shadows and sky light: there the medium
-    /// preset rendered no faster, in interleaved runs, while building twice
-    /// as long. obvhs' PLOC and reinsertion build the tree; `collapse`
-    /// does the preset's leaf collapse (the preset has no second
-    /// reinsertion).
+    /// reach the BVH (screen bins and light grids answer them), so a
+    /// slower, better tree would pay only on soft shadows and sky rays.
+    /// obvhs' PLOC and reinsertion build the tree; `collapse` does the
+    /// preset's leaf collapse (the preset has no second reinsertion).
     /// The triangles come as an iterator, so that no copy of them but the
     /// builder's own is made (42 MB on the 871k dragon, at the peak).
     pub fn build(triangles: impl IntoIterator<Item = [Vec3A; 3]>) -> (Accel, Duration) {

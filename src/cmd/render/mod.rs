@@ -1,11 +1,20 @@
 //! `flyby render SCENE`: render every frame (or a range) to image files.
+//! This file runs the render: the plan, the frame loop, the writer thread
+//! and stopping on a signal; `frames` parses the selection and the thread
+//! count, `report` the progress and the run's last line.
+
+mod frames;
+mod report;
+
+use frames::{MAX_THREADS, parse_frames, threads_from_env};
+use report::{Progress, Tally, json_line, report, start_line, total_rays};
 
 use super::batch::{
     FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env,
 };
 use super::manifest::{FrameRecord, Manifest, MeshRecord};
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
-use anyhow::{Context, bail};
+use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
 use flyby::output::{
     FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
@@ -15,14 +24,12 @@ use flyby::poses::{FramePose, FrameSample, frame_samples_of};
 use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::{Override, Scene};
-use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, mpsc};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -51,7 +58,7 @@ pub struct RenderArgs {
         allow_hyphen_values = true
     )]
     shard: Option<String>,
-    /// Take the shard index from a job array's environment (FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX; see the README).
+    /// Take the shard index from a job array's environment (FLYBY_SHARD_INDEX, SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX; see docs/farm.md).
     #[arg(long)]
     shard_from_env: bool,
     /// With --shard-from-env: the number of shards of the whole sequence (else FLYBY_SHARD_COUNT).
@@ -90,100 +97,6 @@ fn watch_stop_signals() -> anyhow::Result<Arc<AtomicUsize>> {
             .with_context(|| format!("installing the {name} handler"))?;
     }
     Ok(stop)
-}
-
-/// Parse a frame selection against a scene of `frames` frames: items
-/// separated by commas, each `N`, `A..B` (B excluded) or `A..=B`, a range
-/// optionally with a step (`0..100:5`). The frames in increasing order,
-/// each once.
-pub fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Vec<usize>> {
-    let outside = || match frames {
-        1 => anyhow::anyhow!("--frames {text}: the scene has 1 frame, numbered 0"),
-        _ => anyhow::anyhow!(
-            "--frames {text}: the scene has {frames} frames, numbered 0 to {} (0..{frames} names them all)",
-            frames - 1
-        ),
-    };
-    let mut all = Vec::new();
-    for item in text.split(',').map(str::trim) {
-        let num = |s: &str| -> anyhow::Result<usize> {
-            s.trim().parse().map_err(|_| match s.split_once('-') {
-                Some((a, b)) if a.trim().parse::<usize>().is_ok() && b.trim().parse::<usize>().is_ok() => anyhow::anyhow!(
-                    "--frames {text}: {s:?} is not a frame number; a range is written {}..{} (end excluded) or {}..={} (end included)",
-                    a.trim(),
-                    b.trim(),
-                    a.trim(),
-                    b.trim()
-                ),
-                _ => anyhow::anyhow!(
-                    "--frames {text}: {s:?} is not a frame number (frames are given like 7, 0..10, 0..=9 or 0..100:5)"
-                ),
-            })
-        };
-        let (span, step) = match item.split_once(':') {
-            Some((span, step)) => {
-                let step: usize = step
-                    .trim()
-                    .parse()
-                    .ok()
-                    .filter(|&s| s > 0)
-                    .with_context(|| format!("--frames {text}: the step {step:?} is not a whole number ≥ 1"))?;
-                if !span.contains("..") {
-                    bail!("--frames {text}: a step belongs to a range, like 0..100:{step}");
-                }
-                (span, step)
-            }
-            None => (item, 1),
-        };
-        // Inclusive ends are checked before the + 1, which could overflow.
-        let range = if let Some((a, b)) = span.split_once("..=") {
-            let (a, b) = (num(a)?, num(b)?);
-            if b >= frames && b >= a {
-                return Err(outside());
-            }
-            a..b + 1
-        } else if let Some((a, b)) = span.split_once("..") {
-            num(a)?..num(b)?
-        } else {
-            let n = num(span)?;
-            if n >= frames {
-                return Err(outside());
-            }
-            n..n + 1
-        };
-        if range.is_empty() {
-            match text.contains(',') {
-                true => bail!("--frames {text}: the range {span} is empty"),
-                false => bail!("--frames {text}: the range is empty"),
-            }
-        }
-        if range.end > frames {
-            return Err(outside());
-        }
-        all.extend(range.step_by(step));
-    }
-    all.sort_unstable();
-    all.dedup();
-    Ok(all)
-}
-
-/// The most worker threads `--threads` or `RAYON_NUM_THREADS` may ask for.
-const MAX_THREADS: u32 = 1024;
-
-/// The thread count without `--threads`: `RAYON_NUM_THREADS` when set, as
-/// rayon reads it (0 or empty: all cores), else all cores. A value that is
-/// not a count is an error, where rayon would ignore it.
-fn threads_from_env(value: Option<&str>) -> anyhow::Result<usize> {
-    let max = MAX_THREADS as usize;
-    let all = || std::thread::available_parallelism().map_or(1, |n| n.get());
-    match value.map(str::trim) {
-        None | Some("") => Ok(all()),
-        Some(v) => match v.parse::<usize>() {
-            Ok(0) => Ok(all()),
-            Ok(n) if n <= max => Ok(n),
-            _ => bail!("RAYON_NUM_THREADS={v}: expected a number of threads from 1 to {max} (0 or empty: all cores)"),
-        },
-    }
 }
 
 /// What a run is to do, decided from the command line and the scene
@@ -449,65 +362,6 @@ fn stopped(signal: i32, done: usize, todo: usize) -> ExitCode {
     ExitCode::from(u8::try_from(128 + signal).unwrap_or(1))
 }
 
-/// Write the run's manifest beside its frames (one per shard).
-/// What a run did, for its report.
-struct Tally {
-    rendered: usize,
-    kept: usize,
-    interrupted: bool,
-    wall: Duration,
-    rays: RayCounts,
-    build: Duration,
-    threads: usize,
-}
-
-/// The run's last line (or JSON summary event) on the terminal.
-fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &std::path::Path) {
-    let r = &scene.render;
-    let samples = t.rendered as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
-    let secs = t.wall.as_secs_f64();
-    let threads = t.threads;
-    if args.json {
-        json_line(&serde_json::json!({
-            "event": "summary",
-            "rendered": t.rendered,
-            "kept": t.kept,
-            "interrupted": t.interrupted,
-            "wall_s": secs,
-            "frames_per_s": t.rendered as f64 / secs,
-            "m_camera_samples_per_s": samples / secs / 1e6,
-            "mrays_per_s": total_rays(&t.rays) / secs / 1e6,
-            "bvh_build_ms": t.build.as_secs_f64() * 1e3,
-            "output": directory.display().to_string(),
-        }));
-    } else if !args.quiet && t.rendered == 0 && !t.interrupted {
-        eprintln!(
-            "nothing to render: {} frame{} up to date -> {}",
-            t.kept,
-            if t.kept == 1 { "" } else { "s" },
-            directory.display()
-        );
-    } else if !args.quiet {
-        eprintln!(
-            "rendered {} frame{}{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
-            t.rendered,
-            if t.rendered == 1 { "" } else { "s" },
-            match t.kept {
-                0 => String::new(),
-                kept => format!(" ({kept} up to date, kept)"),
-            },
-            r.width,
-            r.height,
-            r.samples,
-            t.rendered as f64 / secs,
-            samples / secs / 1e6,
-            total_rays(&t.rays) / secs / 1e6,
-            t.build.as_secs_f64() * 1e3,
-            directory.display()
-        );
-    }
-}
-
 /// The shard the flags ask for: `--shard I/N`, `--shard-from-env`, or the whole sequence.
 fn shard_of(args: &RenderArgs) -> anyhow::Result<Shard> {
     Ok(match (&args.shard, args.shard_from_env) {
@@ -536,176 +390,5 @@ fn frame_facts(renderer: &Renderer, scene: &Scene, frame: usize, pose: CameraPos
         world_to_camera: camera.world_to_camera(),
         world_to_ndc: camera.world_to_ndc(),
         fov_deg: [intrinsics.fov_x_deg, intrinsics.fov_y_deg],
-    }
-}
-
-/// One JSON object on its own line of standard output, flushed.
-fn json_line(v: &serde_json::Value) {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(out, "{v}");
-    let _ = out.flush();
-}
-
-fn total_rays(r: &RayCounts) -> f64 {
-    (r.primary + r.shadow + r.sky) as f64
-}
-
-/// What the run is about to do: the mesh's size and the camera's distances,
-/// which a fitted orbit or a guessed keyframe makes worth seeing first.
-fn start_line(scene: &Scene, mesh: &Mesh, samples: &[FrameSample], out: &std::path::Path) -> String {
-    let (lo, hi) = mesh.bounds();
-    let size = hi - lo;
-    let (near, far) = samples.iter().fold((f64::INFINITY, 0.0f64), |(n, f), s| {
-        let d = s.pose.position.length();
-        (n.min(d), f.max(d))
-    });
-    let r = &scene.render;
-    format!(
-        "render {}: {} triangles, {:.3} × {:.3} × {:.3} (bounding radius {:.3}); camera {:.3}–{:.3} from the object; {} frame{} at {}×{}, {} samples/pixel -> {}",
-        scene.file.display(),
-        mesh.indices.len(),
-        size.x,
-        size.y,
-        size.z,
-        mesh.bounding_radius(),
-        near,
-        far,
-        samples.len(),
-        if samples.len() == 1 { "" } else { "s" },
-        r.width,
-        r.height,
-        r.samples,
-        out.display()
-    )
-}
-
-/// A progress bar on a terminal; plain lines at most once a second otherwise.
-struct Progress {
-    bar: Option<ProgressBar>,
-    total: u64,
-    done: std::cell::Cell<u64>,
-    last_line: std::cell::Cell<Option<Instant>>,
-    quiet: bool,
-}
-
-impl Progress {
-    fn new(total: u64, quiet: bool) -> Progress {
-        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-            let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-            b.set_style(
-                // The text is the message, cut to the terminal's width as it
-                // is drawn, so the bar never wraps onto a second line.
-                ProgressStyle::with_template("{bar:16} {wide_msg}").expect("valid template"),
-            );
-            b
-        });
-        Progress {
-            bar,
-            total,
-            done: 0.into(),
-            last_line: None.into(),
-            quiet,
-        }
-    }
-
-    fn frame_done(&self, elapsed: Duration, rays: &RayCounts) {
-        let done = self.done.get() + 1;
-        self.done.set(done);
-        let rate = total_rays(rays) / elapsed.as_secs_f64().max(1e-9) / 1e6;
-        let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;
-        if let Some(bar) = &self.bar {
-            bar.set_message(format!(
-                "{done}/{} frames, {} elapsed, ETA {}, {rate:.1} Mrays/s",
-                self.total,
-                FormattedDuration(elapsed),
-                FormattedDuration(Duration::from_secs_f64(eta))
-            ));
-            bar.set_position(done);
-            return;
-        }
-        if self.quiet {
-            return;
-        }
-        let now = Instant::now();
-        let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
-        if due || done == self.total {
-            self.last_line.set(Some(now));
-            eprintln!(
-                "frame {done}/{} done, {:.1} s elapsed, ETA {eta:.1} s, {rate:.1} Mrays/s",
-                self.total,
-                elapsed.as_secs_f64()
-            );
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish_and_clear();
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn frame_ranges() {
-        let v = |a: std::ops::Range<usize>| a.collect::<Vec<_>>();
-        assert_eq!(parse_frames("3", 10).unwrap(), [3]);
-        assert_eq!(parse_frames("2..5", 10).unwrap(), v(2..5));
-        assert_eq!(parse_frames("2..=5", 10).unwrap(), v(2..6));
-        assert_eq!(parse_frames("0..10", 10).unwrap(), v(0..10));
-        assert_eq!(
-            parse_frames("5..11", 10).unwrap_err().to_string(),
-            "--frames 5..11: the scene has 10 frames, numbered 0 to 9 (0..10 names them all)"
-        );
-        assert_eq!(
-            parse_frames("5..5", 10).unwrap_err().to_string(),
-            "--frames 5..5: the range is empty"
-        );
-        assert_eq!(
-            parse_frames("a..5", 10).unwrap_err().to_string(),
-            "--frames a..5: \"a\" is not a frame number (frames are given like 7, 0..10, 0..=9 or 0..100:5)"
-        );
-    }
-
-    #[test]
-    fn threads_from_the_environment() {
-        let all = std::thread::available_parallelism().map_or(1, |n| n.get());
-        assert_eq!(threads_from_env(None).unwrap(), all);
-        assert_eq!(threads_from_env(Some("0")).unwrap(), all);
-        assert_eq!(threads_from_env(Some("")).unwrap(), all);
-        assert_eq!(threads_from_env(Some("3")).unwrap(), 3);
-        assert_eq!(
-            threads_from_env(Some("two")).unwrap_err().to_string(),
-            "RAYON_NUM_THREADS=two: expected a number of threads from 1 to 1024 (0 or empty: all cores)"
-        );
-    }
-
-    #[test]
-    fn frame_lists_and_steps() {
-        assert_eq!(parse_frames("0,5,9", 10).unwrap(), [0, 5, 9]);
-        assert_eq!(parse_frames("9, 0 ,5,5", 10).unwrap(), [0, 5, 9]);
-        assert_eq!(parse_frames("0..100:25", 100).unwrap(), [0, 25, 50, 75]);
-        assert_eq!(parse_frames("0..=100:25", 101).unwrap(), [0, 25, 50, 75, 100]);
-        assert_eq!(parse_frames("1..7:3,2", 10).unwrap(), [1, 2, 4]);
-        for (text, message) in [
-            ("0..10:0", "--frames 0..10:0: the step \"0\" is not a whole number ≥ 1"),
-            ("0..10:x", "--frames 0..10:x: the step \"x\" is not a whole number ≥ 1"),
-            ("4:2", "--frames 4:2: a step belongs to a range, like 0..100:2"),
-            (
-                "1,,2",
-                "--frames 1,,2: \"\" is not a frame number (frames are given like 7, 0..10, 0..=9 or 0..100:5)",
-            ),
-            (
-                "1,12",
-                "--frames 1,12: the scene has 10 frames, numbered 0 to 9 (0..10 names them all)",
-            ),
-            ("1,4..2", "--frames 1,4..2: the range 4..2 is empty"),
-        ] {
-            assert_eq!(parse_frames(text, 10).unwrap_err().to_string(), message);
-        }
     }
 }

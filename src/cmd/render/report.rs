@@ -1,0 +1,177 @@
+//! What a render says while it runs and when it ends: a progress bar on a
+//! terminal (plain lines otherwise), JSON events with `--json`, the start
+//! line and the summary.
+
+use super::RenderArgs;
+use flyby::mesh::Mesh;
+use flyby::poses::FrameSample;
+use flyby::render::RayCounts;
+use flyby::scene::Scene;
+use indicatif::{FormattedDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+/// What a run did, for its report.
+pub(super) struct Tally {
+    pub(super) rendered: usize,
+    pub(super) kept: usize,
+    pub(super) interrupted: bool,
+    pub(super) wall: Duration,
+    pub(super) rays: RayCounts,
+    pub(super) build: Duration,
+    pub(super) threads: usize,
+}
+
+/// The run's last line (or JSON summary event) on the terminal.
+pub(super) fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &std::path::Path) {
+    let r = &scene.render;
+    let samples = t.rendered as f64 * f64::from(r.width) * f64::from(r.height) * f64::from(r.samples);
+    let secs = t.wall.as_secs_f64();
+    let threads = t.threads;
+    if args.json {
+        json_line(&serde_json::json!({
+            "event": "summary",
+            "rendered": t.rendered,
+            "kept": t.kept,
+            "interrupted": t.interrupted,
+            "wall_s": secs,
+            "frames_per_s": t.rendered as f64 / secs,
+            "m_camera_samples_per_s": samples / secs / 1e6,
+            "mrays_per_s": total_rays(&t.rays) / secs / 1e6,
+            "bvh_build_ms": t.build.as_secs_f64() * 1e3,
+            "output": directory.display().to_string(),
+        }));
+    } else if !args.quiet && t.rendered == 0 && !t.interrupted {
+        eprintln!(
+            "nothing to render: {} frame{} up to date -> {}",
+            t.kept,
+            if t.kept == 1 { "" } else { "s" },
+            directory.display()
+        );
+    } else if !args.quiet {
+        eprintln!(
+            "rendered {} frame{}{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
+            t.rendered,
+            if t.rendered == 1 { "" } else { "s" },
+            match t.kept {
+                0 => String::new(),
+                kept => format!(" ({kept} up to date, kept)"),
+            },
+            r.width,
+            r.height,
+            r.samples,
+            t.rendered as f64 / secs,
+            samples / secs / 1e6,
+            total_rays(&t.rays) / secs / 1e6,
+            t.build.as_secs_f64() * 1e3,
+            directory.display()
+        );
+    }
+}
+
+/// One JSON object on its own line of standard output, flushed.
+pub(super) fn json_line(v: &serde_json::Value) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(out, "{v}");
+    let _ = out.flush();
+}
+
+pub(super) fn total_rays(r: &RayCounts) -> f64 {
+    (r.primary + r.shadow + r.sky) as f64
+}
+
+/// What the run is about to do: the mesh's size and the camera's distances,
+/// which a fitted orbit or a guessed keyframe makes worth seeing first.
+pub(super) fn start_line(scene: &Scene, mesh: &Mesh, samples: &[FrameSample], out: &std::path::Path) -> String {
+    let (lo, hi) = mesh.bounds();
+    let size = hi - lo;
+    let (near, far) = samples.iter().fold((f64::INFINITY, 0.0f64), |(n, f), s| {
+        let d = s.pose.position.length();
+        (n.min(d), f.max(d))
+    });
+    let r = &scene.render;
+    format!(
+        "render {}: {} triangles, {:.3} × {:.3} × {:.3} (bounding radius {:.3}); camera {:.3}–{:.3} from the object; {} frame{} at {}×{}, {} samples/pixel -> {}",
+        scene.file.display(),
+        mesh.indices.len(),
+        size.x,
+        size.y,
+        size.z,
+        mesh.bounding_radius(),
+        near,
+        far,
+        samples.len(),
+        if samples.len() == 1 { "" } else { "s" },
+        r.width,
+        r.height,
+        r.samples,
+        out.display()
+    )
+}
+
+/// A progress bar on a terminal; plain lines at most once a second otherwise.
+pub(super) struct Progress {
+    bar: Option<ProgressBar>,
+    total: u64,
+    done: std::cell::Cell<u64>,
+    last_line: std::cell::Cell<Option<Instant>>,
+    quiet: bool,
+}
+
+impl Progress {
+    pub(super) fn new(total: u64, quiet: bool) -> Progress {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+            b.set_style(
+                // The text is the message, cut to the terminal's width as it
+                // is drawn, so the bar never wraps onto a second line.
+                ProgressStyle::with_template("{bar:16} {wide_msg}").expect("valid template"),
+            );
+            b
+        });
+        Progress {
+            bar,
+            total,
+            done: 0.into(),
+            last_line: None.into(),
+            quiet,
+        }
+    }
+
+    pub(super) fn frame_done(&self, elapsed: Duration, rays: &RayCounts) {
+        let done = self.done.get() + 1;
+        self.done.set(done);
+        let rate = total_rays(rays) / elapsed.as_secs_f64().max(1e-9) / 1e6;
+        let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!(
+                "{done}/{} frames, {} elapsed, ETA {}, {rate:.1} Mrays/s",
+                self.total,
+                FormattedDuration(elapsed),
+                FormattedDuration(Duration::from_secs_f64(eta))
+            ));
+            bar.set_position(done);
+            return;
+        }
+        if self.quiet {
+            return;
+        }
+        let now = Instant::now();
+        let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
+        if due || done == self.total {
+            self.last_line.set(Some(now));
+            eprintln!(
+                "frame {done}/{} done, {:.1} s elapsed, ETA {eta:.1} s, {rate:.1} Mrays/s",
+                self.total,
+                elapsed.as_secs_f64()
+            );
+        }
+    }
+
+    pub(super) fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
