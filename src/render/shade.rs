@@ -390,3 +390,111 @@ impl Shading {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::Background;
+
+    const SKY: [f32; 3] = [0.2, 0.3, 0.4];
+
+    /// Shading under two lights: a white one from straight above and a red
+    /// one from the side.
+    fn shading() -> Shading {
+        let light = |direction: [f32; 3], irradiance: [f32; 3]| Light {
+            direction,
+            irradiance,
+            angular_radius: 0.0,
+        };
+        let mut s = Shading::new(&RenderSettings {
+            width: 1,
+            height: 1,
+            fov_y: 1.0,
+            samples: 1,
+            seed: 0,
+            background: Background::Transparent,
+            sky: SKY,
+            ambient_occlusion: true,
+            ground: true,
+            ground_color: [0.5; 3],
+            lights: vec![
+                light([0.0, 1.0, 0.0], [2.0; 3]),
+                light([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            ],
+        });
+        s.keep_passes(true);
+        s
+    }
+
+    /// A batch of one sample with `albedo`, the sky `sky` reaching it, and
+    /// per light the cosine of its shadow ray (0: blocked or facing away).
+    fn batch(albedo: Vec3A, sky: Vec3A, cosines: [f32; 2], extra: Extra) -> ShadingBatch {
+        let mut b = ShadingBatch::new(2);
+        b.samples.push(Some(Lit {
+            albedo,
+            sky,
+            weight: 0.5,
+            depth: 3.0,
+        }));
+        b.cosines.extend(cosines);
+        b.extras.push(extra);
+        b
+    }
+
+    #[test]
+    fn a_sample_is_lambert_under_the_lights_that_reach_it_and_its_sky() {
+        let s = shading();
+        let albedo = Vec3A::new(0.5, 0.6, 0.7);
+        let sky = Vec3A::from(SKY);
+        let b = batch(albedo, sky, [0.5, 0.0], Extra::default());
+        let got = s.sample(&b, 0);
+        // Only the white light (E = 2, cos 0.5) gets through; weight 0.5 premultiplies.
+        let want = albedo * (Vec3A::splat(2.0 * 0.5) / PI + sky) * 0.5;
+        assert!((got.color - want).abs().max_element() < 1e-7, "{} vs {want}", got.color);
+        assert_eq!((got.alpha, got.depth), (0.5, 3.0));
+        // A sample that sees nothing is empty and infinitely far.
+        let mut empty = ShadingBatch::new(2);
+        empty.samples.push(None);
+        let nothing = s.sample(&empty, 0);
+        assert_eq!(
+            (nothing.color, nothing.alpha, nothing.depth),
+            (Vec3A::ZERO, 0.0, f32::INFINITY)
+        );
+    }
+
+    #[test]
+    fn the_ground_reports_the_share_of_its_light_that_arrives() {
+        let s = shading();
+        let ground = Vec3A::splat(0.5);
+        // Both lights would reach it (open irradiance: white 2·1, red 1·0.5),
+        // the white one is blocked, and its sky is unoccluded.
+        let open = Vec3A::splat(2.0) + Vec3A::new(1.0, 0.0, 0.0) * 0.5;
+        let extra = Extra {
+            normal: Vec3A::Y,
+            triangle: u32::MAX,
+            open_irradiance: open,
+        };
+        let b = batch(ground, Vec3A::from(SKY), [0.0, 0.5], extra);
+        let facts = s.facts(&b, 0).unwrap();
+        assert_eq!(facts.triangle, None);
+        let lit = Vec3A::new(0.5, 0.0, 0.0) / PI + Vec3A::from(SKY);
+        let want = lit / (open / PI + Vec3A::from(SKY));
+        assert!(
+            (facts.lit_fraction - want).abs().max_element() < 1e-6,
+            "{}",
+            facts.lit_fraction
+        );
+        // On the mesh the fraction is 1 and the triangle is named.
+        let mesh = Extra { triangle: 7, ..extra };
+        let facts = s.facts(&batch(ground, Vec3A::ZERO, [0.0, 0.0], mesh), 0).unwrap();
+        assert_eq!((facts.triangle, facts.lit_fraction), (Some(7), Vec3A::ONE));
+    }
+
+    #[test]
+    fn sky_rays_that_reach_the_ground_see_it_lit_and_unshadowed() {
+        // The ground's albedo times the sky and the lights' irradiance on a
+        // level surface (the red light lies in the horizon: none of it).
+        let want = Vec3A::splat(0.5) * (Vec3A::from(SKY) + Vec3A::splat(2.0) / PI);
+        assert!((shading().ground_radiance - want).abs().max_element() < 1e-7);
+    }
+}

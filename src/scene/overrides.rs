@@ -54,7 +54,8 @@ pub(super) struct Edited {
 
 /// A comment that tags override `k`'s line while the lines are matched up.
 fn marker(k: usize) -> String {
-    format!("# flyby-override-{k}")
+    // Closed by `.`, so that no marker is a prefix of another (1 of 10).
+    format!("# flyby-override-{k}.")
 }
 
 /// Write `overrides` into `text`. `Ok(None)` when `text` is not TOML: the
@@ -213,6 +214,13 @@ mod tests {
         apply(Path::new("s.toml"), text, overrides)
             .map(|e| e.unwrap().text)
             .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_dozen_overrides_each_land_on_their_key() {
+        let overrides: Vec<Override> = (0..12).map(|k| o(&format!("render.k{k}={k}"))).collect();
+        let want: String = (0..12).map(|k| format!("k{k} = {k}\n")).collect();
+        assert_eq!(edit("[render]\n", &overrides).unwrap(), format!("[render]\n{want}"));
     }
 
     #[test]

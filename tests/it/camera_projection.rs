@@ -13,7 +13,7 @@ use std::path::Path;
 const PIXEL_TOL: f64 = 0.5;
 
 /// An icosphere OBJ (subdivided icosahedron) of `radius` around `centre`.
-fn icosphere(centre: DVec3, radius: f64, levels: usize) -> String {
+pub(crate) fn icosphere(centre: DVec3, radius: f64, levels: usize) -> String {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut v: Vec<DVec3> = [
         [-1.0, t, 0.0],

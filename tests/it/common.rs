@@ -90,3 +90,12 @@ pub fn files(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// Say, where the test log shows it, that part of a test did not run and
+/// why. Written to the process's stderr directly, so that the test
+/// harness's capture (which takes `eprintln!` of passing tests) lets it
+/// through.
+pub fn skipped(test: &str, why: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "SKIPPED in {test}: {why}");
+}

@@ -161,7 +161,10 @@ fn disk_full() {
         .status()
         .is_ok_and(|s| s.success());
     if !mounted {
-        eprintln!("disk_full: cannot mount a tmpfs here (not root?); file_size_limit covers the failing write");
+        skipped(
+            "faults::disk_full",
+            "cannot mount a tmpfs here (not root?); file_size_limit covers the failing write",
+        );
         return;
     }
     let out = small.join("out");

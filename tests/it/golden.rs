@@ -1,16 +1,25 @@
 //! Golden images: small renders of the bundled bunny compared with committed
-//! PNGs. `FLYBY_BLESS=1 cargo test --test golden` rewrites them; on a
-//! mismatch the actual image is saved under target/golden-out/.
+//! PNGs. `FLYBY_BLESS=1 cargo test golden` rewrites them; on a mismatch
+//! the actual image is saved under target/golden-out/.
 
 use crate::common;
 use common::*;
 
-/// Mean absolute difference allowed, in 8-bit levels: rounding and FMA
-/// differences between builds move a few pixels by a level or two.
+/// Largest difference allowed on a pixel, in 8-bit levels. On x86-64, where
+/// the goldens were made, none: every operation is exactly rounded (no
+/// fused multiply-add, SSE2 and AVX2 alike), so any build gives the same
+/// bits. Elsewhere the math library's `exp`, `sin` and `cos` may round
+/// differently, which moves a pixel by a level, or flips an edge sample
+/// from hit to miss: 1/samples of full scale (64 levels at 4 samples).
+#[cfg(target_arch = "x86_64")]
+const MAX_TOL: u8 = 0;
+#[cfg(not(target_arch = "x86_64"))]
+const MAX_TOL: u8 = 64;
+/// Mean difference allowed, in 8-bit levels (see `MAX_TOL`).
+#[cfg(target_arch = "x86_64")]
+const MEAN_TOL: f64 = 0.0;
+#[cfg(not(target_arch = "x86_64"))]
 const MEAN_TOL: f64 = 0.5;
-/// Largest single difference allowed: an edge pixel whose sample flips from
-/// hit to miss between builds changes by 1/samples of full scale.
-const MAX_TOL: u8 = 72;
 
 #[test]
 fn bunny_frames_match_the_golden_images() {

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{bunny, files, flyby, repo, stderr, tiny_scene, write};
+use common::{bunny, files, flyby, repo, skipped, stderr, tiny_scene, write};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -311,8 +311,11 @@ fn usd_export_holds_every_pose_exactly() {
         .output()
         .is_ok_and(|o| o.status.success());
     if !has_usd {
-        eprintln!(
-            "usd_export_holds_every_pose_exactly: no usd-core for {python} (pip install usd-core, or set FLYBY_USD_PYTHON); the check with Pixar's library is skipped"
+        skipped(
+            "interchange::usd_export_holds_every_pose_exactly",
+            &format!(
+                "the check with Pixar's library: no usd-core for {python} (pip install usd-core, or set FLYBY_USD_PYTHON)"
+            ),
         );
         return;
     }
@@ -342,8 +345,9 @@ fn the_khronos_validator_accepts_both_gltf_forms() {
         .output()
         .is_ok_and(|o| o.status.success());
     if !found {
-        eprintln!(
-            "the_khronos_validator_accepts_both_gltf_forms: node cannot find gltf-validator (npm install gltf-validator, or set NODE_PATH); skipped"
+        skipped(
+            "interchange::the_khronos_validator_accepts_both_gltf_forms",
+            "node cannot find gltf-validator (npm install gltf-validator, or set NODE_PATH)",
         );
         return;
     }

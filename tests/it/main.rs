@@ -19,6 +19,8 @@ mod image_roll;
 mod interchange;
 mod path_cases;
 mod path_properties;
+mod preview;
 mod readme;
 mod scene_file;
+mod shading;
 mod thesis_examples;

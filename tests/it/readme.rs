@@ -82,14 +82,25 @@ fn every_default_the_readme_states_is_the_codes() {
     let file = dir.path().join("s.toml");
     std::fs::write(&file, "[mesh]\npath = \"m.obj\"\n[camera.orbit]\n").unwrap();
     let plain = format!("{:?}", strip_text(Scene::load(&file).unwrap().0));
-    for (key, value) in &rows {
-        let o = Override::parse(&format!("{key}={value}"), "README").unwrap();
-        let (scene, _) = Scene::load_with(&file, &[o]).unwrap_or_else(|e| panic!("README: {key} = {value}: {e}"));
-        assert_eq!(
-            format!("{:?}", strip_text(scene)),
-            plain,
-            "the README says {key} defaults to {value}, but setting it changes the scene"
-        );
+    let with = |rows: &[(String, String)]| {
+        let overrides: Vec<Override> = rows
+            .iter()
+            .map(|(key, value)| Override::parse(&format!("{key}={value}"), "README").unwrap())
+            .collect();
+        let (scene, _) = Scene::load_with(&file, &overrides).unwrap_or_else(|e| panic!("README: {rows:?}: {e}"));
+        format!("{:?}", strip_text(scene))
+    };
+    // All at once; one by one only to name the culprit.
+    if with(&rows) != plain {
+        for row in &rows {
+            assert_eq!(
+                with(std::slice::from_ref(row)),
+                plain,
+                "the README says {} defaults to {}, but setting it changes the scene",
+                row.0,
+                row.1
+            );
+        }
     }
 }
 

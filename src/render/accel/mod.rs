@@ -18,9 +18,9 @@
 mod boxes;
 mod collapse;
 mod leaf;
-pub mod light_grid;
-pub mod packet;
-pub mod screen_bins;
+pub(crate) mod light_grid;
+pub(crate) mod packet;
+pub(crate) mod screen_bins;
 mod traverse;
 
 pub(crate) use leaf::keep_nearest;

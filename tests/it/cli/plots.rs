@@ -21,7 +21,10 @@ fn plots_are_readable_charts() {
         .output()
         .is_ok_and(|o| o.status.success());
     if !rsvg {
-        eprintln!("not rasterising the plots: rsvg-convert is not installed (apt install librsvg2-bin)");
+        skipped(
+            "cli::plots::plots_are_readable_charts",
+            "the rasterised check: rsvg-convert is not installed (apt install librsvg2-bin)",
+        );
     }
     for (file, labels) in [
         (

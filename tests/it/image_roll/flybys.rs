@@ -33,8 +33,8 @@ radius = 4.0
 elevation_deg = 30
 keyframes = 6
 [render]
-width = 384
-height = 384
+width = 320
+height = 320
 samples = 4
 ground = false
 [output]
