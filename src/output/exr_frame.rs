@@ -22,13 +22,14 @@
 //! its A, as in Nuke's own layer names).
 //!
 //! The header carries OpenEXR's standard attributes `worldToCamera`,
-//! `worldToNDC` ([`crate::render::camera::PinholeCamera::world_to_ndc`]),
+//! `worldToNDC` ([`world_to_ndc`]),
 //! `framesPerSecond`, `imageCounter` (the frame number) and
 //! `chromaticities` (Rec.709, D65), the field of view
 //! (`fieldOfViewHorizontal`, `fieldOfViewVertical`, in degrees), and the
 //! frame's fingerprint.
 
 use super::{FINGERPRINT_KEY, ReadError};
+use crate::path::CameraPose;
 use crate::render::FrameImage;
 use crate::render::MAX_IMAGE_SIDE;
 use exr::prelude::*;
@@ -70,9 +71,9 @@ pub struct FrameFacts {
     pub frame: usize,
     /// The sequence's frames per second (`framesPerSecond`).
     pub fps: f64,
-    /// Row-major, for row vectors (see [`crate::render::camera::PinholeCamera::world_to_camera`]).
+    /// Row-major, for row vectors (see [`world_to_camera`]).
     pub world_to_camera: [f64; 16],
-    /// Row-major, for row vectors (see [`crate::render::camera::PinholeCamera::world_to_ndc`]).
+    /// Row-major, for row vectors (see [`world_to_ndc`]).
     pub world_to_ndc: [f64; 16],
     /// Horizontal and vertical field of view, degrees.
     pub fov_deg: [f64; 2],
@@ -202,4 +203,103 @@ pub(super) fn write(
         white: Vec2(0.3127, 0.3290),
     });
     exr.write().non_parallel().to_file(path)
+}
+
+/// OpenEXR's `worldToCamera` (its standard attribute): the 4×4 matrix,
+/// row-major, that takes a world point as a row vector `[x y z 1]` to
+/// camera space, which is RenderMan's: x right, y up, z along the view
+/// axis (positive in front), so left-handed. Computed in f64 from the pose.
+pub fn world_to_camera(pose: &CameraPose) -> [f64; 16] {
+    let p = pose.position;
+    let [r, u, f] = [pose.right(), pose.up(), pose.forward()];
+    [
+        r.x,
+        u.x,
+        f.x,
+        0.0, //
+        r.y,
+        u.y,
+        f.y,
+        0.0, //
+        r.z,
+        u.z,
+        f.z,
+        0.0, //
+        -r.dot(p),
+        -u.dot(p),
+        -f.dot(p),
+        1.0,
+    ]
+}
+
+/// OpenEXR's `worldToNDC` of a camera at `pose` with vertical field of
+/// view `fov_y` (radians) and a `width × height` image: a world point as a row vector `[x y z 1]`
+/// times this matrix, divided by the result's w, has x and y in
+/// normalised device coordinates, (0, 0) at the image's top-left corner
+/// and (1, 1) at its bottom-right one, so that they times the image size
+/// are pixel coordinates as [`crate::render::camera::PinholeCamera`] defines them (z, always 1,
+/// is discarded).
+pub fn world_to_ndc(pose: &CameraPose, fov_y: f64, width: u32, height: u32) -> [f64; 16] {
+    // As `PinholeCamera::new` computes them.
+    let hh = (0.5 * fov_y).tan();
+    let hw = hh * f64::from(width) / f64::from(height);
+    // Camera space [xc yc zc 1] → [xc/(2hw) + zc/2, −yc/(2hh) + zc/2, zc, zc].
+    let camera_to_ndc = [
+        0.5 / hw,
+        0.0,
+        0.0,
+        0.0, //
+        0.0,
+        -0.5 / hh,
+        0.0,
+        0.0, //
+        0.5,
+        0.5,
+        1.0,
+        1.0, //
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    ];
+    let a = world_to_camera(pose);
+    std::array::from_fn(|k| {
+        let (i, j) = (k / 4, k % 4);
+        (0..4).map(|m| a[4 * i + m] * camera_to_ndc[4 * m + j]).sum()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::camera::Intrinsics;
+    use glam::{DQuat, DVec3};
+
+    /// OpenEXR's matrices put a world point where the intrinsics do: camera
+    /// z is the depth along the view axis, and NDC times the image size is
+    /// the pixel position.
+    #[test]
+    fn openexr_matrices_agree_with_the_intrinsics() {
+        let pose = CameraPose {
+            position: DVec3::new(0.3, 0.2, 4.0),
+            orientation: DQuat::from_rotation_y(0.2) * DQuat::from_rotation_x(-0.1),
+        };
+        let fov = 40f64.to_radians();
+        let k = Intrinsics::new(fov, 640, 360);
+        let times = |p: DVec3, m: &[f64; 16]| -> [f64; 4] {
+            std::array::from_fn(|j| p.x * m[j] + p.y * m[4 + j] + p.z * m[8 + j] + m[12 + j])
+        };
+        for world in [DVec3::ZERO, DVec3::new(0.5, -0.4, 0.2), DVec3::new(-0.7, 0.3, -0.5)] {
+            let c = pose.orientation.inverse() * (world - pose.position);
+            let (x, y, z) = (c.x, c.y, -c.z);
+            let camera = times(world, &world_to_camera(&pose));
+            for (got, want) in camera.iter().zip([x, y, z, 1.0]) {
+                assert!((got - want).abs() < 1e-12, "{camera:?} vs {:?}", [x, y, z]);
+            }
+            let ndc = times(world, &world_to_ndc(&pose, fov, 640, 360));
+            let (u, v) = (ndc[0] / ndc[3] * 640.0, ndc[1] / ndc[3] * 360.0);
+            assert!((u - (k.fx * x / z + k.cx)).abs() < 1e-9, "{u}");
+            assert!((v - (k.cy - k.fy * y / z)).abs() < 1e-9, "{v}");
+        }
+    }
 }

@@ -71,8 +71,6 @@ pub struct PinholeCamera {
     width: f32,
     height: f32,
     pose: CameraPose,
-    /// `half_w, half_h` in f64, for the camera's matrices.
-    half_f64: (f64, f64),
 }
 
 impl PinholeCamera {
@@ -90,7 +88,6 @@ impl PinholeCamera {
             width: width as f32,
             height: height as f32,
             pose,
-            half_f64: (half_w, half_h),
         }
     }
 
@@ -171,67 +168,6 @@ impl PinholeCamera {
     /// The view axis.
     pub fn forward(&self) -> Vec3A {
         self.forward
-    }
-
-    /// OpenEXR's `worldToCamera` (its standard attribute): the 4×4 matrix,
-    /// row-major, that takes a world point as a row vector `[x y z 1]` to
-    /// camera space, which is RenderMan's: x right, y up, z along the view
-    /// axis (positive in front), so left-handed. Computed in f64 from the pose.
-    pub fn world_to_camera(&self) -> [f64; 16] {
-        let p = self.pose.position;
-        let [r, u, f] = [self.pose.right(), self.pose.up(), self.pose.forward()];
-        [
-            r.x,
-            u.x,
-            f.x,
-            0.0, //
-            r.y,
-            u.y,
-            f.y,
-            0.0, //
-            r.z,
-            u.z,
-            f.z,
-            0.0, //
-            -r.dot(p),
-            -u.dot(p),
-            -f.dot(p),
-            1.0,
-        ]
-    }
-
-    /// OpenEXR's `worldToNDC`: a world point as a row vector `[x y z 1]`
-    /// times this matrix, divided by the result's w, has x and y in
-    /// normalised device coordinates, (0, 0) at the image's top-left corner
-    /// and (1, 1) at its bottom-right one, so that they times the image size
-    /// are pixel coordinates as [`PinholeCamera`] defines them (z, always 1,
-    /// is discarded).
-    pub fn world_to_ndc(&self) -> [f64; 16] {
-        let (hw, hh) = self.half_f64;
-        // Camera space [xc yc zc 1] → [xc/(2hw) + zc/2, −yc/(2hh) + zc/2, zc, zc].
-        let camera_to_ndc = [
-            0.5 / hw,
-            0.0,
-            0.0,
-            0.0, //
-            0.0,
-            -0.5 / hh,
-            0.0,
-            0.0, //
-            0.5,
-            0.5,
-            1.0,
-            1.0, //
-            0.0,
-            0.0,
-            0.0,
-            0.0,
-        ];
-        let a = self.world_to_camera();
-        std::array::from_fn(|k| {
-            let (i, j) = (k / 4, k % 4);
-            (0..4).map(|m| a[4 * i + m] * camera_to_ndc[4 * m + j]).sum()
-        })
     }
 
     /// The image point (pixels) of a world point in front of the camera, in
@@ -336,29 +272,6 @@ mod tests {
             let pixel_tolerance = 1e-4;
             assert!((u - (k.fx * x / z + k.cx)).abs() < pixel_tolerance, "{u}");
             assert!((v - (k.cy - k.fy * y / z)).abs() < pixel_tolerance, "{v}");
-        }
-    }
-
-    /// OpenEXR's matrices put a world point where the intrinsics do: camera
-    /// z is the depth along the view axis, and NDC times the image size is
-    /// the pixel position.
-    #[test]
-    fn openexr_matrices_agree_with_the_intrinsics() {
-        let (pose, k, cam) = tilted_camera();
-        let times = |p: DVec3, m: &[f64; 16]| -> [f64; 4] {
-            std::array::from_fn(|j| p.x * m[j] + p.y * m[4 + j] + p.z * m[8 + j] + m[12 + j])
-        };
-        for world in [DVec3::ZERO, DVec3::new(0.5, -0.4, 0.2), DVec3::new(-0.7, 0.3, -0.5)] {
-            let c = pose.orientation.inverse() * (world - pose.position);
-            let (x, y, z) = (c.x, c.y, -c.z);
-            let camera = times(world, &cam.world_to_camera());
-            for (got, want) in camera.iter().zip([x, y, z, 1.0]) {
-                assert!((got - want).abs() < 1e-12, "{camera:?} vs {:?}", [x, y, z]);
-            }
-            let ndc = times(world, &cam.world_to_ndc());
-            let (u, v) = (ndc[0] / ndc[3] * 640.0, ndc[1] / ndc[3] * 360.0);
-            assert!((u - (k.fx * x / z + k.cx)).abs() < 1e-9, "{u}");
-            assert!((v - (k.cy - k.fy * y / z)).abs() < 1e-9, "{v}");
         }
     }
 }

@@ -28,12 +28,12 @@ use accel::screen_bins::ScreenBins;
 use camera::PinholeCamera;
 pub use film::{FrameImage, PassPixel};
 use integrator::Integrator;
-pub use integrator::TILE;
 pub use settings::{Background, Light, MAX_IMAGE_SIDE, RenderSettings};
-pub use shade::{RayCounts, SampleFacts, Shading};
+pub use shade::RayCounts;
+use shade::Shading;
 use std::time::Duration;
 pub use throughput::RayRates;
-pub use world::World;
+use world::World;
 
 /// Set by [`use_baseline_simd`].
 static BASELINE_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -54,17 +54,17 @@ pub(crate) fn use_avx2() -> bool {
 /// What a frame's camera rays need: the camera, and the frame's screen
 /// bins when the frame has them (else the BVH answers).
 #[derive(Clone, Copy)]
-pub struct FrameView<'a> {
+struct FrameView<'a> {
     /// The frame's camera.
-    pub cam: &'a PinholeCamera,
+    cam: &'a PinholeCamera,
     /// The frame's screen bins, when it has them.
-    pub bins: Option<&'a ScreenBins>,
+    bins: Option<&'a ScreenBins>,
 }
 
 /// The renderer of one mesh: its BVH, built once, and the frame settings; renders frames from camera poses.
 pub struct Renderer {
     /// The mesh, its BVH and its surroundings.
-    pub world: World,
+    world: World,
     /// How long the BVH build took.
     pub build_time: Duration,
     shading: Shading,

@@ -16,6 +16,7 @@ use super::manifest::{FrameRecord, Manifest, MeshRecord};
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
+use flyby::output::exr_frame::{world_to_camera, world_to_ndc};
 use flyby::output::{
     FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
 };
@@ -223,10 +224,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         let pose = sample_of(frame).pose;
         let (image, counts) = pool.install(|| renderer.render(frame, pose));
         rays += counts;
-        if send
-            .send((frame, image, frame_facts(&renderer, &scene, frame, pose)))
-            .is_err()
-        {
+        if send.send((frame, image, frame_facts(&scene, frame, pose))).is_err() {
             break; // the writer failed; its error is reported below
         }
         done.push(frame);
@@ -381,14 +379,14 @@ fn shard_of(args: &RenderArgs) -> anyhow::Result<Shard> {
 }
 
 /// What an EXR frame's header records of frame `frame`, seen from `pose`.
-fn frame_facts(renderer: &Renderer, scene: &Scene, frame: usize, pose: CameraPose) -> FrameFacts {
-    let camera = renderer.camera(pose);
+fn frame_facts(scene: &Scene, frame: usize, pose: CameraPose) -> FrameFacts {
     let intrinsics = scene.intrinsics();
+    let r = &scene.render;
     FrameFacts {
         frame,
         fps: scene.camera.fps,
-        world_to_camera: camera.world_to_camera(),
-        world_to_ndc: camera.world_to_ndc(),
+        world_to_camera: world_to_camera(&pose),
+        world_to_ndc: world_to_ndc(&pose, r.fov_y, r.width, r.height),
         fov_deg: [intrinsics.fov_x_deg, intrinsics.fov_y_deg],
     }
 }

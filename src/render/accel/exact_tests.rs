@@ -110,7 +110,15 @@ fn check_shadow_rays(mesh: &Mesh, accel: &Accel, dir: Vec3A, rounds: usize, rng:
             p.set(k, origin, dir, 0.0, f32::INFINITY);
             origins.push(origin);
         }
-        let (a, b) = (accel.occluded_packet(&p), grid.occluded_packet(accel, &p));
+        let mut one = vec![false; LANES];
+        grid.occluded_many(
+            accel,
+            &origins[origins.len() - LANES..],
+            &mut CellGroups::default(),
+            &mut one,
+        );
+        let b = one.iter().enumerate().fold(0u32, |m, (k, &o)| m | u32::from(o) << k);
+        let a = accel.occluded_packet(&p);
         assert_eq!(a, b, "round {round}: BVH {a:016b}, grid {b:016b}");
         occluded += a.count_ones() as usize;
         expected.extend((0..LANES).map(|k| a >> k & 1 == 1));

@@ -13,6 +13,7 @@
 //! stops at the first one that lies wholly behind its origin.
 
 use super::RtTriangle;
+use super::bins::{fill_bins, split_bins};
 use super::{Accel, LANES, RayPacket};
 use crate::render::warp::basis;
 use glam::Vec3A;
@@ -90,38 +91,19 @@ impl LightGrid {
                 cell(bx[3] + margin, lo[1], ny),
             )
         };
-        let mut start = vec![0u32; nx * ny + 1];
-        for (bx, _) in &boxes {
-            let (x0, x1, y0, y1) = span(bx);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    start[y * nx + x + 1] += 1;
+        let (mut start, mut entries) = (Vec::new(), Vec::new());
+        fill_bins(nx * ny, &mut start, &mut entries, (0u32, 0f32), |sink| {
+            for (i, (bx, top)) in boxes.iter().enumerate() {
+                let (x0, x1, y0, y1) = span(bx);
+                for y in y0..=y1 {
+                    for x in x0..=x1 {
+                        sink.put(y * nx + x, (i as u32, *top + margin));
+                    }
                 }
             }
-        }
-        for c in 0..nx * ny {
-            start[c + 1] += start[c];
-        }
-        let mut fill: Vec<u32> = start[..nx * ny].to_vec();
-        let mut entries = vec![(0u32, 0f32); start[nx * ny] as usize];
-        for (i, (bx, top)) in boxes.iter().enumerate() {
-            let (x0, x1, y0, y1) = span(bx);
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let c = y * nx + x;
-                    entries[fill[c] as usize] = (i as u32, *top + margin);
-                    fill[c] += 1;
-                }
-            }
-        }
+        });
         // Sort each cell by reach towards the light, farthest first.
-        let mut cells: Vec<&mut [(u32, f32)]> = Vec::with_capacity(nx * ny);
-        let mut rest = entries.as_mut_slice();
-        for c in 0..nx * ny {
-            let (cell, tail) = rest.split_at_mut((start[c + 1] - start[c]) as usize);
-            cells.push(cell);
-            rest = tail;
-        }
+        let mut cells = split_bins(&mut entries, &start);
         cells
             .par_iter_mut()
             .for_each(|cell| cell.sort_unstable_by(|p, q| q.1.total_cmp(&p.1).then(p.0.cmp(&q.0))));
@@ -152,60 +134,6 @@ impl LightGrid {
         }
     }
 
-    /// Per lane, whether anything lies along its ray (bit k set: occluded).
-    /// Every live lane's direction must be the grid's.
-    /// The same answer as [`Accel::occluded_packet`].
-    pub fn occluded_packet(&self, accel: &Accel, packet: &RayPacket) -> u32 {
-        let tris = accel.triangles();
-        #[cfg(target_arch = "x86_64")]
-        if crate::render::use_avx2() {
-            // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.occluded_packet_avx2(tris, packet) };
-        }
-        self.occluded_packet_any(tris, packet)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn occluded_packet_avx2(&self, tris: &[RtTriangle], packet: &RayPacket) -> u32 {
-        self.occluded_packet_any(tris, packet)
-    }
-
-    #[inline(always)]
-    fn occluded_packet_any(&self, tris: &[RtTriangle], packet: &RayPacket) -> u32 {
-        let mut cell = [usize::MAX; LANES];
-        let mut height = [0f32; LANES];
-        let mut todo = 0u32;
-        for k in 0..LANES {
-            let (o, d, tmin, tmax) = packet.lane(k);
-            // Unused lanes have tmax = −∞ (NaN would fail too).
-            if tmax.partial_cmp(&tmin).is_none_or(|o| o.is_lt()) {
-                continue;
-            }
-            debug_assert_eq!(d, self.dir);
-            if let Some(c) = self.cell(o) {
-                cell[k] = c;
-                height[k] = self.height(o, tmin);
-                todo |= 1 << k;
-            }
-        }
-        let mut occluded = 0u32;
-        while todo != 0 {
-            let c = cell[todo.trailing_zeros() as usize];
-            let mut group = 0u32;
-            let mut lowest = f32::INFINITY;
-            for k in 0..LANES {
-                if todo >> k & 1 == 1 && cell[k] == c {
-                    group |= 1 << k;
-                    lowest = lowest.min(height[k]);
-                }
-            }
-            todo &= !group;
-            occluded |= self.occluded_in_cell(tris, packet, c, group, lowest);
-        }
-        occluded
-    }
-
     /// Where a ray from `o`, starting at `tmin`, begins along the light,
     /// less the margin: triangles reaching no higher lie wholly behind it.
     #[inline(always)]
@@ -234,7 +162,7 @@ impl LightGrid {
     }
 
     /// For each of `origins`, whether its ray `o + t·dir`, `t ∈ [0, ∞)`,
-    /// is blocked: the same answers as [`occluded_packet`](Self::occluded_packet).
+    /// is blocked: the same answers as [`Accel::occluded_packet`].
     /// The rays are grouped by cell so that a packet's lanes share one cell
     /// and its triangles are tested once for all of them (a pixel's own
     /// shadow rays fill about 5 of the 16 lanes of a cell on the 871k

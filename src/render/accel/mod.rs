@@ -10,11 +10,13 @@
 //! - `boxes`: a packet's box tests (per lane, or as one interval);
 //! - `leaf`: a packet's triangle test and what a leaf keeps;
 //! - `traverse`: the packet traversal with its stack;
+//! - `bins`: the counting sort that fills the grids' and bins' cells;
 //! - [`screen_bins`]: a frame's camera rays answered by the triangles
 //!   binned on its screen;
 //! - [`light_grid`]: shadow rays towards a light without extent answered
 //!   by the triangles binned across the light.
 
+mod bins;
 mod boxes;
 mod collapse;
 mod leaf;

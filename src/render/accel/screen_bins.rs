@@ -15,6 +15,7 @@
 //! sorted near to far by the triangles' nearest depth, so a packet stops
 //! once every ray has a hit nearer than the next triangle can be.
 
+use super::bins::{fill_bins, prefix_sums, split_bins};
 use super::{Accel, LANES, PacketHits, RayPacket, keep_nearest};
 use crate::render::camera::PinholeCamera;
 use crate::render::sampler::SAMPLE_REACH;
@@ -181,39 +182,22 @@ impl ScreenBins {
         // them near to far, and writes only its own bins.
         let bands = h.div_ceil(BAND_ROWS) as usize;
         let band_of = |y: u32| (y / BAND_ROWS) as usize;
-        bins.band_start.clear();
-        bins.band_start.resize(bands + 1, 0);
-        for p in &bins.placed {
-            let [_, _, y0, y1] = p.range();
-            for b in band_of(y0)..=band_of(y1) {
-                bins.band_start[b + 1] += 1;
-            }
-        }
-        for b in 0..bands {
-            bins.band_start[b + 1] += bins.band_start[b];
-        }
         let unused = Placed {
             z: 0.0,
             triangle: 0,
             pixels: [0; 4],
         };
-        bins.band_items.clear();
-        bins.band_items.resize(bins.band_start[bands] as usize, unused);
-        let mut cursor = bins.band_start[..bands].to_vec();
-        for p in &bins.placed {
-            let [_, _, y0, y1] = p.range();
-            for c in &mut cursor[band_of(y0)..=band_of(y1)] {
-                bins.band_items[*c as usize] = *p;
-                *c += 1;
+        let placed = std::mem::take(&mut bins.placed);
+        fill_bins(bands, &mut bins.band_start, &mut bins.band_items, unused, |sink| {
+            for p in &placed {
+                let [_, _, y0, y1] = p.range();
+                for b in band_of(y0)..=band_of(y1) {
+                    sink.put(b, *p);
+                }
             }
-        }
-        let mut band_lists: Vec<&mut [Placed]> = Vec::with_capacity(bands);
-        let mut rest = bins.band_items.as_mut_slice();
-        for b in 0..bands {
-            let (list, tail) = rest.split_at_mut((bins.band_start[b + 1] - bins.band_start[b]) as usize);
-            band_lists.push(list);
-            rest = tail;
-        }
+        });
+        bins.placed = placed;
+        let mut band_lists = split_bins(&mut bins.band_items, &bins.band_start);
         // A triangle's rows clipped to band `b`, relative to its first row.
         let rows = |b: usize, p: &Placed| {
             let (row0, row1) = (b as u32 * BAND_ROWS, ((b as u32 + 1) * BAND_ROWS).min(h) - 1);
@@ -242,9 +226,7 @@ impl ScreenBins {
                     }
                 }
             });
-        for p in 0..pixels {
-            bins.start[p + 1] += bins.start[p];
-        }
+        prefix_sums(&mut bins.start);
         // Each bin is filled from its start; `start[p]` walks forward and
         // ends at the next bin's start, so shifting it back restores it.
         bins.entries.resize(total, (0, 0.0));
