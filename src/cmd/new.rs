@@ -67,17 +67,22 @@ pub fn run(args: NewArgs) -> anyhow::Result<ExitCode> {
         Some(u) if u != "y" => format!("up = \"{u}\"          # the file's up axis, turned to +Y"),
         _ => "# up = \"z\"          # the file's up axis if it is not Y (Blender and CAD write Z up)".into(),
     };
+    // The frames go to out/NAME beside where the command runs (as the
+    // bundled scenes' do), written relative to the scene's folder, as every
+    // path in a scene is.
+    let out_dir = relative_to(&Path::new("out").join(&name), folder)?;
+    let render = format!("flyby render {}", args.scene.display());
     let text = if args.flyby {
-        flyby_scene(&mesh_path, &up_line, &name, radius)
+        flyby_scene(&mesh_path, &up_line, &render, &out_dir, radius)
     } else {
-        turntable_scene(&mesh_path, &up_line, &name, radius)
+        turntable_scene(&mesh_path, &up_line, &render, &out_dir, radius)
     };
     write_bytes_atomically(&args.scene, text.as_bytes())?;
     eprintln!(
-        "wrote {} ({}; mesh bounding radius {radius:.4}); render it with: flyby render {}",
+        "wrote {} ({}; mesh bounding radius {radius:.4}); render it with: {render} (frames into {})",
         args.scene.display(),
         if args.flyby { "a fly-by" } else { "a turntable" },
-        args.scene.display()
+        Path::new("out").join(&name).display()
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -90,12 +95,12 @@ fn relative_to(target: &Path, folder: &Path) -> anyhow::Result<String> {
     Ok(rel.to_string_lossy().replace('\\', "/"))
 }
 
-fn turntable_scene(mesh: &str, up: &str, name: &str, radius: f64) -> String {
+fn turntable_scene(mesh: &str, up: &str, render: &str, out_dir: &str, radius: f64) -> String {
     format!(
         r#"# A turntable of {mesh}: one level turn at 20° elevation, 120 frames at
 # 24 fps, the distance fitted so that the mesh's bounding sphere (radius
-# {radius:.4}) fills 80% of the frame's height. Render it:
-#   flyby render {name}.toml
+# {radius:.4}) fills 80% of the frame's shorter side. Render it:
+#   {render}
 # Every key below the three that matter is optional; the commented ones show
 # their defaults.
 
@@ -105,19 +110,19 @@ path = "{mesh}"
 
 [camera.orbit]
 # radius = "auto"       # or a distance from the object
-# fit = {DEFAULT_FIT}             # the bounding sphere's share of the frame's height
+# fit = {DEFAULT_FIT}             # the bounding sphere's share of the frame's shorter side
 # elevation_deg = 20    # degrees above the horizon
 # start_azimuth_deg = 0 # 0 looks from +Z, 90 from +X
 # sweep_deg = 360       # a whole turn; negative turns the other way
 
 [output]
-directory = "out/{name}"
+directory = "{out_dir}"
 # format = "png"        # or "exr" (with depth, normal and shadow passes)
 "#
     )
 }
 
-fn flyby_scene(mesh: &str, up: &str, name: &str, radius: f64) -> String {
+fn flyby_scene(mesh: &str, up: &str, render: &str, out_dir: &str, radius: f64) -> String {
     let d = fitted_distance(radius, FOV_Y_DEG.to_radians(), ASPECT, DEFAULT_FIT);
     let at = |azimuth: f64, elevation: f64| {
         let (a, e) = (azimuth.to_radians(), elevation.to_radians());
@@ -131,8 +136,8 @@ fn flyby_scene(mesh: &str, up: &str, name: &str, radius: f64) -> String {
     format!(
         r#"# A fly-by of {mesh}: from the front left, rising over the front, to the
 # front right, at {d:.4} from the object (its bounding sphere, radius {radius:.4},
-# fills 80% of the frame's height). Render it:
-#   flyby render {name}.toml
+# fills 80% of the frame's shorter side). Render it:
+#   {render}
 # The camera stays where the keyframes are and looks at the object; the
 # horizon is level at the first and last keyframe, and the spin about the
 # view axis is the least that allows.
@@ -157,7 +162,7 @@ position = {k1}
 position = {k2}
 
 [output]
-directory = "out/{name}"
+directory = "{out_dir}"
 "#,
         k0 = at(-50.0, 10.0),
         k1 = at(0.0, 25.0),

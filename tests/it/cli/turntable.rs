@@ -172,9 +172,20 @@ fn flyby_new_writes_scenes_that_render_and_keep_what_exists() {
         )
     );
     assert_eq!(std::fs::read_to_string(&tt).unwrap(), "mine");
-    let fb = dir.path().join("fb.toml");
-    let o = flyby(&["new", fb.to_str().unwrap(), "--mesh", mesh.to_str().unwrap(), "--flyby"]);
+    // Run in the user's folder with the scene in a subfolder: the frames
+    // go to out/NAME there, written relative to the scene.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args(["new", "scenes/fb.toml", "--mesh", "m.obj", "--flyby"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
+    let fb = dir.path().join("scenes/fb.toml");
+    let text = std::fs::read_to_string(&fb).unwrap();
+    assert!(
+        text.contains("path = \"../m.obj\"") && text.contains("directory = \"../out/fb\""),
+        "{text}"
+    );
     let o = flyby(&["check-roll", fb.to_str().unwrap()]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{out}");
