@@ -23,6 +23,7 @@
 //! for a scene, the extra spin over the least its keyframes need); "does my
 //! loop close without a jump?" is the net roll.
 
+use crate::path::CameraPose;
 use glam::{DQuat, DVec3};
 use serde::Serialize;
 
@@ -31,10 +32,8 @@ use serde::Serialize;
 pub struct PoseSample {
     /// The frame number.
     pub frame: usize,
-    /// Camera centre in world coordinates.
-    pub position: DVec3,
-    /// World-from-camera rotation.
-    pub orientation: DQuat,
+    /// The camera.
+    pub pose: CameraPose,
     /// The analytic spin `ω₁` (radians per unit t), where known.
     pub omega1: Option<f64>,
 }
@@ -213,14 +212,14 @@ pub fn from_poses(poses: &[PoseSample]) -> Vec<FrameRoll> {
             spin_deg: if i == 0 {
                 0.0
             } else {
-                twist(poses[i - 1].orientation, p.orientation).to_degrees()
+                twist(poses[i - 1].pose.orientation, p.pose.orientation).to_degrees()
             },
             spin_uncertainty_deg: None,
             spin_method: None,
             spin_may_include_parallax: false,
             omega1: p.omega1,
-            tilt_deg: Some(tilt(p.orientation).to_degrees()),
-            aim_error_deg: Some(aim_error(p.position, p.orientation).to_degrees()),
+            tilt_deg: Some(tilt(p.pose.orientation).to_degrees()),
+            aim_error_deg: Some(aim_error(p.pose.position, p.pose.orientation).to_degrees()),
             intended_spin_deg: None,
         })
         .collect()
@@ -231,8 +230,9 @@ pub fn from_poses(poses: &[PoseSample]) -> Vec<FrameRoll> {
 pub fn net_roll(poses: &[PoseSample]) -> Option<f64> {
     let (first, last) = (poses.first()?, poses.last()?);
     let closed = poses.len() > 2
-        && (first.position - last.position).length() <= CLOSED_REL_TOL * first.position.length().max(f64::MIN_POSITIVE);
-    closed.then(|| twist(first.orientation, last.orientation).to_degrees())
+        && (first.pose.position - last.pose.position).length()
+            <= CLOSED_REL_TOL * first.pose.position.length().max(f64::MIN_POSITIVE);
+    closed.then(|| twist(first.pose.orientation, last.pose.orientation).to_degrees())
 }
 
 /// The summary of per-frame measures; `net_roll_deg` from [`net_roll`] (or

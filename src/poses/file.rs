@@ -18,6 +18,7 @@
 
 use super::{Conventions, FramePose, PathSummary};
 use crate::mesh::Placement;
+use crate::path::CameraPose;
 use crate::render::camera::Intrinsics;
 use crate::roll::PoseSample;
 use glam::{DMat3, DQuat, DVec3};
@@ -148,7 +149,10 @@ pub fn parse(file: &Path, text: &str, convention: Convention) -> Result<Vec<Pose
         .map(|p| match convention {
             Convention::Gl => p,
             Convention::Cv => PoseSample {
-                orientation: p.orientation * flip,
+                pose: CameraPose {
+                    orientation: p.pose.orientation * flip,
+                    ..p.pose
+                },
                 ..p
             },
         })
@@ -257,8 +261,10 @@ fn read_csv(text: &str) -> Result<Vec<PoseSample>, Failure> {
         };
         poses.push(PoseSample {
             frame: frame_number,
-            position: DVec3::new(p[0], p[1], p[2]),
-            orientation,
+            pose: CameraPose {
+                position: DVec3::new(p[0], p[1], p[2]),
+                orientation,
+            },
             omega1: omega1.map(number).transpose()?,
         });
     }
@@ -308,8 +314,10 @@ fn read_json(text: &str) -> Result<Vec<PoseSample>, Failure> {
             .map_err(|cause| Failure::in_pose(i, cause))?;
             Ok(PoseSample {
                 frame: p.frame.unwrap_or(i),
-                position: DVec3::from_array(p.position),
-                orientation,
+                pose: CameraPose {
+                    position: DVec3::from_array(p.position),
+                    orientation,
+                },
                 omega1: p.omega1,
             })
         })

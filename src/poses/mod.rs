@@ -150,8 +150,7 @@ impl From<&FrameSample> for PoseSample {
     fn from(s: &FrameSample) -> PoseSample {
         PoseSample {
             frame: s.frame,
-            position: s.pose.position,
-            orientation: s.pose.orientation,
+            pose: s.pose,
             omega1: Some(s.omega1),
         }
     }
