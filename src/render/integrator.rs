@@ -121,39 +121,17 @@ impl Integrator {
         (image, rays)
     }
 
-    /// One tile's pixels, row-major within the tile.
-    fn tile(
-        &self,
-        world: &World,
-        shading: &Shading,
-        frame: u64,
-        view: FrameView,
-        corner: (u32, u32),
-        state: &mut TileState,
-    ) -> Tile {
-        #[cfg(target_arch = "x86_64")]
-        if crate::render::use_avx2() {
-            // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.tile_avx2(world, shading, frame, view, corner, state) };
-        }
-        self.tile_any(world, shading, frame, view, corner, state)
-    }
-
-    /// The same code compiled for AVX2: the sampling and shading loops are
-    /// lane-parallel. Results are bit-identical to the SSE2 build (no fused
-    /// multiply-add; every operation exactly rounded either way).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn tile_avx2(
-        &self,
-        world: &World,
-        shading: &Shading,
-        frame: u64,
-        view: FrameView,
-        corner: (u32, u32),
-        state: &mut TileState,
-    ) -> Tile {
-        self.tile_any(world, shading, frame, view, corner, state)
+    avx2_dispatch! {
+        /// One tile's pixels, row-major within the tile.
+        fn tile / tile_avx2 => tile_any(
+            &self,
+            world: &World,
+            shading: &Shading,
+            frame: u64,
+            view: FrameView,
+            corner: (u32, u32),
+            state: &mut TileState
+        ) -> Tile
     }
 
     #[inline(always)]
@@ -163,10 +141,10 @@ impl Integrator {
         shading: &Shading,
         frame: u64,
         view: FrameView,
-        (x0, y0): (u32, u32),
+        corner: (u32, u32),
         state: &mut TileState,
     ) -> Tile {
-        let (w, h) = (self.width, self.height);
+        let ((x0, y0), (w, h)) = (corner, (self.width, self.height));
         let n = self.samples as usize;
         let mut rays = RayCounts::default();
         let TileState { batch, passes: acc } = state;

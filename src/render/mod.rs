@@ -10,6 +10,31 @@
 //! - [`camera`], `sampler`, `warp`: rays, sample patterns, and their mappings;
 //! - [`settings`], [`memory`]: what a render is asked, and whether it fits.
 
+/// `$vis fn $name(&self, args…) -> R`, which runs the `#[inline(always)]`
+/// method `$any` (same arguments) compiled for AVX2 (in `$avx2`) when
+/// [`use_avx2`] says so, and as built otherwise. The hot loops are
+/// lane-parallel, and both builds give the same bits: every operation is
+/// exactly rounded, and `avx2` enables no fused multiply-add.
+macro_rules! avx2_dispatch {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident / $avx2:ident => $any:ident(&$self:ident $(, $arg:ident: $ty:ty)*) -> $ret:ty) => {
+        $(#[$meta])*
+        $vis fn $name(&$self $(, $arg: $ty)*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            if crate::render::use_avx2() {
+                // SAFETY: use_avx2() checked that the CPU has AVX2.
+                return unsafe { $self.$avx2($($arg),*) };
+            }
+            $self.$any($($arg),*)
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        fn $avx2(&$self $(, $arg: $ty)*) -> $ret {
+            $self.$any($($arg),*)
+        }
+    };
+}
+
 pub mod accel;
 pub mod camera;
 mod film;

@@ -161,43 +161,22 @@ impl LightGrid {
         occluded
     }
 
-    /// For each of `origins`, whether its ray `o + t·dir`, `t ∈ [0, ∞)`,
-    /// is blocked: the same answers as [`Accel::occluded_packet`].
-    /// The rays are grouped by cell so that a packet's lanes share one cell
-    /// and its triangles are tested once for all of them (a pixel's own
-    /// shadow rays fill about 5 of the 16 lanes of a cell on the 871k
-    /// dragon; a 16×16-pixel tile's, 12). `groups` is scratch, kept by the
-    /// caller for its buffers.
-    pub fn occluded_many(&self, accel: &Accel, origins: &[Vec3A], groups: &mut CellGroups, occluded: &mut [bool]) {
-        let tris = accel.triangles();
-        #[cfg(target_arch = "x86_64")]
-        if crate::render::use_avx2() {
-            // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.occluded_many_avx2(tris, origins, groups, occluded) };
-        }
-        self.occluded_many_any(tris, origins, groups, occluded)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn occluded_many_avx2(
-        &self,
-        tris: &[RtTriangle],
-        origins: &[Vec3A],
-        groups: &mut CellGroups,
-        occluded: &mut [bool],
-    ) {
-        self.occluded_many_any(tris, origins, groups, occluded)
+    avx2_dispatch! {
+        /// For each of `origins`, whether its ray `o + t·dir`, `t ∈ [0, ∞)`,
+        /// is blocked: the same answers as [`Accel::occluded_packet`].
+        /// The rays are grouped by cell so that a packet's lanes share one cell
+        /// and its triangles are tested once for all of them (a pixel's own
+        /// shadow rays fill about 5 of the 16 lanes of a cell on the 871k
+        /// dragon; a 16×16-pixel tile's, 12). `groups` is scratch, kept by the
+        /// caller for its buffers.
+        pub fn occluded_many / occluded_many_avx2 => occluded_many_any(
+            &self, accel: &Accel, origins: &[Vec3A], groups: &mut CellGroups, occluded: &mut [bool]
+        ) -> ()
     }
 
     #[inline(always)]
-    fn occluded_many_any(
-        &self,
-        tris: &[RtTriangle],
-        origins: &[Vec3A],
-        groups: &mut CellGroups,
-        occluded: &mut [bool],
-    ) {
+    fn occluded_many_any(&self, accel: &Accel, origins: &[Vec3A], groups: &mut CellGroups, occluded: &mut [bool]) {
+        let tris = accel.triangles();
         assert_eq!(origins.len(), occluded.len());
         occluded.fill(false);
         // Off the grid, nothing lies above the origin.

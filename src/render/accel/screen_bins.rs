@@ -269,22 +269,13 @@ impl ScreenBins {
         self.everywhere.is_empty() && self.start[p] == self.start[p + 1]
     }
 
-    /// The nearest hits of a packet of camera rays of pixel `(x, y)`: the
-    /// same as [`Accel::closest_packet`]'s. The packet's rays are shortened
-    /// to their hits (taking it by reference saves copying it).
-    pub fn closest_packet(&self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket) -> PacketHits {
-        #[cfg(target_arch = "x86_64")]
-        if crate::render::use_avx2() {
-            // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.closest_packet_avx2(accel, x, y, packet) };
-        }
-        self.closest_packet_any(accel, x, y, packet)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn closest_packet_avx2(&self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket) -> PacketHits {
-        self.closest_packet_any(accel, x, y, packet)
+    avx2_dispatch! {
+        /// The nearest hits of a packet of camera rays of pixel `(x, y)`: the
+        /// same as [`Accel::closest_packet`]'s. The packet's rays are shortened
+        /// to their hits (taking it by reference saves copying it).
+        pub fn closest_packet / closest_packet_avx2 => closest_packet_any(
+            &self, accel: &Accel, x: u32, y: u32, packet: &mut RayPacket
+        ) -> PacketHits
     }
 
     #[inline(always)]

@@ -9,41 +9,15 @@ use super::packet::{LANES, PacketHits, RayPacket};
 use glam::Vec2;
 
 impl Accel {
-    /// Nearest hits of every lane of `packet` (ordered depth-first traversal,
-    /// nearer child first for the packet as a whole).
-    pub fn closest_packet(&self, packet: &RayPacket) -> PacketHits {
-        #[cfg(target_arch = "x86_64")]
-        if crate::render::use_avx2() {
-            // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.closest_packet_avx2(packet) };
-        }
-        self.closest_packet_any(packet)
+    avx2_dispatch! {
+        /// Nearest hits of every lane of `packet` (ordered depth-first traversal,
+        /// nearer child first for the packet as a whole).
+        pub fn closest_packet / closest_packet_avx2 => closest_packet_any(&self, packet: &RayPacket) -> PacketHits
     }
 
-    /// Per lane, whether anything lies along its ray (bit k set: occluded).
-    pub fn occluded_packet(&self, packet: &RayPacket) -> u32 {
-        #[cfg(target_arch = "x86_64")]
-        if crate::render::use_avx2() {
-            // SAFETY: use_avx2() checked that the CPU has AVX2.
-            return unsafe { self.occluded_packet_avx2(packet) };
-        }
-        self.occluded_packet_any(packet)
-    }
-
-    // The same code compiled for AVX2 (8 lanes per instruction instead of
-    // SSE2's 4). Results are bit-identical: only additions, multiplications,
-    // divisions and comparisons, each exactly rounded, and no fused
-    // multiply-add (which `avx2` does not enable).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn closest_packet_avx2(&self, packet: &RayPacket) -> PacketHits {
-        self.closest_packet_any(packet)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn occluded_packet_avx2(&self, packet: &RayPacket) -> u32 {
-        self.occluded_packet_any(packet)
+    avx2_dispatch! {
+        /// Per lane, whether anything lies along its ray (bit k set: occluded).
+        pub fn occluded_packet / occluded_packet_avx2 => occluded_packet_any(&self, packet: &RayPacket) -> u32
     }
 
     #[inline(always)]
