@@ -13,7 +13,7 @@ use flyby::mesh::Mesh;
 use flyby::path::{CameraPose, level_frame};
 use flyby::render::accel::Accel;
 use flyby::render::memory::{available_memory, check_frame_memory};
-use flyby::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings, Renderer};
+use flyby::render::{Light, MAX_IMAGE_SIDE, RenderSettings, Renderer};
 use flyby::scene::MAX_SAMPLES;
 use glam::{DQuat, DVec3, Vec3A};
 use std::path::PathBuf;
@@ -81,7 +81,6 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
         fov_y: PEER_FOV_Y_DEG.to_radians(),
         samples: args.samples,
         seed: 0,
-        background: Background::Color([0.0; 3]),
         sky: [0.0; 3],
         ambient_occlusion: false,
         ground: false,

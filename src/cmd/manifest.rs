@@ -41,7 +41,7 @@ pub struct Manifest {
     pub mesh: Value,
     /// The camera settings ([`flyby::scene::CameraRecord`]); see [`Manifest::fps`].
     pub camera: Value,
-    /// The render settings ([`flyby::render::RenderSettings`]).
+    /// The render settings ([`flyby::render::RenderSettings`]) and the PNG background.
     pub render: Value,
     /// The frames' file format.
     pub format: ImageFormat,
@@ -123,7 +123,7 @@ impl Manifest {
             intrinsics: record(&scene.intrinsics()),
             mesh: record(&mesh),
             camera: record(&scene.camera_record()),
-            render: record(&scene.render),
+            render: record(&RenderRecord::of(scene)),
             format,
             path: record(&summary(scene, path)),
             frames,
@@ -188,6 +188,46 @@ impl Manifest {
         frames.sort_by_key(|f| f.pose.frame);
         frames.dedup_by_key(|f| f.pose.frame);
         Manifest { frames, ..self.clone() }
+    }
+}
+
+/// The manifest's `render` record: the render settings, with the PNG
+/// background (an output setting) in its place among them, as the scene
+/// file's `[render]` table has it.
+#[derive(Serialize)]
+struct RenderRecord<'a> {
+    width: u32,
+    height: u32,
+    samples: u32,
+    #[serde(skip_serializing_if = "is_zero")]
+    seed: u32,
+    background: flyby::output::Background,
+    sky: [f32; 3],
+    ambient_occlusion: bool,
+    ground: bool,
+    ground_color: [f32; 3],
+    lights: &'a [flyby::render::Light],
+}
+
+fn is_zero(v: &u32) -> bool {
+    *v == 0
+}
+
+impl RenderRecord<'_> {
+    fn of(scene: &Scene) -> RenderRecord<'_> {
+        let r = &scene.render;
+        RenderRecord {
+            width: r.width,
+            height: r.height,
+            samples: r.samples,
+            seed: r.seed,
+            background: scene.output.background,
+            sky: r.sky,
+            ambient_occlusion: r.ambient_occlusion,
+            ground: r.ground,
+            ground_color: r.ground_color,
+            lights: &r.lights,
+        }
     }
 }
 

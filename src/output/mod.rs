@@ -16,7 +16,7 @@ pub mod view;
 
 pub use error::{ReadError, WriteCause, WriteError};
 pub use exr_frame::{ExrCompression, FrameFacts};
-pub use png_frame::{PngStyle, png_bytes};
+pub use png_frame::{Background, PngStyle, png_bytes};
 pub use view::{ViewTransform, srgb_encode, srgb8};
 
 use crate::render::FrameImage;
@@ -199,6 +199,9 @@ pub struct OutputSettings {
     pub exr_compression: ExrCompression,
     /// File stem with one run of `#` for the zero-padded frame number.
     pub pattern: String,
+    /// What PNG frames are composited over (the scene's `render.background`).
+    #[serde(skip)]
+    pub background: Background,
 }
 
 impl OutputSettings {

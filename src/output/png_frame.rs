@@ -3,8 +3,8 @@
 
 use super::FINGERPRINT_KEY;
 use super::view::ViewTransform;
-use crate::render::Background;
 use crate::render::FrameImage;
+use serde::Serialize;
 
 /// How a frame becomes PNG pixels: what lies behind it, the view
 /// transform, and the bits per channel (8 or 16).
@@ -95,5 +95,23 @@ fn srgb_chromaticities() -> png::SourceChromaticities {
         red: xy(64000, 33000),
         green: xy(30000, 60000),
         blue: xy(15000, 6000),
+    }
+}
+
+/// What lies behind the object and the ground in a PNG frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Background {
+    /// A linear RGB colour, composited under the frame.
+    Color([f32; 3]),
+    /// None: the PNG keeps the coverage as its alpha channel.
+    Transparent,
+}
+
+impl Serialize for Background {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Background::Color(c) => c.serialize(s),
+            Background::Transparent => s.serialize_str("transparent"),
+        }
     }
 }

@@ -53,7 +53,7 @@ use accel::screen_bins::ScreenBins;
 use camera::PinholeCamera;
 pub use film::{FrameImage, PassPixel};
 use integrator::Integrator;
-pub use settings::{Background, Light, MAX_IMAGE_SIDE, RenderSettings};
+pub use settings::{Light, MAX_IMAGE_SIDE, RenderSettings};
 pub use shade::RayCounts;
 use shade::Shading;
 use std::time::Duration;

@@ -37,8 +37,6 @@ pub struct RenderSettings {
     /// of records so that they read as before seeds existed).
     #[serde(skip_serializing_if = "is_zero")]
     pub seed: u32,
-    /// What PNG frames are composited over.
-    pub background: Background,
     /// Linear RGB radiance of the uniform sky.
     pub sky: [f32; 3],
     /// Whether sky light is occluded (one sky ray per sample).
@@ -59,23 +57,5 @@ impl RenderSettings {
     /// The pinhole of these frames: the field of view at the frame size.
     pub fn intrinsics(&self) -> Intrinsics {
         Intrinsics::new(self.fov_y, self.width, self.height)
-    }
-}
-
-/// What lies behind the object and the ground in a PNG frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Background {
-    /// A linear RGB colour, composited under the frame.
-    Color([f32; 3]),
-    /// None: the PNG keeps the coverage as its alpha channel.
-    Transparent,
-}
-
-impl Serialize for Background {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match self {
-            Background::Color(c) => c.serialize(s),
-            Background::Transparent => s.serialize_str("transparent"),
-        }
     }
 }

@@ -394,7 +394,6 @@ impl Shading {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::Background;
 
     const SKY: [f32; 3] = [0.2, 0.3, 0.4];
 
@@ -412,7 +411,6 @@ mod tests {
             fov_y: 1.0,
             samples: 1,
             seed: 0,
-            background: Background::Transparent,
             sky: SKY,
             ambient_occlusion: true,
             ground: true,

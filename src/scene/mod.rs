@@ -224,8 +224,8 @@ impl Scene {
             (None, None) => OrientationMode::Rmdf,
         };
         // The cheap checks first: the path solve can take seconds.
-        let render = render::render_settings(&ctx, &raw.render, fov.to_radians())?;
-        let output = output::output_settings(&ctx, &raw.output, base, frames)?;
+        let (render, background) = render::render_settings(&ctx, &raw.render, fov.to_radians())?;
+        let output = output::output_settings(&ctx, &raw.output, base, frames, background)?;
         let fitted = |fit: f64| -> Result<f64, SceneError> {
             let radius = match mesh.radius {
                 Some(r) => r,

@@ -3,7 +3,7 @@
 use super::SceneError;
 use super::fields::{Ctx, lexically_clean};
 use super::file;
-use crate::output::{ImageFormat, OutputSettings};
+use crate::output::{Background, ImageFormat, OutputSettings};
 use std::path::Path;
 
 /// The longest file name most file systems take (Linux's `NAME_MAX`), in bytes.
@@ -14,6 +14,7 @@ pub(super) fn output_settings(
     o: &file::OutputTable,
     base: &Path,
     frames: usize,
+    background: Background,
 ) -> Result<OutputSettings, SceneError> {
     let pattern = o.pattern.get_ref();
     let fail = |why: String| Err(ctx.err(o.pattern.span(), format!("output.pattern = {pattern:?}: {why}")));
@@ -49,6 +50,7 @@ pub(super) fn output_settings(
         view_transform: o.view_transform,
         exr_compression: o.exr_compression,
         pattern: pattern.clone(),
+        background,
     };
     let longest = [ImageFormat::Png, ImageFormat::Exr]
         .map(|format| {

@@ -4,12 +4,18 @@
 use super::fields::Ctx;
 use super::file::{self, LightTable};
 use super::{MAX_SAMPLES, SceneError};
-use crate::render::{Background, Light, MAX_IMAGE_SIDE, RenderSettings};
+use crate::output::Background;
+use crate::render::{Light, MAX_IMAGE_SIDE, RenderSettings};
 use glam::DVec3;
 use toml::Spanned;
 
-/// The `[render]` table's settings, with the camera's vertical field of view `fov_y` (radians).
-pub(super) fn render_settings(ctx: &Ctx, r: &file::RenderTable, fov_y: f64) -> Result<RenderSettings, SceneError> {
+/// The `[render]` table's settings, with the camera's vertical field of view
+/// `fov_y` (radians), and its background, which only PNG frames use.
+pub(super) fn render_settings(
+    ctx: &Ctx,
+    r: &file::RenderTable,
+    fov_y: f64,
+) -> Result<(RenderSettings, Background), SceneError> {
     let width = ctx.integer(&r.width, "render.width", 1, MAX_IMAGE_SIDE)? as u32;
     let height = ctx.integer(&r.height, "render.height", 1, MAX_IMAGE_SIDE)? as u32;
     let lights = r
@@ -18,22 +24,26 @@ pub(super) fn render_settings(ctx: &Ctx, r: &file::RenderTable, fov_y: f64) -> R
         .enumerate()
         .map(|(i, l)| light(ctx, i, l))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(RenderSettings {
+    // Checked in the table's order, so that the first fault is reported first.
+    let samples = ctx.integer(&r.samples, "render.samples", 1, MAX_SAMPLES)? as u32;
+    let seed = match &r.seed {
+        Some(s) => ctx.integer(s, "render.seed", 0, i64::from(u32::MAX))? as u32,
+        None => 0,
+    };
+    let background = background(ctx, &r.background)?;
+    let settings = RenderSettings {
         width,
         height,
         fov_y,
-        samples: ctx.integer(&r.samples, "render.samples", 1, MAX_SAMPLES)? as u32,
-        seed: match &r.seed {
-            Some(s) => ctx.integer(s, "render.seed", 0, i64::from(u32::MAX))? as u32,
-            None => 0,
-        },
-        background: background(ctx, &r.background)?,
+        samples,
+        seed,
         sky: ctx.color(&r.sky, "render.sky")?,
         ambient_occlusion: r.ambient_occlusion,
         ground: r.ground,
         ground_color: ctx.color(&r.ground_color, "render.ground_color")?,
         lights,
-    })
+    };
+    Ok((settings, background))
 }
 
 /// `render.background`: a colour, or "transparent".

@@ -3,7 +3,7 @@
 
 use flyby::mesh::Mesh;
 use flyby::path::{CameraPath, CameraPose, Distance, KeyframePair, Orientation, PathSpec, level_frame};
-use flyby::render::{Background, Light, RenderSettings, Renderer};
+use flyby::render::{Light, RenderSettings, Renderer};
 use glam::{DQuat, DVec3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -88,7 +88,6 @@ fn settings(fov_y: f64) -> RenderSettings {
         fov_y,
         samples: 16,
         seed: 0,
-        background: Background::Color([1.0; 3]),
         sky: [0.5; 3],
         ambient_occlusion: false,
         ground: false,

@@ -9,7 +9,7 @@
 use crate::camera_projection::icosphere;
 use flyby::mesh::Mesh;
 use flyby::path::{CameraPose, level_frame};
-use flyby::render::{Background, Light, RenderSettings, Renderer};
+use flyby::render::{Light, RenderSettings, Renderer};
 use glam::{DQuat, DVec3};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -68,7 +68,6 @@ fn a_sphere_under_sky_and_sun_has_its_closed_form_radiance() {
         fov_y: 32f64.to_radians(),
         samples: 16,
         seed: 0,
-        background: Background::Color([0.0; 3]),
         sky: [SKY as f32; 3],
         ambient_occlusion: true,
         ground: false,

@@ -209,7 +209,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let encoding = FrameEncoding {
         format: output.format,
         png: PngStyle {
-            background: scene.render.background,
+            background: scene.output.background,
             view: output.view_transform,
             bits: output.png_bits,
         },
