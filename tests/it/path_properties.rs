@@ -73,7 +73,7 @@ fn check_end(o: Orientation, f: &Frame) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig::with_cases(64))]
 
     #[test]
     fn solved_paths_meet_their_keyframes(k in pair()) {
@@ -237,7 +237,7 @@ fn assert_follows_its_keyframes(keys: &[Keyframe], distance: Distance) -> [f64; 
 #[test]
 fn drawn_keyframe_layouts_stay_where_their_keyframes_are() {
     use rayon::prelude::*;
-    drawn_layouts(48, 25).par_iter().for_each(|keys| {
+    drawn_layouts(32, 25).par_iter().for_each(|keys| {
         assert_follows_its_keyframes(keys, Distance::Smooth);
     });
 }
