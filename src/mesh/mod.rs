@@ -1,6 +1,6 @@
 //! The mesh flyby renders: triangles with per-vertex unit normals and a
-//! colour palette indexed per triangle, read from OBJ/MTL ([`obj`]), checked
-//! ([`MeshError`]) and placed at the origin ([`placement`]). Everything
+//! colour palette indexed per triangle, read from OBJ/MTL (`obj`), checked
+//! ([`MeshError`]) and placed at the origin (`placement`). Everything
 //! downstream (the renderer, the scene, the exports) takes a [`Mesh`].
 
 mod error;

@@ -145,7 +145,7 @@ impl PinholeCamera {
     }
 
     /// Whether every camera ray of pixel `(x, y)` climbs (direction `y >
-    /// 0`), wherever in the pixel's reach ([`SAMPLE_REACH`]) its sample
+    /// 0`), wherever in the pixel's reach (`SAMPLE_REACH`) its sample
     /// falls. A direction's unnormalised `y` is affine in the image point,
     /// so its least value over the reach is at a corner; it is computed in
     /// f64 and must clear `RISE_MARGIN`, far above the f32 rounding of the

@@ -6,14 +6,14 @@
 //!
 //! - this file: the build and single rays (obvhs' own traversal);
 //! - `collapse`: the build's leaf collapse and node layout;
-//! - [`packet`]: rays traced together, lane by lane;
+//! - `packet`: rays traced together, lane by lane;
 //! - `boxes`: a packet's box tests (per lane, or as one interval);
 //! - `leaf`: a packet's triangle test and what a leaf keeps;
 //! - `traverse`: the packet traversal with its stack;
 //! - `bins`: the counting sort that fills the grids' and bins' cells;
-//! - [`screen_bins`]: a frame's camera rays answered by the triangles
+//! - `screen_bins`: a frame's camera rays answered by the triangles
 //!   binned on its screen;
-//! - [`light_grid`]: shadow rays towards a light without extent answered
+//! - `light_grid`: shadow rays towards a light without extent answered
 //!   by the triangles binned across the light.
 
 mod bins;
