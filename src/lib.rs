@@ -77,6 +77,7 @@
 
 #![warn(missing_docs)]
 
+pub mod compare;
 pub mod export;
 pub mod image_roll;
 pub mod math;

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 /// Render camera fly-by frames of a 3D object along exact rotation-minimizing camera paths.
 ///
-/// Exit codes: 0 success, 1 a check failed (check-roll, verify), 2 bad input or any other error,
+/// Exit codes: 0 success, 1 a check failed (check-roll, verify, compare), 2 bad input or any other error,
 /// 3 check-roll of images inconclusive (an interval straddles a threshold, none is exceeded),
 /// 130 or 143 a render stopped by SIGINT (Ctrl-C) or SIGTERM after finishing the frames in flight.
 #[derive(Parser)]
@@ -38,6 +38,8 @@ enum Command {
     CheckRoll(cmd::check_roll::CheckRollArgs),
     /// Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense).
     Bench(cmd::bench::BenchArgs),
+    /// Compare frames with a reference render, file by file, in 8-bit levels: RMSE, mean, 99th percentile, share over a tolerance; exit 1 over a threshold
+    Compare(cmd::compare::CompareArgs),
 }
 
 #[global_allocator]
@@ -72,6 +74,7 @@ fn main() -> ExitCode {
         Command::Plot(a) => cmd::plot::run(a),
         Command::CheckRoll(a) => cmd::check_roll::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Compare(a) => cmd::compare::run(a),
     };
     match result {
         Ok(code) => code,

@@ -3,6 +3,7 @@
 mod batch;
 pub mod bench;
 pub mod check_roll;
+pub mod compare;
 pub mod export;
 mod frame_files;
 mod manifest;

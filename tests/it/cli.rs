@@ -6,6 +6,8 @@ use crate::common;
 // faster than three).
 #[path = "cli/commands.rs"]
 mod commands;
+#[path = "cli/compare.rs"]
+mod compare;
 #[path = "cli/exr_output.rs"]
 mod exr_output;
 #[path = "cli/overrides.rs"]

@@ -5,7 +5,7 @@ use crate::common::*;
 use std::process::{Command, Stdio};
 
 /// Each subcommand and the one line `flyby --help` and its own help give.
-const SUBCOMMANDS: [(&str, &str); 9] = [
+const SUBCOMMANDS: [(&str, &str); 10] = [
     (
         "render",
         "Render the frames of a scene into image files (PNG or EXR) with a manifest",
@@ -39,6 +39,10 @@ const SUBCOMMANDS: [(&str, &str); 9] = [
         "bench",
         "Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense)",
     ),
+    (
+        "compare",
+        "Compare frames with a reference render, file by file, in 8-bit levels: RMSE, mean, 99th percentile, share over a tolerance; exit 1 over a threshold",
+    ),
 ];
 
 /// The argument each subcommand cannot do without (`bench` has none).
@@ -48,6 +52,7 @@ fn required(sub: &str) -> Option<&'static str> {
         "new" => Some("--mesh <MESH>"),
         "verify" | "preview" => Some("<DIR>"),
         "check-roll" => Some("<INPUT>"),
+        "compare" => Some("<REFERENCE>"),
         _ => None,
     }
 }

@@ -1,0 +1,234 @@
+//! `flyby compare REF DIR`: how far the frames of DIR are from those of
+//! REF (a reference render), frame by frame with the same file names, in
+//! 8-bit levels ([`flyby::compare`]) over R, G, B (and alpha where either
+//! file has it); exit 1 when a frame exceeds a threshold or is missing. Two
+//! PNG files compare as one pair.
+
+use super::frame_files;
+use anyhow::{Context, bail};
+use flyby::compare::{Difference, difference};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct CompareArgs {
+    /// The reference: a folder of PNG frames, or one PNG file.
+    reference: PathBuf,
+    /// The frames to judge: a folder holding the reference's file names, or one PNG file.
+    dir: PathBuf,
+    /// A channel value counts as over when it differs by more than this many levels (of 255).
+    #[arg(long, default_value_t = 2.0, value_parser = levels)]
+    tolerance: f64,
+    /// Fail a frame whose 99th-percentile difference exceeds this many levels.
+    #[arg(long, value_parser = levels)]
+    max_p99: Option<f64>,
+    /// Fail a frame whose RMSE exceeds this many levels.
+    #[arg(long, value_parser = levels)]
+    max_rmse: Option<f64>,
+    /// Fail a frame whose mean absolute difference exceeds this many levels.
+    #[arg(long, value_parser = levels)]
+    max_mean: Option<f64>,
+    /// Fail a frame with more than this percentage of values over --tolerance.
+    #[arg(long, value_parser = percent)]
+    max_over_percent: Option<f64>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn levels(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=255.0).contains(&v) => Ok(v),
+        _ => Err(format!("{s} is not a number of levels from 0 to 255")),
+    }
+}
+
+fn percent(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=100.0).contains(&v) => Ok(v),
+        _ => Err(format!("{s} is not a percentage from 0 to 100")),
+    }
+}
+
+/// A frame's channel values in levels, RGBA when `alpha` (255 for a file
+/// without it) else RGB, and its size and whether it has alpha.
+fn levels_of(path: &Path, alpha: bool) -> anyhow::Result<(Vec<f64>, (u32, u32))> {
+    let img = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .decode()
+        .with_context(|| format!("{}: not a decodable image", path.display()))?;
+    let size = (img.width(), img.height());
+    // Through 16 bits: an 8-bit value v becomes 257·v, so v/257 gives back
+    // its level exactly.
+    let values = if alpha {
+        img.to_rgba16().into_raw()
+    } else {
+        img.to_rgb16().into_raw()
+    };
+    Ok((values.into_iter().map(|v| f64::from(v) / 257.0).collect(), size))
+}
+
+/// Whether the image at `path` has an alpha channel (read from its header).
+fn has_alpha(path: &Path) -> anyhow::Result<bool> {
+    let reader = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let decoder = reader
+        .into_decoder()
+        .with_context(|| format!("{}: not a decodable image", path.display()))?;
+    Ok(image::ImageDecoder::color_type(&decoder).has_alpha())
+}
+
+/// A frame to compare: its file name, the reference's file and the judged one.
+type Pair = (String, PathBuf, PathBuf);
+
+/// The pairs to compare, and the reference's names that the judged folder lacks.
+fn pairs(reference: &Path, dir: &Path) -> anyhow::Result<(Vec<Pair>, Vec<String>)> {
+    if reference.is_file() && dir.is_file() {
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return Ok((vec![(name, reference.into(), dir.into())], Vec::new()));
+    }
+    for (p, what) in [(reference, "the reference"), (dir, "the frames to judge")] {
+        if !p.exists() {
+            bail!("{}: no such file or folder ({what})", p.display());
+        }
+        if !p.is_dir() {
+            bail!(
+                "{}: a file, but the other is a folder: give two folders of frames or two PNG files",
+                p.display()
+            );
+        }
+    }
+    let files =
+        frame_files::list(reference, &["png"]).with_context(|| format!("cannot list {}", reference.display()))?;
+    if files.is_empty() {
+        bail!("{}: no PNG frames in the reference", reference.display());
+    }
+    let (mut found, mut missing) = (Vec::new(), Vec::new());
+    for f in files {
+        let name = f
+            .file_name()
+            .expect("listed files have names")
+            .to_string_lossy()
+            .into_owned();
+        let other = dir.join(&name);
+        if other.is_file() {
+            found.push((name, f, other));
+        } else {
+            missing.push(name);
+        }
+    }
+    if found.is_empty() {
+        bail!(
+            "{}: none of the reference's {} frames ({} …) is there",
+            dir.display(),
+            missing.len(),
+            missing[0]
+        );
+    }
+    Ok((found, missing))
+}
+
+pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
+    let (pairs, missing) = pairs(&args.reference, &args.dir)?;
+    let mut rows: Vec<(String, Difference)> = Vec::new();
+    for (name, a, b) in &pairs {
+        // Alpha counts when either file has it (a transparent render).
+        let alpha = has_alpha(a)? || has_alpha(b)?;
+        let ((va, sa), (vb, sb)) = (levels_of(a, alpha)?, levels_of(b, alpha)?);
+        if sa != sb {
+            bail!(
+                "{}: {}×{}, but the reference {} is {}×{}",
+                b.display(),
+                sb.0,
+                sb.1,
+                a.display(),
+                sa.0,
+                sa.1
+            );
+        }
+        rows.push((name.clone(), difference(&va, &vb, args.tolerance)));
+    }
+    let limits = [
+        ("p99", args.max_p99, "--max-p99"),
+        ("rmse", args.max_rmse, "--max-rmse"),
+        ("mean", args.max_mean, "--max-mean"),
+        ("over", args.max_over_percent, "--max-over-percent"),
+    ];
+    let figure = |d: &Difference, what: &str| match what {
+        "p99" => d.p99,
+        "rmse" => d.rmse,
+        "mean" => d.mean_abs,
+        _ => 100.0 * d.over_share,
+    };
+    let mut failures = Vec::new();
+    for (name, d) in &rows {
+        for (what, limit, flag) in limits {
+            if let Some(l) = limit
+                && figure(d, what) > l
+            {
+                failures.push(format!("{name}: {what} {:.3} > {flag} {l}", figure(d, what)));
+            }
+        }
+    }
+    for name in &missing {
+        failures.push(format!("{name}: missing in {}", args.dir.display()));
+    }
+    if args.json {
+        let frames: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|(name, d)| serde_json::json!({"file": name, "rmse": d.rmse, "mean_abs": d.mean_abs, "p99": d.p99, "max": d.max, "over_share": d.over_share}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "reference": args.reference,
+                "dir": args.dir,
+                "units": "levels of 255, per channel",
+                "tolerance": args.tolerance,
+                "frames": frames,
+                "missing": missing,
+                "failures": failures,
+                "ok": failures.is_empty(),
+            })
+        );
+    } else {
+        println!(
+            "compare {} against {}: {} frame{}, levels of 255, tolerance {}",
+            args.dir.display(),
+            args.reference.display(),
+            rows.len(),
+            if rows.len() == 1 { "" } else { "s" },
+            args.tolerance
+        );
+        println!(
+            "{:<24} {:>8} {:>8} {:>8} {:>6} {:>8}",
+            "frame", "rmse", "mean", "p99", "max", "over %"
+        );
+        for (name, d) in &rows {
+            println!(
+                "{name:<24} {:>8.3} {:>8.3} {:>8.3} {:>6.1} {:>8.3}",
+                d.rmse,
+                d.mean_abs,
+                d.p99,
+                d.max,
+                100.0 * d.over_share
+            );
+        }
+        for f in &failures {
+            println!("FAIL: {f}");
+        }
+        if failures.is_empty() {
+            println!("ok");
+        }
+    }
+    Ok(if failures.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
