@@ -8,7 +8,8 @@
 //! - `shade`: Lambert shading under the lights and the sky;
 //! - [`accel`]: the BVH, ray packets, screen bins and light grids;
 //! - [`camera`], `sampler`, `warp`: rays, sample patterns, and their mappings;
-//! - [`settings`], [`memory`]: what a render is asked, and whether it fits.
+//! - [`settings`], [`memory`]: what a render is asked, and whether it fits;
+//! - `throughput`: the ray rates `flyby bench` prints.
 
 /// `$vis fn $name(&self, args…) -> R`, which runs the `#[inline(always)]`
 /// method `$any` (same arguments) compiled for AVX2 (in `$avx2`) when
