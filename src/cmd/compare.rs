@@ -50,15 +50,18 @@ fn percent(s: &str) -> Result<f64, String> {
     }
 }
 
-/// A frame's channel values in levels, RGBA when `alpha` (255 for a file
-/// without it) else RGB, and its size and whether it has alpha.
-fn levels_of(path: &Path, alpha: bool) -> anyhow::Result<(Vec<f64>, (u32, u32))> {
-    let img = image::ImageReader::open(path)
+/// A frame, decoded once.
+fn decode(path: &Path) -> anyhow::Result<image::DynamicImage> {
+    image::ImageReader::open(path)
         .and_then(|r| r.with_guessed_format())
         .with_context(|| format!("cannot read {}", path.display()))?
         .decode()
-        .with_context(|| format!("{}: not a decodable image", path.display()))?;
-    let size = (img.width(), img.height());
+        .with_context(|| format!("{}: not a decodable image", path.display()))
+}
+
+/// A frame's channel values in levels: RGBA when `alpha` (255 for an image
+/// without it), else RGB.
+fn levels_of(img: &image::DynamicImage, alpha: bool) -> Vec<f64> {
     // Through 16 bits: an 8-bit value v becomes 257·v, so v/257 gives back
     // its level exactly.
     let values = if alpha {
@@ -66,18 +69,7 @@ fn levels_of(path: &Path, alpha: bool) -> anyhow::Result<(Vec<f64>, (u32, u32))>
     } else {
         img.to_rgb16().into_raw()
     };
-    Ok((values.into_iter().map(|v| f64::from(v) / 257.0).collect(), size))
-}
-
-/// Whether the image at `path` has an alpha channel (read from its header).
-fn has_alpha(path: &Path) -> anyhow::Result<bool> {
-    let reader = image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let decoder = reader
-        .into_decoder()
-        .with_context(|| format!("{}: not a decodable image", path.display()))?;
-    Ok(image::ImageDecoder::color_type(&decoder).has_alpha())
+    values.into_iter().map(|v| f64::from(v) / 257.0).collect()
 }
 
 /// A frame to compare: its file name, the reference's file and the judged one.
@@ -137,9 +129,8 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let (pairs, missing) = pairs(&args.reference, &args.dir)?;
     let mut rows: Vec<(String, Difference)> = Vec::new();
     for (name, a, b) in &pairs {
-        // Alpha counts when either file has it (a transparent render).
-        let alpha = has_alpha(a)? || has_alpha(b)?;
-        let ((va, sa), (vb, sb)) = (levels_of(a, alpha)?, levels_of(b, alpha)?);
+        let (ia, ib) = (decode(a)?, decode(b)?);
+        let (sa, sb) = ((ia.width(), ia.height()), (ib.width(), ib.height()));
         if sa != sb {
             bail!(
                 "{}: {}×{}, but the reference {} is {}×{}",
@@ -151,6 +142,9 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
                 sa.1
             );
         }
+        // Alpha counts when either file has it (a transparent render).
+        let alpha = ia.color().has_alpha() || ib.color().has_alpha();
+        let (va, vb) = (levels_of(&ia, alpha), levels_of(&ib, alpha));
         rows.push((name.clone(), difference(&va, &vb, args.tolerance)));
     }
     let limits = [

@@ -11,6 +11,7 @@ use super::accel::light_grid::CellGroups;
 use super::accel::screen_bins::ScreenBins;
 use super::accel::{PacketHits, RayPacket};
 use super::integrator::TILE;
+use super::world::RAY_OFFSET_REL;
 use crate::path::CameraPose;
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -20,10 +21,6 @@ use std::time::Instant;
 /// together: bounds the memory of the figures (8 rows of 1280 px: 20 MB of
 /// packets and hits, beside the renderer's 300 MB).
 const ROWS_PER_CHUNK: u32 = 8;
-
-/// Offset of the shadow rays' origins along the light, relative to the
-/// bounding radius (the renderer's surface offset).
-const SHADOW_OFFSET_REL: f32 = 1e-4;
 
 /// One frame's ray rates, millions of rays per second.
 #[derive(Clone, Copy, Debug)]
@@ -41,7 +38,9 @@ impl Renderer {
         let world = &self.world;
         let grid = world.light_grid(0)?;
         let light = Vec3A::from(self.settings.lights[0].direction);
-        let offset = SHADOW_OFFSET_REL * world.bounding_radius();
+        // Shadow rays start off the surface by the renderer's own offset (along
+        // the light here, since the bench keeps no normals).
+        let offset = RAY_OFFSET_REL * world.bounding_radius();
         let cam = self.camera(pose);
         let (w, h) = (self.settings.width, self.settings.height);
         let spp = self.integrator.samples();

@@ -16,7 +16,7 @@ use glam::Vec3A;
 /// Offset of secondary rays from a surface, relative to the mesh's bounding
 /// radius: well above f32 round-off (1e-7 relative) at the hit point, well
 /// below any feature of a scanned mesh.
-const RAY_OFFSET_REL: f32 = 1e-4;
+pub(super) const RAY_OFFSET_REL: f32 = 1e-4;
 /// The ground fades into the background with a Gaussian of this many
 /// bounding radii around the object.
 const GROUND_FADE_RADII: f32 = 3.0;

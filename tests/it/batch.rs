@@ -215,20 +215,7 @@ fn signal_stops_after_the_frames_in_flight(signal: &str, code: i32) {
     );
     let scene = write(dir.path(), "s.toml", &text);
     let out_dir = dir.path().join("out");
-    let child = Command::new(env!("CARGO_BIN_EXE_flyby"))
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "--json",
-            "--threads",
-            "1",
-            "--output",
-            out_dir.to_str().unwrap(),
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_render(&scene, &out_dir, &[]);
     let journal = out_dir.join(".flyby-journal.jsonl");
     let start = std::time::Instant::now();
     while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 1 {

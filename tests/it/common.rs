@@ -99,3 +99,23 @@ pub fn skipped(test: &str, why: &str) {
     use std::io::Write;
     let _ = writeln!(std::io::stderr(), "SKIPPED in {test}: {why}");
 }
+
+/// `flyby render SCENE --json --threads 1 --output OUT EXTRA…` started with
+/// its output piped, for tests that watch or stop a run.
+pub fn spawn_render(scene: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_flyby"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--json",
+            "--threads",
+            "1",
+            "--output",
+        ])
+        .arg(out)
+        .args(extra)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}

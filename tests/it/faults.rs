@@ -20,24 +20,6 @@ fn scene(dir: &Path) -> std::path::PathBuf {
     write(dir, "s.toml", &text)
 }
 
-fn spawn(scene: &Path, out: &Path, extra: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_flyby"))
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "--json",
-            "--threads",
-            "1",
-            "--output",
-        ])
-        .arg(out)
-        .args(extra)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
 fn frame_files(dir: &Path) -> Vec<String> {
     files(dir).into_iter().filter(|f| f.ends_with(".png")).collect()
 }
@@ -102,7 +84,7 @@ fn sigkill_at_many_points_then_resume() {
     // the test does the same on a fast machine and a slow one.
     for (k, frames) in [0, 1, 3, 6].into_iter().enumerate() {
         let out = dir.path().join(format!("killed-{k}"));
-        let mut child = spawn(&scene, &out, &[]);
+        let mut child = spawn_render(&scene, &out, &[]);
         if frames > 0 {
             wait_for_frames(&mut child, frames);
         }
@@ -125,7 +107,7 @@ fn output_folder_removed_mid_run() {
     let scene = scene(dir.path());
     let clean = clean_run(dir.path(), &scene);
     let out = dir.path().join("gone");
-    let mut child = spawn(&scene, &out, &[]);
+    let mut child = spawn_render(&scene, &out, &[]);
     wait_for_frames(&mut child, 2);
     let moved = dir.path().join("moved away");
     std::fs::rename(&out, &moved).unwrap();
