@@ -13,7 +13,7 @@ use flyby::mesh::Mesh;
 use flyby::path::{CameraPose, level_frame};
 use flyby::render::accel::Accel;
 use flyby::render::memory::{available_memory, check_frame_memory};
-use flyby::render::{Light, MAX_IMAGE_SIDE, RenderSettings, Renderer};
+use flyby::render::{Estimator, Light, MAX_IMAGE_SIDE, RenderSettings, Renderer};
 use flyby::scene::MAX_SAMPLES;
 use glam::{DQuat, DVec3, Vec3A};
 use std::path::PathBuf;
@@ -90,6 +90,8 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             irradiance: [PEER_IRRADIANCE; 3],
             angular_radius: 0.0,
         }],
+        // The peers trace a shadow ray per camera sample; so does the bench.
+        estimator: Estimator::BruteForce,
     };
     let position = DVec3::new(0.0, 0.4, 2.5);
     let frame = level_frame(position.normalize()).expect("not vertical");

@@ -201,6 +201,7 @@ struct RenderRecord<'a> {
     samples: u32,
     #[serde(skip_serializing_if = "is_zero")]
     seed: u32,
+    estimator: flyby::render::Estimator,
     background: flyby::output::Background,
     sky: [f32; 3],
     ambient_occlusion: bool,
@@ -221,6 +222,7 @@ impl RenderRecord<'_> {
             height: r.height,
             samples: r.samples,
             seed: r.seed,
+            estimator: r.estimator,
             background: scene.output.background,
             sky: r.sky,
             ambient_occlusion: r.ambient_occlusion,

@@ -127,6 +127,22 @@ pub fn frame_samples_of(scene: &Scene, path: &CameraPath, range: std::ops::Range
         .collect()
 }
 
+/// The poses of at most `n` frames spread evenly over the whole sequence
+/// (first and last included; every frame when there are no more): what
+/// per-sequence work plans from, the same whichever frames a run renders.
+pub fn spread_poses(scene: &Scene, path: &CameraPath, n: usize) -> Vec<CameraPose> {
+    let cam = &scene.camera;
+    let ts = path.frame_params_of(cam.frames, 0..cam.frames, cam.spacing, cam.ease);
+    let last = cam.frames.saturating_sub(1);
+    let k = n.max(2);
+    let picks: Vec<usize> = if cam.frames <= k {
+        (0..cam.frames).collect()
+    } else {
+        (0..k).map(|i| i * last / (k - 1)).collect()
+    };
+    picks.into_iter().map(|f| path.pose(ts[f])).collect()
+}
+
 impl FramePose {
     /// The exported form of a frame's camera, at `fps` frames per second.
     pub fn new(s: &FrameSample, fps: f64) -> FramePose {

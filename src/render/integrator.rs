@@ -10,7 +10,6 @@
 //! tiles without a lock.
 
 use super::accel::LANES;
-use super::accel::screen_bins::ScreenBins;
 use super::camera::PinholeCamera;
 use super::film::{FrameImage, PassPixel, PassSums, Pixel};
 use super::sampler;
@@ -23,6 +22,20 @@ use rayon::prelude::*;
 /// Tile side in pixels: small enough to balance two cores on small frames,
 /// large enough that scheduling costs nothing.
 pub const TILE: u32 = 16;
+
+/// With cached shading, the camera samples of a pixel whose first samples
+/// spread (an edge's pixel): in a stratified pattern, enough for an edge's
+/// coverage to land within about a level of its true share.
+const FINE_SAMPLES: u32 = 128;
+/// Linear radiance (any channel) or coverage by which a pixel's first
+/// samples may spread before it counts as an edge's: about ten 8-bit levels
+/// at mid-grey. Lower thresholds also catch the cache's smooth gradients
+/// and the dragon's fine relief, which cost time and gain little (on frame
+/// 30 of scenes/dragon.toml, 0.01 and 256 samples leave 0.44 % of values
+/// over 2 levels at 2.4× the frame time, this 0.48 %, none 0.81 %).
+const EDGE_SPREAD: f32 = 0.05;
+/// The sample dimension that seeds the fine pattern's positions.
+const FINE_DIMENSION: u64 = 15;
 
 /// A rendered tile: its pixels, row-major within the tile, and its rays.
 type Tile = (Vec<Pixel>, RayCounts);
@@ -37,6 +50,8 @@ struct TileState {
 pub(super) struct Integrator {
     /// The sample pattern (correlated multi-jittered, one per pixel and dimension).
     pattern: sampler::Cmj,
+    /// The pattern of pixels that straddle an edge, with cached shading.
+    fine: sampler::Cmj,
     samples: u32,
     width: u32,
     height: u32,
@@ -48,6 +63,7 @@ impl Integrator {
     pub(super) fn new(settings: &RenderSettings) -> Integrator {
         Integrator {
             pattern: sampler::Cmj::new(settings.samples),
+            fine: sampler::Cmj::new(FINE_SAMPLES),
             samples: settings.samples,
             width: settings.width,
             height: settings.height,
@@ -62,8 +78,7 @@ impl Integrator {
         world: &World,
         shading: &Shading,
         frame: usize,
-        cam: &PinholeCamera,
-        bins: Option<&ScreenBins>,
+        view: FrameView,
     ) -> (FrameImage, RayCounts) {
         let (w, h) = (self.width, self.height);
         let passes = shading.passes();
@@ -79,7 +94,6 @@ impl Integrator {
         } else {
             (0..h.div_ceil(TILE)).map(|_| &mut [][..]).collect()
         };
-        let view = FrameView { cam, bins };
         let rays = image
             .rgba
             .par_chunks_mut(band)
@@ -145,7 +159,6 @@ impl Integrator {
         state: &mut TileState,
     ) -> Tile {
         let ((x0, y0), (w, h)) = (corner, (self.width, self.height));
-        let n = self.samples as usize;
         let mut rays = RayCounts::default();
         let TileState { batch, passes: acc } = state;
         batch.clear();
@@ -162,7 +175,7 @@ impl Integrator {
         let out = traced
             .into_iter()
             .map(|first| {
-                let Some(first) = first else {
+                let Some((first, n)) = first else {
                     return ([0.0; 4], f32::INFINITY, PassPixel::default());
                 };
                 let (mut color, mut alpha, mut weighted_depth) = (Vec3A::ZERO, 0.0, 0.0);
@@ -214,7 +227,20 @@ impl Integrator {
         first: u32,
         pos_seed: u32,
     ) -> [Vec3A; LANES] {
-        let offsets = self.pattern.samples(first, pos_seed);
+        self.directions_in(&self.pattern, cam, (x, y), first, pos_seed)
+    }
+
+    /// [`Integrator::directions`] with the positions of `pattern`.
+    #[inline(always)]
+    fn directions_in(
+        &self,
+        pattern: &sampler::Cmj,
+        cam: &PinholeCamera,
+        (x, y): (u32, u32),
+        first: u32,
+        pos_seed: u32,
+    ) -> [Vec3A; LANES] {
+        let offsets = pattern.samples(first, pos_seed);
         let (mut px, mut py) = ([0f32; LANES], [0f32; LANES]);
         for k in 0..LANES {
             let [ux, uy] = offsets[k];
@@ -230,7 +256,7 @@ impl Integrator {
     }
 
     /// Trace pixel `(x, y)`'s samples into `batch`: the index of its first
-    /// sample there, or `None` when it sees nothing at all.
+    /// sample there and their count, or `None` when it sees nothing at all.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn pixel(
@@ -243,7 +269,7 @@ impl Integrator {
         light_u: &mut [[[f32; 2]; LANES]],
         rays: &mut RayCounts,
         batch: &mut ShadingBatch,
-    ) -> Option<usize> {
+    ) -> Option<(usize, usize)> {
         let n = self.samples;
         // Every sample of such a pixel misses the mesh and (when there is a
         // ground, which only falling rays reach) the ground: nothing to
@@ -253,6 +279,10 @@ impl Integrator {
             return None;
         }
         let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
+        // With cached shading, the positions follow the pixel alone: a pose
+        // gives the same picture whatever its frame number, and a moving
+        // camera's frames carry no noise of their own (no flicker).
+        let frame = if view.cache.is_some() { 0 } else { frame };
         let stream = frame ^ (u64::from(self.seed) << 32);
         let seed = |dim: u64| sampler::pattern_seed(stream, pixel, dim);
         let (pos_seed, sky_seed) = (seed(0), seed(1));
@@ -262,6 +292,12 @@ impl Integrator {
         for first in (0..n).step_by(LANES) {
             let lanes = (n - first).min(LANES as u32) as usize;
             let dirs = self.directions(view.cam, (x, y), first, pos_seed);
+            if let Some(cache) = view.cache {
+                rays.primary += lanes as u64;
+                let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
+                shading.shade_known(&surfaces, lanes, |s| cache.radiance(world, shading, s), batch);
+                continue;
+            }
             for (i, u) in light_u.iter_mut().enumerate() {
                 // A point light direction needs no random numbers.
                 if shading.light_is_soft(i) {
@@ -278,6 +314,25 @@ impl Integrator {
             let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
             shading.shade_packet(world, &surfaces, lanes, &dims, rays, batch);
         }
-        Some(first_sample)
+        let Some(cache) = view.cache else {
+            return Some((first_sample, n as usize));
+        };
+        // With cached shading the samples differ only where the pixel
+        // straddles an edge or a shadow's: there its few samples would leave
+        // the edge's coverage off by levels, so it takes `FINE_SAMPLES`.
+        let fine = self.fine.len();
+        if fine <= n || !shading.spread_over(batch, first_sample, EDGE_SPREAD) {
+            return Some((first_sample, n as usize));
+        }
+        batch.truncate(first_sample);
+        let fine_seed = seed(FINE_DIMENSION);
+        for first in (0..fine).step_by(LANES) {
+            let lanes = (fine - first).min(LANES as u32) as usize;
+            let dirs = self.directions_in(&self.fine, view.cam, (x, y), first, fine_seed);
+            rays.primary += lanes as u64;
+            let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
+            shading.shade_known(&surfaces, lanes, |s| cache.radiance(world, shading, s), batch);
+        }
+        Some((first_sample, fine as usize))
     }
 }

@@ -37,6 +37,7 @@ macro_rules! avx2_dispatch {
 }
 
 pub mod accel;
+mod cache;
 pub mod camera;
 mod film;
 mod integrator;
@@ -51,10 +52,11 @@ mod world;
 use crate::mesh::Mesh;
 use crate::path::CameraPose;
 use accel::screen_bins::ScreenBins;
+use cache::ShadingCache;
 use camera::PinholeCamera;
 pub use film::{FrameImage, PassPixel};
 use integrator::Integrator;
-pub use settings::{Light, MAX_IMAGE_SIDE, RenderSettings};
+pub use settings::{Estimator, Light, MAX_IMAGE_SIDE, RenderSettings};
 pub use shade::RayCounts;
 use shade::Shading;
 use std::time::Duration;
@@ -77,14 +79,17 @@ pub(crate) fn use_avx2() -> bool {
     std::is_x86_feature_detected!("avx2") && !BASELINE_ONLY.load(std::sync::atomic::Ordering::Relaxed)
 }
 
-/// What a frame's camera rays need: the camera, and the frame's screen
-/// bins when the frame has them (else the BVH answers).
+/// What a frame's camera samples need: the camera, the frame's screen
+/// bins when the frame has them (else the BVH answers), and the shading
+/// cache with the cached estimator.
 #[derive(Clone, Copy)]
 struct FrameView<'a> {
     /// The frame's camera.
     cam: &'a PinholeCamera,
     /// The frame's screen bins, when it has them.
     bins: Option<&'a ScreenBins>,
+    /// The sequence's shading cache, with the cached estimator.
+    cache: Option<&'a ShadingCache>,
 }
 
 /// The renderer of one mesh: its BVH, built once, and the frame settings; renders frames from camera poses.
@@ -98,6 +103,8 @@ pub struct Renderer {
     settings: RenderSettings,
     /// The last frame's screen bins, whose buffers the next frame reuses.
     recycled_bins: std::sync::Mutex<Option<ScreenBins>>,
+    /// With the cached estimator, the sequence's shading cache.
+    cache: std::sync::OnceLock<ShadingCache>,
 }
 
 impl Renderer {
@@ -112,7 +119,59 @@ impl Renderer {
             integrator: Integrator::new(&settings),
             settings,
             recycled_bins: std::sync::Mutex::new(None),
+            cache: std::sync::OnceLock::new(),
         }
+    }
+
+    /// Plan the shading cache (with the cached estimator) for a sequence
+    /// seen from `poses`: all its frames' poses, or a sample of them along
+    /// the path. Frames rendered before share one planned from their own
+    /// pose; the cache's values depend on the poses it was planned with, so
+    /// the same sequence's renders plan it with the same poses.
+    pub fn plan_cache(&self, poses: &[CameraPose]) {
+        if self.settings.estimator == Estimator::Cached && !poses.is_empty() {
+            let cams: Vec<PinholeCamera> = poses.iter().map(|&p| self.camera(p)).collect();
+            let _ = self.cache.set(ShadingCache::plan(
+                &self.world,
+                &self.shading,
+                &cams,
+                self.settings.seed,
+            ));
+        }
+    }
+
+    /// Whether frames shade from a cache (the cached estimator).
+    pub fn caches_shading(&self) -> bool {
+        self.settings.estimator == Estimator::Cached
+    }
+
+    /// Bake the cache's points that the camera at `pose` sees through its
+    /// pixel centres, in parallel on the current rayon pool, so that its
+    /// frame finds them ready (what only off-centre samples see is baked
+    /// when the frame needs it). Nothing to do with the brute-force estimator.
+    pub fn bake(&self, pose: CameraPose) {
+        if let Some(cache) = self.active_cache(Some(pose)) {
+            cache.bake(&self.world, &self.shading, &self.camera(pose));
+        }
+    }
+
+    /// The rays traced for the shading cache so far, and its points.
+    pub fn cache_stats(&self) -> Option<(RayCounts, usize)> {
+        self.cache.get().map(|c| (c.rays(), c.baked_points()))
+    }
+
+    /// With the cached estimator, the cache (planned from `pose` if no
+    /// sequence planned it).
+    fn active_cache(&self, pose: Option<CameraPose>) -> Option<&ShadingCache> {
+        if self.settings.estimator != Estimator::Cached {
+            return None;
+        }
+        let pose = pose?;
+        Some(
+            self.cache.get_or_init(|| {
+                ShadingCache::plan(&self.world, &self.shading, &[self.camera(pose)], self.settings.seed)
+            }),
+        )
     }
 
     /// Make the frames carry their compositing passes ([`FrameImage::passes`]) or not.
@@ -142,9 +201,17 @@ impl Renderer {
         let cam = self.camera(pose);
         let recycled = self.recycled_bins.lock().ok().and_then(|mut b| b.take());
         let bins = ScreenBins::build(&self.world.accel, &cam, self.world.bounding_radius(), recycled);
-        let out = self
-            .integrator
-            .render(&self.world, &self.shading, frame, &cam, bins.as_ref());
+        let cache = self.active_cache(Some(pose));
+        let out = self.integrator.render(
+            &self.world,
+            &self.shading,
+            frame,
+            FrameView {
+                cam: &cam,
+                bins: bins.as_ref(),
+                cache,
+            },
+        );
         if let Ok(mut slot) = self.recycled_bins.lock() {
             *slot = bins;
         }

@@ -119,6 +119,11 @@ impl Cmj {
         }
     }
 
+    /// How many samples the pattern has.
+    pub fn len(&self) -> u32 {
+        self.n
+    }
+
     /// Samples `first .. first + LANES` of the pattern with seed `p`, in
     /// `[0, 1)²`; lanes past the last sample repeat it.
     #[inline(always)]

@@ -18,6 +18,19 @@ pub struct Light {
     pub angular_radius: f32,
 }
 
+/// How a camera sample's shading is estimated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Estimator {
+    /// From a cache of the view-independent shading, computed once per
+    /// sequence with many rays per point and interpolated (`render::cache`).
+    #[default]
+    Cached,
+    /// One ray per light and one sky ray per camera sample: unbiased, noisy
+    /// at few samples, and the reference the cache is measured against.
+    BruteForce,
+}
+
 /// How frames are rendered: the pinhole's image (size and field of view),
 /// the samples, and the world around the mesh.
 #[derive(Clone, Debug, Serialize)]
@@ -47,6 +60,8 @@ pub struct RenderSettings {
     pub ground_color: [f32; 3],
     /// Directional lights.
     pub lights: Vec<Light>,
+    /// How the shading of camera samples is estimated.
+    pub estimator: Estimator,
 }
 
 fn is_zero(v: &u32) -> bool {

@@ -10,12 +10,20 @@
 //! `∫ L_sky V cos/π`).
 
 use super::accel::light_grid::CellGroups;
+use super::accel::wide::WideAccel;
 use super::accel::{LANES, RayPacket};
+use super::sampler::Cmj;
 use super::settings::{Light, RenderSettings};
 use super::warp::{cosine_hemisphere, sample_cone};
 use super::world::{Surface, World};
 use glam::Vec3A;
 use std::f32::consts::PI;
+
+/// Rays towards a light with an extent that [`Shading::point_radiance`]
+/// traces before it decides whether a point lies in a penumbra (their
+/// positions stratified over the disc, so that a partial occlusion of a
+/// sixteenth of it shows).
+const PENUMBRA_PROBE: u32 = 16;
 
 /// The lights, the sky and what the samples keep for the passes.
 pub struct Shading {
@@ -117,6 +125,14 @@ impl ShadingBatch {
         self.samples.len()
     }
 
+    /// Keep only its first `len` samples.
+    pub(super) fn truncate(&mut self, len: usize) {
+        let lights = self.deferred.len();
+        self.samples.truncate(len);
+        self.cosines.truncate(len * lights);
+        self.extras.truncate(len);
+    }
+
     /// Empty it, keeping the buffers.
     pub(super) fn clear(&mut self) {
         self.samples.clear();
@@ -179,6 +195,11 @@ impl Shading {
     /// Whether samples keep what the passes need.
     pub fn passes(&self) -> bool {
         self.passes
+    }
+
+    /// The lights.
+    pub(super) fn lights(&self) -> &[Light] {
+        &self.lights
     }
 
     /// How many lights there are.
@@ -359,6 +380,145 @@ impl Shading {
         })
     }
 
+    /// The radiance per unit albedo that leaves surface point `s`, from
+    /// `pattern`'s samples (`seed(d)` seeds dimension `d`), its rays traced
+    /// one by one in `wide`: the estimate of
+    /// `Σ_i E_i ⟨cos θ_i V_i⟩/π + ⟨L_sky V⟩` that a camera sample makes with
+    /// one ray per term, here averaged over the pattern's samples (one ray
+    /// for a light without extent, whose direction is fixed; outside a
+    /// penumbra, `PENUMBRA_PROBE` rays).
+    pub(super) fn point_radiance(
+        &self,
+        world: &World,
+        wide: &WideAccel,
+        s: &Surface,
+        pattern: &Cmj,
+        seed: impl Fn(u64) -> u32,
+        rays: &mut RayCounts,
+    ) -> Vec3A {
+        let n = pattern.len();
+        let from = world.offset(s);
+        let mut lit = Vec3A::ZERO;
+        for (i, light) in self.lights.iter().enumerate() {
+            let hard = light.angular_radius == 0.0;
+            let count = if hard { 1 } else { n };
+            let (mut sum, mut traced, mut open) = (0.0f32, 0u32, 0u32);
+            for first in (0..count).step_by(LANES) {
+                // Once the first rays all agree (all blocked or all through),
+                // the point lies outside any penumbra: their mean stands.
+                if first >= PENUMBRA_PROBE && (open == 0 || open == traced) {
+                    break;
+                }
+                let u = pattern.samples(first, seed(2 + i as u64));
+                let lanes = LANES.min((count - first) as usize);
+                for &uk in u.iter().take(lanes) {
+                    let d = sample_cone(Vec3A::from(light.direction), light.angular_radius, uk);
+                    let cos = s.ns.dot(d);
+                    if cos > 0.0 && s.ng.dot(d) > 0.0 && world.ground_t(from, d).is_none() {
+                        rays.shadow += 1;
+                        if !wide.occluded(from, d, 0.0, f32::INFINITY) {
+                            sum += cos;
+                            open += 1;
+                        }
+                    }
+                }
+                traced += lanes as u32;
+            }
+            lit += Vec3A::from(light.irradiance) * (sum / traced as f32);
+        }
+        let sky = if self.ambient_occlusion {
+            let mut sum = Vec3A::ZERO;
+            for first in (0..n).step_by(LANES) {
+                let u = pattern.samples(first, seed(1));
+                for &uk in u.iter().take(LANES.min((n - first) as usize)) {
+                    let d = cosine_hemisphere(s.ns, uk);
+                    rays.sky += 1;
+                    if !wide.occluded(from, d, 0.0, f32::INFINITY) {
+                        sum += if world.ground_t(from, d).is_some() {
+                            self.ground_radiance
+                        } else {
+                            self.sky
+                        };
+                    }
+                }
+            }
+            sum / n as f32
+        } else {
+            self.sky
+        };
+        lit / PI + sky
+    }
+
+    /// Add the first `lanes` samples' `surfaces` to `batch` with the
+    /// radiance per unit albedo `radiance(surface)` (a cache's), tracing no
+    /// ray.
+    #[inline(always)]
+    pub(super) fn shade_known(
+        &self,
+        surfaces: &[Option<Surface>; LANES],
+        lanes: usize,
+        radiance: impl Fn(&Surface) -> Vec3A,
+        batch: &mut ShadingBatch,
+    ) {
+        let n_lights = self.lights.len();
+        batch.cosines.resize((batch.samples.len() + lanes) * n_lights, 0.0);
+        for s in surfaces.iter().take(lanes) {
+            batch.samples.push(s.map(|s| Lit {
+                albedo: s.albedo,
+                sky: radiance(&s),
+                weight: s.weight,
+                depth: s.depth,
+            }));
+        }
+        if self.passes {
+            for s in surfaces.iter().take(lanes) {
+                batch.extras.push(s.map_or_else(Extra::default, |s| Extra {
+                    normal: s.ns,
+                    triangle: s.triangle,
+                    open_irradiance: self.open_irradiance(&s),
+                }));
+            }
+        }
+    }
+
+    /// Whether the samples from `first` on of `batch`, shaded with no ray
+    /// waiting ([`Shading::shade_known`]), spread by more than `by` in
+    /// coverage or in premultiplied radiance (any channel).
+    pub(super) fn spread_over(&self, batch: &ShadingBatch, first: usize, by: f32) -> bool {
+        let (mut low, mut high) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+        let (mut alpha_low, mut alpha_high) = (f32::INFINITY, f32::NEG_INFINITY);
+        for j in first..batch.len() {
+            let s = self.sample(batch, j);
+            low = low.min(s.color);
+            high = high.max(s.color);
+            alpha_low = alpha_low.min(s.alpha);
+            alpha_high = alpha_high.max(s.alpha);
+        }
+        (high - low).max_element() > by || alpha_high - alpha_low > by
+    }
+
+    /// The radiance per unit albedo at `s` were nothing in the way of the
+    /// lights' centres and the sky.
+    pub(super) fn open_radiance(&self, s: &Surface) -> Vec3A {
+        self.open_irradiance(s) / PI + self.sky
+    }
+
+    /// The irradiance from the lights' centres at `s` were nothing in the way.
+    fn open_irradiance(&self, s: &Surface) -> Vec3A {
+        self.lights
+            .iter()
+            .map(|l| {
+                let d = Vec3A::from(l.direction);
+                let cos = s.ns.dot(d);
+                if cos > 0.0 && s.ng.dot(d) > 0.0 {
+                    Vec3A::from(l.irradiance) * cos
+                } else {
+                    Vec3A::ZERO
+                }
+            })
+            .sum()
+    }
+
     /// Per lane, the sky radiance arriving at the surface along one
     /// cosine-distributed direction about its normal (the sky ray, traced
     /// as a packet); the unoccluded sky without ambient occlusion.
@@ -419,6 +579,7 @@ mod tests {
                 light([0.0, 1.0, 0.0], [2.0; 3]),
                 light([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
             ],
+            estimator: Default::default(),
         });
         s.keep_passes(true);
         s

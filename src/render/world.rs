@@ -54,6 +54,11 @@ pub(super) struct Surface {
     pub(super) depth: f32,
     /// The triangle seen, or `u32::MAX` for the ground.
     pub(super) triangle: u32,
+    /// Barycentric coordinates of `p` in the triangle (weights of its
+    /// second and third corners); zero on the ground.
+    pub(super) uv: [f32; 2],
+    /// Whether the viewer sees the triangle's back (against its winding).
+    pub(super) back: bool,
 }
 
 impl World {
@@ -85,6 +90,75 @@ impl World {
     /// Whether there is a ground plane.
     pub(super) fn has_ground(&self) -> bool {
         self.ground_y.is_some()
+    }
+
+    /// The ground's height and the radius about the vertical axis beyond
+    /// which it is not seen, if there is a ground.
+    pub(super) fn ground_extent(&self) -> Option<(f32, f32)> {
+        let reach = GROUND_FADE_RADII * self.radius * (1.0 / GROUND_FADE_CUTOFF).ln().sqrt();
+        self.ground_y.map(|y| (y, reach))
+    }
+
+    /// The surface at barycentric `uv` of mesh triangle `triangle`, on its
+    /// back (against the winding) or front, as a camera ray would find it
+    /// there (coverage 1, no depth).
+    pub(super) fn triangle_surface(&self, triangle: usize, [u, v]: [f32; 2], back: bool) -> Surface {
+        let tri = self.mesh.indices[triangle];
+        let [a, b, c] = tri.map(|i| self.mesh.positions[i as usize]);
+        let mut ng = (b - a).cross(c - a).normalize_or_zero();
+        if back {
+            ng = -ng;
+        }
+        let [na, nb, nc] = tri.map(|i| self.mesh.normals[i as usize]);
+        let mut ns = (na * (1.0 - u - v) + nb * u + nc * v).normalize_or(ng);
+        if ns.dot(ng) < 0.0 {
+            ns = -ns;
+        }
+        Surface {
+            p: a * (1.0 - u - v) + b * u + c * v,
+            ng,
+            ns,
+            albedo: Vec3A::from(self.mesh.palette[self.mesh.material[triangle] as usize]),
+            weight: 1.0,
+            depth: 0.0,
+            triangle: triangle as u32,
+            uv: [u, v],
+            back,
+        }
+    }
+
+    /// The surface at mesh vertex `vertex` on the side its normal points to
+    /// (or, with `back`, the other): both normals are the vertex normal.
+    pub(super) fn vertex_surface(&self, vertex: usize, back: bool) -> Surface {
+        let n = self.mesh.normals[vertex];
+        let n = if back { -n } else { n };
+        Surface {
+            p: self.mesh.positions[vertex],
+            ng: n,
+            ns: n,
+            albedo: Vec3A::ONE,
+            weight: 1.0,
+            depth: 0.0,
+            triangle: u32::MAX,
+            uv: [0.0; 2],
+            back,
+        }
+    }
+
+    /// The ground's surface at `(x, z)` (coverage 1, no depth).
+    pub(super) fn ground_surface(&self, x: f32, z: f32) -> Option<Surface> {
+        let y = self.ground_y?;
+        Some(Surface {
+            p: Vec3A::new(x, y, z),
+            ng: Vec3A::Y,
+            ns: Vec3A::Y,
+            albedo: self.ground_color,
+            weight: 1.0,
+            depth: 0.0,
+            triangle: u32::MAX,
+            uv: [0.0; 2],
+            back: false,
+        })
     }
 
     /// The grid that answers the shadow rays towards light `light`, if it has one.
@@ -149,6 +223,8 @@ impl World {
                 weight: fade,
                 depth: dir.dot(forward) * t,
                 triangle: u32::MAX,
+                uv: [0.0; 2],
+                back: false,
             });
         }
         if !mesh_t.is_finite() {
@@ -159,7 +235,8 @@ impl World {
         let [a, b, c] = tri.map(|i| self.mesh.positions[i as usize]);
         let mut ng = (b - a).cross(c - a).normalize_or_zero();
         // Two-sided: face the viewer.
-        if ng.dot(dir) > 0.0 {
+        let back = ng.dot(dir) > 0.0;
+        if back {
             ng = -ng;
         }
         let [na, nb, nc] = tri.map(|i| self.mesh.normals[i as usize]);
@@ -176,6 +253,8 @@ impl World {
             weight: 1.0,
             depth: dir.dot(forward) * mesh_t,
             triangle: triangle as u32,
+            uv: [u, v],
+            back,
         })
     }
 

@@ -98,6 +98,9 @@ pub struct RenderTable {
     /// Mixed into every pixel's sample pattern: another seed, another noise.
     #[serde(default)]
     pub seed: Option<Spanned<i64>>,
+    /// How the shading of camera samples is estimated.
+    #[serde(default)]
+    pub estimator: crate::render::Estimator,
     /// A linear RGB colour, or "transparent".
     #[serde(default = "default_background")]
     pub background: Spanned<toml::Value>,
@@ -120,6 +123,7 @@ impl Default for RenderTable {
             height: default_height(),
             samples: default_samples(),
             seed: None,
+            estimator: Default::default(),
             background: default_background(),
             sky: default_sky(),
             ambient_occlusion: true,

@@ -42,6 +42,7 @@ pub(super) fn render_settings(
         ground: r.ground,
         ground_color: ctx.color(&r.ground_color, "render.ground_color")?,
         lights,
+        estimator: r.estimator,
     };
     Ok((settings, background))
 }

@@ -239,7 +239,8 @@ fn signal_stops_after_the_frames_in_flight(signal: &str, code: i32) {
     let rendered = summary["rendered"].as_u64().unwrap() as usize;
     assert!((1..12).contains(&rendered), "{summary}");
     assert_eq!(lines.iter().filter(|l| l["event"] == "frame").count(), rendered);
-    assert!(lines[0]["eta_s"].as_f64().is_some() && lines[0]["total"] == 12);
+    let first = lines.iter().find(|l| l["event"] == "frame").unwrap();
+    assert!(first["eta_s"].as_f64().is_some() && first["total"] == 12);
     // Every frame it reported is complete and in the manifest.
     assert_eq!(pngs(&out_dir).len(), rendered);
     let manifest: serde_json::Value =

@@ -97,6 +97,7 @@ fn settings(fov_y: f64) -> RenderSettings {
             irradiance: [1.0; 3],
             angular_radius: 0.0,
         }],
+        estimator: Default::default(),
     }
 }
 

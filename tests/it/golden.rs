@@ -23,17 +23,30 @@ const MEAN_TOL: f64 = 0.5;
 
 #[test]
 fn bunny_frames_match_the_golden_images() {
+    // The brute-force estimator's goldens predate the cache: they prove it unchanged.
+    golden_check("estimator = \"brute-force\"", "golden");
+}
+
+#[test]
+fn cached_bunny_frames_match_the_golden_images() {
+    golden_check("", "golden_cached");
+}
+
+/// Render the bunny with `extra` in `[render]` and compare frames 0 and 2
+/// with `tests/golden/{prefix}_{frame}.png`.
+fn golden_check(extra: &str, prefix: &str) {
     let dir = tempfile::tempdir().unwrap();
     let scene = write(
         dir.path(),
         "golden.toml",
-        &tiny_scene(&bunny(), 3, "", "pattern = \"golden_#\""),
+        &tiny_scene(&bunny(), 3, extra, &format!("pattern = \"{prefix}_#\"")),
     );
     let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let golden_dir = repo().join("tests/golden");
     let bless = std::env::var_os("FLYBY_BLESS").is_some();
-    for name in ["golden_0.png", "golden_2.png"] {
+    for name in [format!("{prefix}_0.png"), format!("{prefix}_2.png")] {
+        let name = name.as_str();
         let actual_path = dir.path().join("out").join(name);
         let golden_path = golden_dir.join(name);
         if bless {
@@ -69,7 +82,12 @@ fn bunny_frames_match_the_golden_images() {
 /// producing a flat background.
 #[test]
 fn golden_images_show_a_lit_object() {
-    for name in ["golden_0.png", "golden_2.png"] {
+    for name in [
+        "golden_0.png",
+        "golden_2.png",
+        "golden_cached_0.png",
+        "golden_cached_2.png",
+    ] {
         let img = image::open(repo().join("tests/golden").join(name)).unwrap().to_rgb8();
         let lum: Vec<f64> = img
             .pixels()

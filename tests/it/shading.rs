@@ -9,7 +9,7 @@
 use crate::camera_projection::icosphere;
 use flyby::mesh::Mesh;
 use flyby::path::{CameraPose, level_frame};
-use flyby::render::{Light, RenderSettings, Renderer};
+use flyby::render::{Estimator, Light, RenderSettings, Renderer};
 use glam::{DQuat, DVec3};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -28,7 +28,7 @@ const TESSELLATION_TOL: f64 = 2e-4;
 const MEAN_TOL: f64 = 1e-4;
 
 /// A level-5 icosphere of radius 1 at the origin, with its exact normals.
-fn sphere() -> Mesh {
+pub(crate) fn sphere() -> Mesh {
     let mut obj = String::new();
     let mut n = 0;
     for line in icosphere(DVec3::ZERO, 1.0, 5).lines() {
@@ -60,6 +60,26 @@ fn radiance(o: DVec3, d: DVec3, sun: DVec3) -> Option<f64> {
 
 #[test]
 fn a_sphere_under_sky_and_sun_has_its_closed_form_radiance() {
+    closed_form_check(Estimator::BruteForce, TESSELLATION_TOL, MEAN_TOL);
+}
+
+/// The cache interpolates linearly between points up to `TEXEL_PX` (3)
+/// pixels apart: on the sphere's curvature (a pixel spans 0.6° of it here)
+/// that moves L by up to a few 1e-3 of its scale, under a level in 8 bits.
+const INTERPOLATION_TOL: f64 = 4e-3;
+/// The cached frame's mean error allowed: interpolation of a concave
+/// profile errs to one side.
+const CACHED_MEAN_TOL: f64 = 1e-3;
+
+#[test]
+fn the_cached_sphere_has_its_closed_form_radiance_within_interpolation() {
+    closed_form_check(Estimator::Cached, INTERPOLATION_TOL, CACHED_MEAN_TOL);
+}
+
+/// Render the sphere with `estimator` and check every interior pixel against
+/// its footprint's range of the closed form (± `tol`) and the frame's mean
+/// error (± `mean_tol`).
+fn closed_form_check(estimator: Estimator, tol: f64, mean_tol: f64) {
     let sun = DVec3::new(0.5, 1.0, 0.7).normalize();
     let (w, h) = (96u32, 96u32);
     let settings = RenderSettings {
@@ -77,6 +97,7 @@ fn a_sphere_under_sky_and_sun_has_its_closed_form_radiance() {
             irradiance: [SUN as f32; 3],
             angular_radius: 0.0,
         }],
+        estimator,
     };
     let mut mesh = sphere();
     mesh.set_color([ALBEDO as f32; 3]);
@@ -86,6 +107,7 @@ fn a_sphere_under_sky_and_sun_has_its_closed_form_radiance() {
     let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
     let cam = renderer.camera(pose);
     let (image, rays) = renderer.render(0, pose);
+    let rays = renderer.cache_stats().map_or(rays, |(cache, _)| cache);
     assert!(rays.sky > 0 && rays.shadow > 0);
     let o = position;
     let (mut checked, mut lit, mut sum_error) = (0usize, 0usize, 0.0f64);
@@ -113,7 +135,7 @@ fn a_sphere_under_sky_and_sun_has_its_closed_form_radiance() {
             for (c, &v) in px.iter().take(3).enumerate() {
                 let v = f64::from(v);
                 assert!(
-                    v >= lo - TESSELLATION_TOL && v <= hi + TESSELLATION_TOL,
+                    v >= lo - tol && v <= hi + tol,
                     "pixel ({x}, {y}) channel {c}: {v}, the closed form gives {lo}..{hi} over its footprint"
                 );
             }
@@ -130,7 +152,7 @@ fn a_sphere_under_sky_and_sun_has_its_closed_form_radiance() {
     let mean_error = sum_error / checked as f64;
     eprintln!("{checked} pixels, {lit} sunlit, mean error {mean_error:.2e}");
     assert!(
-        mean_error.abs() < MEAN_TOL,
+        mean_error.abs() < mean_tol,
         "mean error {mean_error} over {checked} pixels"
     );
 }

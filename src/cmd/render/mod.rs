@@ -7,7 +7,7 @@ mod frames;
 mod report;
 
 use frames::{MAX_THREADS, parse_frames, threads_from_env};
-use report::{Progress, Tally, json_line, report, start_line, total_rays};
+use report::{CacheTally, Progress, Tally, json_line, report, start_line, total_rays};
 
 use super::batch::{
     FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env,
@@ -21,7 +21,7 @@ use flyby::output::{
     FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
 };
 use flyby::path::{CameraPath, CameraPose};
-use flyby::poses::{FramePose, FrameSample, frame_samples_of};
+use flyby::poses::{FramePose, FrameSample, frame_samples_of, spread_poses};
 use flyby::render::memory::{available_memory, check_frame_memory};
 use flyby::render::{FrameImage, RayCounts, Renderer};
 use flyby::scene::{Override, Scene};
@@ -80,6 +80,11 @@ pub struct RenderArgs {
 /// Kubernetes' pod termination). The run then exits with 128 + the signal's
 /// number (130, 143), as a shell reports a process killed by it. A second
 /// such signal ends the process at once, with the same code.
+/// Poses along the whole path that plan the shading cache's lattice: its
+/// resolution follows the nearest view of each patch, which poses this
+/// dense along the path find to a few per cent on any ordinary path.
+const CACHE_PLAN_POSES: usize = 512;
+
 const STOP_SIGNALS: [(i32, &str); 2] = [
     (signal_hook::consts::SIGINT, "SIGINT"),
     (signal_hook::consts::SIGTERM, "SIGTERM"),
@@ -205,6 +210,19 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
+    // The cache's lattice follows the whole sequence, whichever frames this
+    // run renders; it bakes what this run's frames see.
+    renderer.plan_cache(&spread_poses(&scene, &path, CACHE_PLAN_POSES));
+    if renderer.caches_shading() {
+        for (k, &frame) in todo.iter().enumerate() {
+            if stop.load(Ordering::SeqCst) != 0 {
+                break;
+            }
+            pool.install(|| renderer.bake(sample_of(frame).pose));
+            progress.view_baked(k + 1, todo.len(), start.elapsed(), args.json);
+        }
+    }
+    let bake = start.elapsed();
     let mut rays = RayCounts::default();
     let encoding = FrameEncoding {
         format: output.format,
@@ -280,6 +298,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             rays,
             build: renderer.build_time,
             threads,
+            cache: renderer
+                .cache_stats()
+                .map(|(rays, points)| CacheTally { points, rays, bake }),
         },
         &output.directory,
     );

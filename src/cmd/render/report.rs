@@ -20,6 +20,17 @@ pub(super) struct Tally {
     pub(super) rays: RayCounts,
     pub(super) build: Duration,
     pub(super) threads: usize,
+    /// The shading cache's points, rays and baking time, with the cached estimator.
+    pub(super) cache: Option<CacheTally>,
+}
+
+/// What the shading cache cost.
+pub(super) struct CacheTally {
+    pub(super) points: usize,
+    pub(super) rays: RayCounts,
+    /// The time of the bake before the first frame (frames bake what it
+    /// left, inside their own time).
+    pub(super) bake: Duration,
 }
 
 /// The run's last line (or JSON summary event) on the terminal.
@@ -39,6 +50,9 @@ pub(super) fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &st
             "m_camera_samples_per_s": samples / secs / 1e6,
             "mrays_per_s": total_rays(&t.rays) / secs / 1e6,
             "bvh_build_ms": t.build.as_secs_f64() * 1e3,
+            "cache_points": t.cache.as_ref().map(|c| c.points),
+            "cache_mrays": t.cache.as_ref().map(|c| total_rays(&c.rays) / 1e6),
+            "bake_s": t.cache.as_ref().map(|c| c.bake.as_secs_f64()),
             "output": directory.display().to_string(),
         }));
     } else if !args.quiet && t.rendered == 0 && !t.interrupted {
@@ -50,7 +64,7 @@ pub(super) fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &st
         );
     } else if !args.quiet {
         eprintln!(
-            "rendered {} frame{}{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms) -> {}",
+            "rendered {} frame{}{} ({}×{}, {} samples/pixel, {threads} threads) in {secs:.2} s: {:.2} frames/s, {:.2} M camera samples/s, {:.2} Mrays/s (BVH build {:.0} ms{}) -> {}",
             t.rendered,
             if t.rendered == 1 { "" } else { "s" },
             match t.kept {
@@ -64,6 +78,15 @@ pub(super) fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &st
             samples / secs / 1e6,
             total_rays(&t.rays) / secs / 1e6,
             t.build.as_secs_f64() * 1e3,
+            match &t.cache {
+                Some(c) => format!(
+                    "; shading cache {} points, {:.1} Mrays, baked in {:.2} s",
+                    c.points,
+                    total_rays(&c.rays) / 1e6,
+                    c.bake.as_secs_f64()
+                ),
+                None => String::new(),
+            },
             directory.display()
         );
     }
@@ -164,6 +187,37 @@ impl Progress {
             eprintln!(
                 "frame {done}/{} done, {:.1} s elapsed, ETA {eta:.1} s, {rate:.1} Mrays/s",
                 self.total,
+                elapsed.as_secs_f64()
+            );
+        }
+    }
+
+    /// The shading cache's bake has seen `done` of `total` views.
+    pub(super) fn view_baked(&self, done: usize, total: usize, elapsed: Duration, json: bool) {
+        if json {
+            json_line(&serde_json::json!({
+                "event": "bake",
+                "done": done,
+                "total": total,
+                "elapsed_s": elapsed.as_secs_f64(),
+            }));
+        }
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!(
+                "baking the shading cache: {done}/{total} views, {} elapsed",
+                FormattedDuration(elapsed)
+            ));
+            return;
+        }
+        if self.quiet {
+            return;
+        }
+        let now = Instant::now();
+        let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
+        if due || done == total {
+            self.last_line.set(Some(now));
+            eprintln!(
+                "baking the shading cache: {done}/{total} views, {:.1} s elapsed",
                 elapsed.as_secs_f64()
             );
         }

@@ -24,6 +24,7 @@ pub(crate) mod light_grid;
 pub(crate) mod packet;
 pub(crate) mod screen_bins;
 mod traverse;
+pub(crate) mod wide;
 
 pub(crate) use leaf::keep_nearest;
 pub use obvhs::rt_triangle::RtTriangle;

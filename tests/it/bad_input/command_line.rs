@@ -283,6 +283,15 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         stderr: "error: --set output.exr_compression=dwaa: unknown variant `dwaa`, expected one of `none`, `rle`, `zips`, `zip`, `piz`\n",
     },
     Case {
+        name: "estimator that does not exist",
+        files: &[],
+        remove: &[],
+        args: &["render", "s.toml", "--set", "render.estimator=brute"],
+        env: &[],
+        code: 2,
+        stderr: "error: --set render.estimator=brute: unknown variant `brute`, expected `cached` or `brute-force`\n",
+    },
+    Case {
         name: "background that is neither a colour nor transparent",
         files: &[],
         remove: &[],
@@ -298,7 +307,7 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         args: &["render", "s.toml", "--set", "render.sampels=4"],
         env: &[],
         code: 2,
-        stderr: "error: --set render.sampels=4: unknown field `sampels`, expected one of `width`, `height`, `samples`, `seed`, `background`, `sky`, `ambient_occlusion`, `ground`, `ground_color`, `light`\n",
+        stderr: "error: --set render.sampels=4: unknown field `sampels`, expected one of `width`, `height`, `samples`, `seed`, `estimator`, `background`, `sky`, `ambient_occlusion`, `ground`, `ground_color`, `light`\n",
     },
     Case {
         name: "override without a value",

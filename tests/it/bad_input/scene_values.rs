@@ -13,6 +13,15 @@ pub(super) const SCENE_VALUES: &[Case] = &[
         stderr: "error: s.toml:4:10: camera.orbit.radius = \"far\": must be a distance from the object (a positive number) or \"auto\" (fitted to the mesh)\n  |\n4 | radius = \"far\"\n  |          ^^^^^\n",
     },
     Case {
+        name: "estimator misspelt",
+        files: &[("s.toml", b"[mesh]\npath = \"m.obj\"\n[render]\nestimator = \"bruteforce\"\n")],
+        remove: &[],
+        args: &["render", "s.toml"],
+        env: &[],
+        code: 2,
+        stderr: "error: s.toml:4:13: unknown variant `bruteforce`, expected `cached` or `brute-force`\n  |\n4 | estimator = \"bruteforce\"\n  |             ^^^^^^^^^^^^\n",
+    },
+    Case {
         name: "orbit fit with a radius",
         files: &[("s.toml", b"[mesh]\npath = \"m.obj\"\n[camera.orbit]\nradius = 4\nfit = 0.5\n")],
         remove: &[],

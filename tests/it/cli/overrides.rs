@@ -107,7 +107,7 @@ fn bad_overrides_are_refused_like_bad_files_naming_the_flag() {
         ),
         (
             &["--set", "render.sampels=4"],
-            "--set render.sampels=4: unknown field `sampels`, expected one of `width`, `height`, `samples`, `seed`, `background`, `sky`, `ambient_occlusion`, `ground`, `ground_color`, `light`",
+            "--set render.sampels=4: unknown field `sampels`, expected one of `width`, `height`, `samples`, `seed`, `estimator`, `background`, `sky`, `ambient_occlusion`, `ground`, `ground_color`, `light`",
         ),
         (
             &["--set", "render.samples"],

@@ -37,6 +37,7 @@ width = 320
 height = 320
 samples = 4
 ground = false
+estimator = "brute-force"
 [output]
 directory = "{mode}"
 "#,
@@ -100,6 +101,8 @@ fn image_spins_against_poses_on_the_bundled_scenes() {
             "360",
             "--samples",
             "16",
+            "--set",
+            "render.estimator=\"brute-force\"",
             "--output",
             out.to_str().unwrap(),
         ]);

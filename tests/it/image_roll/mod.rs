@@ -49,7 +49,9 @@ fn render_once(scene: &str, width: u32, height: u32, samples: u32, frame: usize,
             ),
             "width" => format!("width = {width}"),
             "height" => format!("height = {height}"),
-            "samples" => format!("samples = {samples}"),
+            // Brute force: frames with noise of their own, as other
+            // renderers' are (the cache's frames share one pattern).
+            "samples" => format!("samples = {samples}\nestimator = \"brute-force\""),
             "directory" => "directory = \"frames\"".into(),
             "pattern" => "pattern = \"f_####\"".into(),
             _ => line.to_string(),

@@ -1,0 +1,559 @@
+//! The shading cache: in a fly-by only the camera moves, and the shading is
+//! two-sided Lambert, so the radiance per unit albedo leaving a surface
+//! point, `L(x)/ρ = Σ_i E_i ⟨cos θ_i V_i⟩/π + ⟨L_sky V⟩` (see `shade`), is
+//! the same in every frame. It is computed once per point of a lattice on
+//! the surfaces, with `POINT_SAMPLES` rays per term, and camera samples
+//! interpolate it linearly: object-space baking, as lightmaps and V-Ray's
+//! fly-through light cache do, without the noise of one shading ray per
+//! camera sample and without flicker.
+//!
+//! The lattice follows the largest size at which any of the sequence's
+//! cameras sees a patch: points `TEXEL_PX` pixels apart there.
+//!
+//! - A triangle that small gets its corners' values: each mesh vertex has
+//!   one per side (its normal's and the other), shared by its triangles.
+//! - A larger triangle of resolution `r` gets the points at barycentric
+//!   `(i/r, j/r)`, `i + j ≤ r` (its corners the vertices' values), and a
+//!   sample at `(u, v)` interpolates within the lattice cell it falls in.
+//! - The ground under the mesh is cut into `GROUND_TILES²` square tiles,
+//!   each with a square lattice of its own resolution, interpolated bilinearly.
+//!
+//! Each lattice is baked the first time a camera sample needs it (or when
+//! [`ShadingCache::bake`] is asked), and each point's rays are seeded by
+//! the point alone, so the values do not depend on which frame, thread or
+//! shard asks first: frames stay bit-identical however they are rendered.
+
+use super::FrameView;
+use super::accel::LANES;
+use super::accel::wide::WideAccel;
+use super::camera::PinholeCamera;
+use super::sampler::{self, Cmj};
+use super::shade::{RayCounts, Shading};
+use super::world::{Surface, World};
+use glam::Vec3A;
+use rayon::prelude::*;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Lattice points lie this many pixels apart where a camera sees their
+/// patch largest: smooth shading interpolates within a level at this
+/// spacing, and what is not smooth (a shadow's edge, a contact) gets a
+/// lattice `REFINE` times finer; the points stay fewer than the pixels.
+const TEXEL_PX: f32 = 3.0;
+/// The finest lattice of a triangle (points per edge − 1): a triangle seen
+/// larger than this many texels is rare, and its points then lie farther apart.
+const MAX_TRIANGLE_RES: u32 = 48;
+/// The finest lattice of a ground tile.
+const MAX_TILE_RES: u32 = 64;
+/// The finest lattice of a ground tile out of reach of the mesh's shadows
+/// and contacts: there the only shading that varies is the sky the mesh
+/// hides, which changes over the tile's distance to the mesh, far more
+/// slowly than the lattice's points.
+const FAR_TILE_RES: u32 = 4;
+/// Within this many bounding radii of the mesh's centre (horizontally) a
+/// ground tile counts as near its contact.
+const CONTACT_RADII: f32 = 1.25;
+/// A lattice whose values spread by more than this (radiance per unit
+/// albedo; the sky alone gives 0.3 on the bundled scenes) holds a shadow's
+/// edge or a contact, which linear interpolation over its points would
+/// blur: it is baked `REFINE` times finer.
+const REFINE_SPREAD: f32 = 0.05;
+/// How much finer a lattice that holds an edge is baked.
+const REFINE: u32 = 4;
+/// Ground tiles per side of the square under the mesh where the ground is seen.
+const GROUND_TILES: u32 = 48;
+/// Rays per term (the sky, each light with an extent) at every lattice
+/// point: a multiple of `LANES`; in a correlated multi-jittered pattern,
+/// the estimate's error at a partly occluded point is well under the half
+/// 8-bit step that separates neighbouring levels.
+pub(super) const POINT_SAMPLES: u32 = 256;
+/// Rays per term at the points of a refined lattice: a pixel there
+/// averages `REFINE²` times as many points.
+const FINE_POINT_SAMPLES: u32 = 64;
+/// Seeds the lattice points' patterns apart from the camera samples'.
+const STREAM_VERTEX: u64 = 0x6361_6368_6576_0000;
+const STREAM_TRIANGLE: u64 = 0x6361_6368_7472_0000;
+const STREAM_GROUND: u64 = 0x6361_6368_6772_0000;
+
+/// Baked radiance per unit albedo, linear RGB.
+type Value = [f32; 3];
+
+/// The cache of one mesh's world for one camera path.
+pub(super) struct ShadingCache {
+    pattern: Cmj,
+    /// The pattern of refined lattices' points, whose neighbours are near.
+    fine_pattern: Cmj,
+    seed: u32,
+    /// Per mesh vertex `v`, at `2v` its normal's side and at `2v + 1` the other.
+    vertices: Vec<OnceLock<Value>>,
+    /// Per triangle, its lattice's planned and refined resolutions (1: its corners only).
+    resolution: Vec<[u8; 2]>,
+    /// Per triangle `t`, its lattices (front at `2t`, back at `2t + 1`):
+    /// its resolution and values; empty where its corners' values serve.
+    lattices: Vec<OnceLock<Lattice>>,
+    ground: Option<GroundCache>,
+    /// The BVH its rays are traced in.
+    wide: WideAccel,
+    /// Rays traced for the cache so far.
+    rays: [AtomicU64; 2],
+}
+
+/// A triangle's or a ground tile's lattice.
+struct Lattice {
+    resolution: u8,
+    /// A triangle's at [`lattice_index`], empty at resolution 1 (the
+    /// corners' values serve); a tile's row by row, `(q + 1)²`.
+    values: Box<[Value]>,
+}
+
+/// The largest difference between two of `values` in any channel.
+fn spread<'a>(values: impl Iterator<Item = &'a Value>) -> f32 {
+    let (mut low, mut high) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+    for v in values {
+        low = low.min(Vec3A::from(*v));
+        high = high.max(Vec3A::from(*v));
+    }
+    (high - low).max_element()
+}
+
+/// The ground's tiles.
+struct GroundCache {
+    /// The square's half side: it spans `[−reach, reach]²` in x and z.
+    reach: f32,
+    /// Per tile (row-major, z then x), its lattice's planned and refined resolutions.
+    resolution: Vec<[u8; 2]>,
+    tiles: Vec<OnceLock<Lattice>>,
+}
+
+/// Which cameras see a sphere, and from how near: the smallest distance
+/// from a camera of `cams` whose view cone reaches it, minus its radius.
+fn nearest_view(cams: &[CameraCone], centre: Vec3A, radius: f32) -> Option<f32> {
+    let mut nearest = f32::INFINITY;
+    for cam in cams {
+        let to = centre - cam.origin;
+        let d = to.length();
+        if d <= radius {
+            return Some(0.0);
+        }
+        // Inside the cone widened by the sphere's angular radius.
+        let cos = cam.forward.dot(to) / d;
+        let widen = (radius / d).asin();
+        if cos >= (cam.half_angle + widen).min(std::f32::consts::PI).cos() {
+            nearest = nearest.min(d - radius);
+        }
+    }
+    nearest.is_finite().then_some(nearest)
+}
+
+/// A camera's eye, axis and the half-angle of the cone round its frame.
+struct CameraCone {
+    origin: Vec3A,
+    forward: Vec3A,
+    half_angle: f32,
+}
+
+/// A lattice's resolution for a patch of size `size` (its longest side)
+/// seen from as near as `distance` with `pixel` radians per pixel (at most
+/// `max`), and its refined resolution, `REFINE` times finer (at most
+/// `fine_max`): never finer than `TEXEL_PX / REFINE` pixels, however small
+/// the patch.
+fn lattice_resolution(size: f32, distance: Option<f32>, pixel: f32, max: u32, fine_max: u32) -> [u8; 2] {
+    let Some(d) = distance else { return [1, 1] };
+    let spacing = TEXEL_PX * pixel * d;
+    let texels = if spacing > 0.0 { size / spacing } else { f32::INFINITY };
+    [
+        texels.round().clamp(1.0, max as f32) as u8,
+        (texels * REFINE as f32).round().clamp(1.0, fine_max as f32) as u8,
+    ]
+}
+
+/// Index of lattice point `(i, j)` (`i + j ≤ r`) of a triangle of resolution `r`.
+fn lattice_index(r: u32, i: u32, j: u32) -> usize {
+    (j * (r + 1) - j * j.saturating_sub(1) / 2 + i) as usize
+}
+
+impl ShadingCache {
+    /// The cache of `world` for frames seen by `cams` (all the sequence's
+    /// cameras, or a sample of them along the path), seeded by `seed`.
+    pub(super) fn plan(world: &World, shading: &Shading, cams: &[PinholeCamera], seed: u32) -> ShadingCache {
+        let cones: Vec<CameraCone> = cams
+            .iter()
+            .map(|c| {
+                let (hw, hh) = c.half_extents();
+                CameraCone {
+                    origin: c.origin,
+                    forward: c.forward(),
+                    half_angle: (hw * hw + hh * hh).sqrt().atan(),
+                }
+            })
+            .collect();
+        // Radians per pixel at the centre of the frame (the finest anywhere).
+        let pixel = cams
+            .iter()
+            .map(|c| 2.0 * c.half_extents().1 / c.size().1 as f32)
+            .fold(f32::INFINITY, f32::min);
+        let mesh = &world.mesh;
+        let resolution: Vec<[u8; 2]> = mesh
+            .indices
+            .par_iter()
+            .map(|tri| {
+                let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
+                let centre = (a + b + c) / 3.0;
+                let radius = [a, b, c].map(|p| p.distance(centre)).into_iter().fold(0.0, f32::max);
+                let size = [a.distance(b), b.distance(c), c.distance(a)]
+                    .into_iter()
+                    .fold(0.0, f32::max);
+                lattice_resolution(
+                    size,
+                    nearest_view(&cones, centre, radius),
+                    pixel,
+                    MAX_TRIANGLE_RES,
+                    MAX_TRIANGLE_RES,
+                )
+            })
+            .collect();
+        let (low, high) = mesh.bounds();
+        let (centre, radius) = ((low + high) * 0.5, (high - low).length() * 0.5);
+        // Whether a ground tile (centre, half-diagonal) may see the mesh's
+        // shadow or its contact: within reach of the bounding sphere, or of
+        // its shadow along a light (widened by the light's disc).
+        let near_mesh = |tile: Vec3A, half: f32| {
+            let to = centre - tile;
+            if Vec3A::new(to.x, 0.0, to.z).length() < CONTACT_RADII * radius + half {
+                return true;
+            }
+            shading.lights().iter().any(|l| {
+                let d = Vec3A::from(l.direction);
+                let along = to.dot(d);
+                along > 0.0 && (to - d * along).length() < radius + half + along * l.angular_radius.tan()
+            })
+        };
+        let ground = world.ground_extent().map(|(y, reach)| {
+            let side = 2.0 * reach / GROUND_TILES as f32;
+            let half_diagonal = side * std::f32::consts::FRAC_1_SQRT_2;
+            let resolution = (0..GROUND_TILES * GROUND_TILES)
+                .into_par_iter()
+                .map(|t| {
+                    let (tx, tz) = (t % GROUND_TILES, t / GROUND_TILES);
+                    let tile = Vec3A::new(-reach + (tx as f32 + 0.5) * side, y, -reach + (tz as f32 + 0.5) * side);
+                    let near = nearest_view(&cones, tile, half_diagonal);
+                    let max = if near_mesh(tile, half_diagonal) {
+                        MAX_TILE_RES
+                    } else {
+                        FAR_TILE_RES
+                    };
+                    lattice_resolution(side, near, pixel, max, MAX_TILE_RES)
+                })
+                .collect::<Vec<[u8; 2]>>();
+            GroundCache {
+                reach,
+                tiles: resolution.iter().map(|_| OnceLock::new()).collect(),
+                resolution,
+            }
+        });
+        ShadingCache {
+            pattern: Cmj::new(POINT_SAMPLES),
+            fine_pattern: Cmj::new(FINE_POINT_SAMPLES),
+            seed,
+            vertices: (0..2 * mesh.positions.len()).map(|_| OnceLock::new()).collect(),
+            lattices: (0..2 * resolution.len()).map(|_| OnceLock::new()).collect(),
+            resolution,
+            ground,
+            wide: WideAccel::build(mesh.triangles()),
+            rays: [AtomicU64::new(0), AtomicU64::new(0)],
+        }
+    }
+
+    /// Rays traced for the cache so far (towards the lights, towards the sky).
+    pub(super) fn rays(&self) -> RayCounts {
+        RayCounts {
+            primary: 0,
+            shadow: self.rays[0].load(Ordering::Relaxed),
+            sky: self.rays[1].load(Ordering::Relaxed),
+        }
+    }
+
+    /// How many lattice points are baked (each counted once).
+    pub(super) fn baked_points(&self) -> usize {
+        let vertices = self.vertices.iter().filter(|v| v.get().is_some()).count();
+        let lattices: usize = self
+            .lattices
+            .iter()
+            .filter_map(|l| l.get())
+            .map(|l| l.values.len().saturating_sub(3))
+            .sum();
+        let ground: usize = self
+            .ground
+            .iter()
+            .flat_map(|g| g.tiles.iter())
+            .filter_map(|t| t.get())
+            .map(|t| t.values.len())
+            .sum();
+        vertices + lattices + ground
+    }
+
+    /// The radiance per unit albedo that a camera sample sees at `s`.
+    #[inline(always)]
+    pub(super) fn radiance(&self, world: &World, shading: &Shading, s: &Surface) -> Vec3A {
+        if s.triangle == u32::MAX {
+            return self.ground_radiance(world, shading, s.p);
+        }
+        let t = s.triangle as usize;
+        let [u, v] = s.uv;
+        let lattice = self.lattice(world, shading, t, s.back);
+        let r = u32::from(lattice.resolution);
+        if r == 1 {
+            let corners = self.corners(world, shading, t, s.back);
+            return corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
+        }
+        let lattice = &lattice.values;
+        let rf = r as f32;
+        let (x, y) = ((u * rf).max(0.0), (v * rf).max(0.0));
+        let j0 = (y as u32).min(r - 1);
+        let i0 = (x as u32).min(r - 1 - j0);
+        let (fx, fy) = (x - i0 as f32, y - j0 as f32);
+        let at = |i: u32, j: u32| Vec3A::from(lattice[lattice_index(r, i, j)]);
+        if fx + fy > 1.0 && i0 + j0 + 2 <= r {
+            at(i0 + 1, j0 + 1) * (fx + fy - 1.0) + at(i0, j0 + 1) * (1.0 - fx) + at(i0 + 1, j0) * (1.0 - fy)
+        } else {
+            at(i0, j0) * (1.0 - fx - fy) + at(i0 + 1, j0) * fx + at(i0, j0 + 1) * fy
+        }
+    }
+
+    /// Bake every lattice a camera sample of `cam` through a pixel centre
+    /// sees, in parallel.
+    pub(super) fn bake(&self, world: &World, shading: &Shading, cam: &PinholeCamera) {
+        {
+            let (w, h) = cam.size();
+            (0..h).into_par_iter().for_each(|y| {
+                for x in (0..w).step_by(LANES) {
+                    let mut px = [0.0f32; LANES];
+                    let mut py = [0.0f32; LANES];
+                    for l in 0..LANES {
+                        px[l] = (x + l as u32).min(w - 1) as f32 + 0.5;
+                        py[l] = y as f32 + 0.5;
+                    }
+                    let dirs = cam.directions(&px, &py);
+                    let view = FrameView {
+                        cam,
+                        bins: None,
+                        cache: None,
+                    };
+                    for s in world.camera_surfaces(view, (x, y), &dirs, LANES).iter().flatten() {
+                        self.radiance(world, shading, s);
+                    }
+                }
+            });
+        }
+    }
+
+    /// The values at triangle `t`'s corners on the side `back` says.
+    fn corners(&self, world: &World, shading: &Shading, t: usize, back: bool) -> [Vec3A; 3] {
+        let mesh = &world.mesh;
+        let tri = mesh.indices[t];
+        let facing = self.facing(world, t, back);
+        tri.map(|v| {
+            let other = mesh.normals[v as usize].dot(facing) < 0.0;
+            Vec3A::from(self.vertex(world, shading, v as usize, other))
+        })
+    }
+
+    /// The value at mesh vertex `v` on its normal's side or (`back`) the other.
+    fn vertex(&self, world: &World, shading: &Shading, v: usize, back: bool) -> Value {
+        let id = 2 * v + usize::from(back);
+        *self.vertices[id].get_or_init(|| {
+            let s = world.vertex_surface(v, back);
+            self.point(world, shading, &s, &self.pattern, |d| {
+                sampler::pattern_seed(STREAM_VERTEX ^ (u64::from(self.seed) << 32), id as u64, d)
+            })
+        })
+    }
+
+    /// Triangle `t`'s lattice on the side `back` says: at its planned
+    /// resolution, or `REFINE` times finer where its values spread by more
+    /// than `REFINE_SPREAD` (a shadow's edge or a contact crosses it).
+    fn lattice(&self, world: &World, shading: &Shading, t: usize, back: bool) -> &Lattice {
+        self.lattices[2 * t + usize::from(back)].get_or_init(|| {
+            let [planned, fine] = self.resolution[t].map(u32::from);
+            let corners = self.corners(world, shading, t, back);
+            let (coarse, shadowing) = if planned == 1 {
+                // The corners' shadowing: their values less their open sky and light.
+                let mesh = &world.mesh;
+                let tri = mesh.indices[t];
+                let facing = self.facing(world, t, back);
+                let shadowing: Vec<Value> = tri
+                    .iter()
+                    .zip(corners)
+                    .map(|(&v, c)| {
+                        let other = mesh.normals[v as usize].dot(facing) < 0.0;
+                        (shading.open_radiance(&world.vertex_surface(v as usize, other)) - c).to_array()
+                    })
+                    .collect();
+                let flat = Lattice {
+                    resolution: 1,
+                    values: Box::default(),
+                };
+                (flat, spread(shadowing.iter()))
+            } else {
+                self.bake_triangle(world, shading, t, back, planned, corners, &self.pattern)
+            };
+            if shadowing > REFINE_SPREAD && fine > planned {
+                self.bake_triangle(world, shading, t, back, fine, corners, &self.fine_pattern)
+                    .0
+            } else {
+                coarse
+            }
+        })
+    }
+
+    /// Triangle `t`'s winding normal, reversed on its `back`.
+    fn facing(&self, world: &World, t: usize, back: bool) -> Vec3A {
+        let mesh = &world.mesh;
+        let [a, b, c] = mesh.indices[t].map(|i| mesh.positions[i as usize]);
+        let winding = (b - a).cross(c - a);
+        if back { -winding } else { winding }
+    }
+
+    /// Triangle `t`'s lattice of resolution `r` on the side `back` says,
+    /// with its `corners`' values and its points' rays from `pattern`, and
+    /// the spread of its inner points' shadowing (open radiance less value).
+    #[allow(clippy::too_many_arguments)]
+    fn bake_triangle(
+        &self,
+        world: &World,
+        shading: &Shading,
+        t: usize,
+        back: bool,
+        r: u32,
+        corners: [Vec3A; 3],
+        pattern: &Cmj,
+    ) -> (Lattice, f32) {
+        let stream = STREAM_TRIANGLE ^ (u64::from(self.seed) << 32) ^ u64::from(r) << 24;
+        let point = (2 * t + usize::from(back)) as u64;
+        let mut values = vec![[0.0; 3]; ((r + 1) * (r + 2) / 2) as usize];
+        let mut shadowing = Vec::with_capacity(values.len());
+        for j in 0..=r {
+            for i in 0..=r - j {
+                let k = lattice_index(r, i, j);
+                values[k] = match (i, j) {
+                    (0, 0) => corners[0].to_array(),
+                    (i, 0) if i == r => corners[1].to_array(),
+                    (0, j) if j == r => corners[2].to_array(),
+                    _ => {
+                        let s = world.triangle_surface(t, [i as f32 / r as f32, j as f32 / r as f32], back);
+                        let seed = |d| sampler::pattern_seed(stream, (point << 12) | k as u64, d);
+                        let value = self.point(world, shading, &s, pattern, seed);
+                        shadowing.push((shading.open_radiance(&s) - Vec3A::from(value)).to_array());
+                        value
+                    }
+                };
+            }
+        }
+        let lattice = Lattice {
+            resolution: r as u8,
+            values: values.into_boxed_slice(),
+        };
+        (lattice, spread(shadowing.iter()))
+    }
+
+    /// The ground's value at `p` (on the ground), bilinear within its tile.
+    fn ground_radiance(&self, world: &World, shading: &Shading, p: Vec3A) -> Vec3A {
+        let g = self
+            .ground
+            .as_ref()
+            .expect("a ground sample comes from a world with a ground");
+        let n = GROUND_TILES as f32;
+        let side = 2.0 * g.reach / n;
+        let gx = ((p.x + g.reach) / side).clamp(0.0, n - 1e-3);
+        let gz = ((p.z + g.reach) / side).clamp(0.0, n - 1e-3);
+        let (tx, tz) = (gx as u32, gz as u32);
+        let tile = (tz * GROUND_TILES + tx) as usize;
+        let lattice = g.tiles[tile].get_or_init(|| {
+            let [planned, fine] = g.resolution[tile].map(u32::from);
+            let (coarse, shadowing) = self.bake_tile(world, shading, (tx, tz), side, planned, &self.pattern);
+            if shadowing > REFINE_SPREAD && fine > planned {
+                self.bake_tile(world, shading, (tx, tz), side, fine, &self.fine_pattern)
+                    .0
+            } else {
+                coarse
+            }
+        });
+        let (q, values) = (u32::from(lattice.resolution), &lattice.values);
+        let (fx, fz) = ((gx - tx as f32) * q as f32, (gz - tz as f32) * q as f32);
+        let (i0, j0) = ((fx as u32).min(q - 1), (fz as u32).min(q - 1));
+        let (ax, az) = (fx - i0 as f32, fz - j0 as f32);
+        let at = |i: u32, j: u32| Vec3A::from(values[(j * (q + 1) + i) as usize]);
+        (at(i0, j0) * (1.0 - ax) + at(i0 + 1, j0) * ax) * (1.0 - az)
+            + (at(i0, j0 + 1) * (1.0 - ax) + at(i0 + 1, j0 + 1) * ax) * az
+    }
+
+    /// Ground tile `(tx, tz)`'s lattice (tiles of side `side`) at resolution
+    /// `q`, its points' rays from `pattern`, and its shadowing's spread.
+    fn bake_tile(
+        &self,
+        world: &World,
+        shading: &Shading,
+        (tx, tz): (u32, u32),
+        side: f32,
+        q: u32,
+        pattern: &Cmj,
+    ) -> (Lattice, f32) {
+        let g = self
+            .ground
+            .as_ref()
+            .expect("a ground tile comes from a world with a ground");
+        let tile = u64::from(tz * GROUND_TILES + tx);
+        let stream = STREAM_GROUND ^ (u64::from(self.seed) << 32) ^ u64::from(q) << 24;
+        let (x0, z0) = (-g.reach + tx as f32 * side, -g.reach + tz as f32 * side);
+        let step = side / q as f32;
+        let mut values = Vec::with_capacity(((q + 1) * (q + 1)) as usize);
+        let mut shadowing = Vec::with_capacity(values.capacity());
+        for j in 0..=q {
+            for i in 0..=q {
+                let s = world
+                    .ground_surface(x0 + i as f32 * step, z0 + j as f32 * step)
+                    .expect("the world has a ground");
+                let k = u64::from(j * (q + 1) + i);
+                let value = self.point(world, shading, &s, pattern, |d| {
+                    sampler::pattern_seed(stream, (tile << 16) | k, d)
+                });
+                shadowing.push((shading.open_radiance(&s) - Vec3A::from(value)).to_array());
+                values.push(value);
+            }
+        }
+        let lattice = Lattice {
+            resolution: q as u8,
+            values: values.into_boxed_slice(),
+        };
+        (lattice, spread(shadowing.iter()))
+    }
+
+    /// One lattice point's value, its rays seeded by `seed(dimension)`.
+    fn point(&self, world: &World, shading: &Shading, s: &Surface, pattern: &Cmj, seed: impl Fn(u64) -> u32) -> Value {
+        let mut rays = RayCounts::default();
+        let value = shading.point_radiance(world, &self.wide, s, pattern, seed, &mut rays);
+        self.rays[0].fetch_add(rays.shadow, Ordering::Relaxed);
+        self.rays[1].fetch_add(rays.sky, Ordering::Relaxed);
+        value.to_array()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lattice_indices_enumerate_the_points_once() {
+        for r in 1..=MAX_TRIANGLE_RES {
+            let mut seen = vec![false; ((r + 1) * (r + 2) / 2) as usize];
+            for j in 0..=r {
+                for i in 0..=r - j {
+                    let k = lattice_index(r, i, j);
+                    assert!(!seen[k], "r {r}: ({i}, {j}) repeats {k}");
+                    seen[k] = true;
+                }
+            }
+            assert!(seen.iter().all(|&s| s), "r {r}: an index is left out");
+        }
+    }
+}

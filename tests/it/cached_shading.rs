@@ -1,0 +1,197 @@
+//! The cached estimator (the default) against the brute-force one it
+//! replaces: close to a converged brute-force frame on the bundled meshes,
+//! closer than brute force at the same camera samples, the same pixels
+//! for a pose whatever its frame number, and its bake reported.
+
+use crate::common::*;
+use flyby::compare::difference;
+use flyby::mesh::Mesh;
+use flyby::path::{CameraPose, level_frame};
+use flyby::render::{Estimator, Light, RenderSettings, Renderer};
+use glam::{DQuat, DVec3};
+
+/// Samples of the brute-force reference: its own noise then stays near a
+/// level at the 99th percentile, and a debug build renders it in seconds.
+const REFERENCE_SAMPLES: &str = "512";
+/// The share of channel values the cached frame may have more than 2
+/// levels off the reference (the issue's goal is 1 % against a converged
+/// one; the reference's own noise takes some of it).
+const OVER_TWO_SHARE: f64 = 0.015;
+/// The mean absolute difference allowed, levels (the goal: 0.5).
+const MEAN_ABS: f64 = 0.5;
+
+/// A scene of `mesh` lit as the bundled scenes are (sky, a key light with
+/// a 5° disc, the ground), `width × 54` pixels.
+fn lit_scene(mesh: &std::path::Path, width: u32) -> String {
+    format!(
+        r#"
+[mesh]
+path = "{}"
+radius = 1.0
+color = [0.55, 0.62, 0.52]
+
+[camera]
+fov_y_deg = 36
+frames = 3
+
+[[camera.keyframe]]
+position = [-2.2, 0.7, 2.75]
+
+[[camera.keyframe]]
+position = [3.0, 1.2, 1.9]
+
+[render]
+width = {width}
+height = 54
+samples = 16
+background = [0.9, 0.91, 0.93]
+sky = [0.3, 0.32, 0.36]
+
+[[render.light]]
+direction = [-0.4, 1.0, 0.7]
+intensity = 2.3
+angle_deg = 5
+
+[output]
+directory = "out"
+pattern = "f_#"
+"#,
+        mesh.display().to_string().replace('\\', "/")
+    )
+}
+
+/// Frame 1's 8-bit channel values, rendered with `extra` arguments into `name`.
+fn frame(dir: &std::path::Path, scene: &std::path::Path, name: &str, extra: &[&str]) -> Vec<f64> {
+    let out = dir.join(name);
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-q",
+        "--frames",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = flyby(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(out.join("f_1.png")).unwrap().to_rgb8();
+    img.as_raw().iter().map(|&v| f64::from(v)).collect()
+}
+
+#[test]
+fn cached_frames_match_a_converged_brute_force_frame_on_the_bundled_meshes() {
+    for mesh in [bunny(), repo().join("scenes/meshes/dragon_res3.obj")] {
+        let dir = tempfile::tempdir().unwrap();
+        let scene = write(dir.path(), "s.toml", &lit_scene(&mesh, 96));
+        let brute = ["--set", "render.estimator=\"brute-force\""];
+        let reference = frame(
+            dir.path(),
+            &scene,
+            "reference",
+            &[brute[0], brute[1], "--samples", REFERENCE_SAMPLES],
+        );
+        let cached = frame(dir.path(), &scene, "cached", &[]);
+        let noisy = frame(dir.path(), &scene, "brute", &brute);
+        let c = difference(&reference, &cached, 2.0);
+        let b = difference(&reference, &noisy, 2.0);
+        eprintln!("{}: cached {c:?}, brute force at 16 samples {b:?}", mesh.display());
+        assert!(
+            c.over_share <= OVER_TWO_SHARE && c.mean_abs <= MEAN_ABS,
+            "{}: {c:?}",
+            mesh.display()
+        );
+        // The cache is what makes the difference: at the same camera
+        // samples, brute force is far off.
+        assert!(c.rmse < 0.5 * b.rmse, "{}: cached {c:?}, brute {b:?}", mesh.display());
+    }
+}
+
+/// A small sphere over the ground under a soft key light: what the
+/// library's cached renders are checked on.
+fn settings(estimator: Estimator) -> RenderSettings {
+    RenderSettings {
+        width: 48,
+        height: 32,
+        fov_y: 40f64.to_radians(),
+        samples: 8,
+        seed: 0,
+        sky: [0.4; 3],
+        ambient_occlusion: true,
+        ground: true,
+        ground_color: [0.8; 3],
+        lights: vec![Light {
+            direction: DVec3::new(0.3, 1.0, 0.4).normalize().as_vec3().to_array(),
+            irradiance: [2.0; 3],
+            angular_radius: 3f32.to_radians(),
+        }],
+        estimator,
+    }
+}
+
+fn pose() -> CameraPose {
+    let position = DVec3::new(0.5, 1.2, 3.5);
+    let frame = level_frame(position.normalize()).unwrap();
+    CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()))
+}
+
+fn sphere() -> Mesh {
+    let mut m = crate::shading::sphere();
+    m.set_color([0.7; 3]);
+    m
+}
+
+#[test]
+fn a_pose_gives_the_same_pixels_whatever_its_frame_number() {
+    let cached = Renderer::new(sphere(), settings(Estimator::Cached));
+    let (a, rays) = cached.render(0, pose());
+    let (b, _) = cached.render(17, pose());
+    assert_eq!(a.rgba, b.rgba, "cached shading: frame 0 and frame 17 of one pose");
+    // Cached frames trace camera rays only; the cache's rays are its own.
+    assert_eq!((rays.shadow, rays.sky), (0, 0));
+    let (cache_rays, points) = cached.cache_stats().expect("the cached estimator has a cache");
+    assert!(cache_rays.sky > 0 && cache_rays.shadow > 0 && points > 0);
+    // Brute force draws new noise per frame number: the check can fail.
+    let brute = Renderer::new(sphere(), settings(Estimator::BruteForce));
+    let (c, _) = brute.render(0, pose());
+    let (d, _) = brute.render(17, pose());
+    assert_ne!(c.rgba, d.rgba, "brute force: frame numbers seed the noise");
+    assert!(brute.cache_stats().is_none());
+}
+
+#[test]
+fn the_bake_is_reported_with_progress_and_in_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2, "", ""));
+    let o = flyby(&["render", scene.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let events: Vec<serde_json::Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let bakes: Vec<_> = events.iter().filter(|e| e["event"] == "bake").collect();
+    assert_eq!(bakes.len(), 2, "one bake event per frame's view: {events:?}");
+    assert_eq!(
+        (bakes[1]["done"].as_u64(), bakes[1]["total"].as_u64()),
+        (Some(2), Some(2))
+    );
+    let summary = events.iter().find(|e| e["event"] == "summary").unwrap();
+    assert!(summary["cache_points"].as_u64().unwrap() > 0, "{summary}");
+    assert!(summary["cache_mrays"].as_f64().unwrap() > 0.0, "{summary}");
+    assert!(summary["bake_s"].as_f64().unwrap() >= 0.0, "{summary}");
+    // Brute force has no cache: the figures are null.
+    let o = flyby(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--json",
+        "--set",
+        "render.estimator=\"brute-force\"",
+        "-o",
+        dir.path().join("brute").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(!text.contains("\"bake\""), "{text}");
+    assert!(text.contains("\"cache_points\":null"), "{text}");
+}
