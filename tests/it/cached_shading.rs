@@ -195,3 +195,62 @@ fn the_bake_is_reported_with_progress_and_in_the_summary() {
     assert!(!text.contains("\"bake\""), "{text}");
     assert!(text.contains("\"cache_points\":null"), "{text}");
 }
+
+/// The figures of the docs' "Shading cache" table: frames 29–31 of
+/// `scenes/dragon.toml` at 480×270, cached and brute force at 16 samples,
+/// against brute force at 4096 samples; per frame the differences, and
+/// over the three frames the temporal-derivative error
+/// `mean |(I_t − I_{t−1}) − (R_t − R_{t−1})|` in levels (flicker).
+/// Minutes in a release build:
+/// `cargo test --release --test it estimator_figures -- --ignored --nocapture`.
+#[test]
+#[ignore = "long: run with --release --ignored --nocapture"]
+fn estimator_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = repo().join("scenes/dragon.toml");
+    let render = |name: &str, extra: &[&str]| -> Vec<Vec<f64>> {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "-q",
+            "--frames",
+            "29..=31",
+            "--width",
+            "480",
+            "--height",
+            "270",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = flyby(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (29..=31)
+            .map(|f| {
+                let img = image::open(out.join(format!("dragon_{f:04}.png"))).unwrap().to_rgb8();
+                img.as_raw().iter().map(|&v| f64::from(v)).collect()
+            })
+            .collect()
+    };
+    let brute = "render.estimator=\"brute-force\"";
+    let reference = render("reference", &["--set", brute, "--samples", "4096"]);
+    for (name, frames) in [
+        ("cached, 16 samples", render("cached", &[])),
+        ("brute force, 16 samples", render("brute", &["--set", brute])),
+    ] {
+        for (k, (f, r)) in frames.iter().zip(&reference).enumerate() {
+            println!("{name}: frame {}: {:?}", 29 + k, difference(r, f, 2.0));
+        }
+        let mut sum = 0.0;
+        let mut n = 0usize;
+        for t in 1..frames.len() {
+            for i in 0..frames[t].len() {
+                let d = (frames[t][i] - frames[t - 1][i]) - (reference[t][i] - reference[t - 1][i]);
+                sum += d.abs();
+                n += 1;
+            }
+        }
+        println!("{name}: temporal-derivative error {:.3} levels", sum / n as f64);
+    }
+}
