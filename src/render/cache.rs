@@ -71,9 +71,28 @@ pub(super) const POINT_SAMPLES: u32 = 256;
 /// averages `REFINE²` times as many points.
 const FINE_POINT_SAMPLES: u32 = 64;
 /// Seeds the lattice points' patterns apart from the camera samples'.
-const STREAM_VERTEX: u64 = 0x6361_6368_6576_0000;
-const STREAM_TRIANGLE: u64 = 0x6361_6368_7472_0000;
-const STREAM_GROUND: u64 = 0x6361_6368_6772_0000;
+const STREAM: u64 = 0x6361_6368_6500_0000;
+/// A point's key: its kind in the top bits, then (lattices) the lattice's
+/// resolution, then its place. Every field has its own bits, so no two
+/// points share random numbers.
+const KIND_SHIFT: u32 = 62;
+const RESOLUTION_SHIFT: u32 = 52;
+const _: () = assert!(MAX_TRIANGLE_RES < 256 && MAX_TILE_RES < 256, "resolutions are u8");
+const _: () = assert!(
+    (MAX_TRIANGLE_RES + 1) * (MAX_TRIANGLE_RES + 2) / 2 <= 1 << 12,
+    "a triangle's point in 12 bits"
+);
+const _: () = assert!(
+    (MAX_TILE_RES + 1) * (MAX_TILE_RES + 1) <= 1 << 16,
+    "a tile's point in 16 bits"
+);
+
+/// The key of a point of `kind` (0 vertex, 1 triangle, 2 ground) in a
+/// lattice of `resolution`, at `place` (below 2⁵²).
+fn point_key(kind: u64, resolution: u32, place: u64) -> u64 {
+    debug_assert!(place < 1 << RESOLUTION_SHIFT);
+    (kind << KIND_SHIFT) | (u64::from(resolution) << RESOLUTION_SHIFT) | place
+}
 
 /// Baked radiance per unit albedo, linear RGB.
 type Value = [f32; 3];
@@ -273,7 +292,9 @@ impl ShadingCache {
         }
     }
 
-    /// How many lattice points are baked (each counted once).
+    /// How many lattice points are baked: vertices once, a triangle's
+    /// points but its corners, a tile's all (its border shared with no
+    /// neighbour); a lattice replaced by a finer one counts only in the rays.
     pub(super) fn baked_points(&self) -> usize {
         let vertices = self.vertices.iter().filter(|v| v.get().is_some()).count();
         let lattices: usize = self
@@ -364,7 +385,7 @@ impl ShadingCache {
         *self.vertices[id].get_or_init(|| {
             let s = world.vertex_surface(v, back);
             self.point(world, shading, &s, &self.pattern, |d| {
-                sampler::pattern_seed(STREAM_VERTEX ^ (u64::from(self.seed) << 32), id as u64, d)
+                sampler::pattern_seed(STREAM ^ (u64::from(self.seed) << 32), point_key(0, 1, id as u64), d)
             })
         })
     }
@@ -428,7 +449,7 @@ impl ShadingCache {
         corners: [Vec3A; 3],
         pattern: &Cmj,
     ) -> (Lattice, f32) {
-        let stream = STREAM_TRIANGLE ^ (u64::from(self.seed) << 32) ^ u64::from(r) << 24;
+        let stream = STREAM ^ (u64::from(self.seed) << 32);
         let point = (2 * t + usize::from(back)) as u64;
         let mut values = vec![[0.0; 3]; ((r + 1) * (r + 2) / 2) as usize];
         let mut shadowing = Vec::with_capacity(values.len());
@@ -441,7 +462,7 @@ impl ShadingCache {
                     (0, j) if j == r => corners[2].to_array(),
                     _ => {
                         let s = world.triangle_surface(t, [i as f32 / r as f32, j as f32 / r as f32], back);
-                        let seed = |d| sampler::pattern_seed(stream, (point << 12) | k as u64, d);
+                        let seed = |d| sampler::pattern_seed(stream, point_key(1, r, (point << 12) | k as u64), d);
                         let value = self.point(world, shading, &s, pattern, seed);
                         shadowing.push((shading.open_radiance(&s) - Vec3A::from(value)).to_array());
                         value
@@ -503,7 +524,7 @@ impl ShadingCache {
             .as_ref()
             .expect("a ground tile comes from a world with a ground");
         let tile = u64::from(tz * GROUND_TILES + tx);
-        let stream = STREAM_GROUND ^ (u64::from(self.seed) << 32) ^ u64::from(q) << 24;
+        let stream = STREAM ^ (u64::from(self.seed) << 32);
         let (x0, z0) = (-g.reach + tx as f32 * side, -g.reach + tz as f32 * side);
         let step = side / q as f32;
         let mut values = Vec::with_capacity(((q + 1) * (q + 1)) as usize);
@@ -515,7 +536,7 @@ impl ShadingCache {
                     .expect("the world has a ground");
                 let k = u64::from(j * (q + 1) + i);
                 let value = self.point(world, shading, &s, pattern, |d| {
-                    sampler::pattern_seed(stream, (tile << 16) | k, d)
+                    sampler::pattern_seed(stream, point_key(2, q, (tile << 16) | k), d)
                 });
                 shadowing.push((shading.open_radiance(&s) - Vec3A::from(value)).to_array());
                 values.push(value);

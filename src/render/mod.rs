@@ -127,7 +127,8 @@ impl Renderer {
     /// seen from `poses`: all its frames' poses, or a sample of them along
     /// the path. Frames rendered before share one planned from their own
     /// pose; the cache's values depend on the poses it was planned with, so
-    /// the same sequence's renders plan it with the same poses.
+    /// the same sequence's renders plan it with the same poses, before their
+    /// first frame (once a cache exists, this call leaves it as it is).
     pub fn plan_cache(&self, poses: &[CameraPose]) {
         if self.settings.estimator == Estimator::Cached && !poses.is_empty() {
             let cams: Vec<PinholeCamera> = poses.iter().map(|&p| self.camera(p)).collect();

@@ -20,10 +20,13 @@ use glam::Vec3A;
 use std::f32::consts::PI;
 
 /// Rays towards a light with an extent that [`Shading::point_radiance`]
-/// traces before it decides whether a point lies in a penumbra (their
-/// positions stratified over the disc, so that a partial occlusion of a
-/// sixteenth of it shows).
+/// traces before it decides whether a point lies in a penumbra: a pattern
+/// of their own, stratified 4 × 4 over the disc, so that an occluder over a
+/// sixteenth of it shows.
 const PENUMBRA_PROBE: u32 = 16;
+/// The first sample dimension of the probes' patterns (one per light),
+/// apart from the sky's (1) and the lights' (2 on).
+const PROBE_DIMENSION: u64 = 1 << 20;
 
 /// The lights, the sky and what the samples keep for the passes.
 pub struct Shading {
@@ -386,7 +389,7 @@ impl Shading {
     /// `Σ_i E_i ⟨cos θ_i V_i⟩/π + ⟨L_sky V⟩` that a camera sample makes with
     /// one ray per term, here averaged over the pattern's samples (one ray
     /// for a light without extent, whose direction is fixed; outside a
-    /// penumbra, `PENUMBRA_PROBE` rays).
+    /// penumbra, a probe of `PENUMBRA_PROBE` rays).
     pub(super) fn point_radiance(
         &self,
         world: &World,
@@ -399,19 +402,14 @@ impl Shading {
         let n = pattern.len();
         let from = world.offset(s);
         let mut lit = Vec3A::ZERO;
-        for (i, light) in self.lights.iter().enumerate() {
-            let hard = light.angular_radius == 0.0;
-            let count = if hard { 1 } else { n };
-            let (mut sum, mut traced, mut open) = (0.0f32, 0u32, 0u32);
+        // The light's term from `count` rays of `pattern` (seeded by
+        // dimension `dim`): the mean cosine over the rays that get through,
+        // and how many of them do.
+        let light_term = |light: &Light, pattern: &Cmj, count: u32, dim: u64, rays: &mut RayCounts| {
+            let (mut sum, mut open) = (0.0f32, 0u32);
             for first in (0..count).step_by(LANES) {
-                // Once the first rays all agree (all blocked or all through),
-                // the point lies outside any penumbra: their mean stands.
-                if first >= PENUMBRA_PROBE && (open == 0 || open == traced) {
-                    break;
-                }
-                let u = pattern.samples(first, seed(2 + i as u64));
-                let lanes = LANES.min((count - first) as usize);
-                for &uk in u.iter().take(lanes) {
+                let u = pattern.samples(first, seed(dim));
+                for &uk in u.iter().take(LANES.min((count - first) as usize)) {
                     let d = sample_cone(Vec3A::from(light.direction), light.angular_radius, uk);
                     let cos = s.ns.dot(d);
                     if cos > 0.0 && s.ng.dot(d) > 0.0 && world.ground_t(from, d).is_none() {
@@ -422,9 +420,25 @@ impl Shading {
                         }
                     }
                 }
-                traced += lanes as u32;
             }
-            lit += Vec3A::from(light.irradiance) * (sum / traced as f32);
+            (sum / count as f32, open)
+        };
+        let probe = Cmj::new(PENUMBRA_PROBE);
+        for (i, light) in self.lights.iter().enumerate() {
+            let term = if light.angular_radius == 0.0 {
+                light_term(light, pattern, 1, 2 + i as u64, rays).0
+            } else {
+                // A stratified probe first: when its rays all agree (all
+                // blocked or all through), the point lies outside any
+                // penumbra and the probe's mean stands.
+                let (mean, open) = light_term(light, &probe, PENUMBRA_PROBE, PROBE_DIMENSION + i as u64, rays);
+                if open == 0 || open == PENUMBRA_PROBE {
+                    mean
+                } else {
+                    light_term(light, pattern, n, 2 + i as u64, rays).0
+                }
+            };
+            lit += Vec3A::from(light.irradiance) * term;
         }
         let sky = if self.ambient_occlusion {
             let mut sum = Vec3A::ZERO;

@@ -130,7 +130,9 @@ impl World {
     /// The surface at mesh vertex `vertex` on the side its normal points to
     /// (or, with `back`, the other): both normals are the vertex normal.
     pub(super) fn vertex_surface(&self, vertex: usize, back: bool) -> Surface {
-        let n = self.mesh.normals[vertex];
+        // A vertex of only degenerate faces may have no normal; its value
+        // then serves no visible surface, but must not be NaN.
+        let n = self.mesh.normals[vertex].normalize_or(Vec3A::Y);
         let n = if back { -n } else { n };
         Surface {
             p: self.mesh.positions[vertex],

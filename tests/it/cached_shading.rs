@@ -143,9 +143,22 @@ fn sphere() -> Mesh {
 
 #[test]
 fn a_pose_gives_the_same_pixels_whatever_its_frame_number() {
+    let other = {
+        let position = DVec3::new(-2.0, 0.6, 2.8);
+        let frame = level_frame(position.normalize()).unwrap();
+        CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()))
+    };
+    let poses = [pose(), other];
     let cached = Renderer::new(sphere(), settings(Estimator::Cached));
+    cached.plan_cache(&poses);
     let (a, rays) = cached.render(0, pose());
-    let (b, _) = cached.render(17, pose());
+    // A second renderer planned alike, baking in another order on another
+    // number of threads, gives the same bits for another frame number.
+    let again = Renderer::new(sphere(), settings(Estimator::Cached));
+    again.plan_cache(&poses);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let _ = one.install(|| again.render(3, other));
+    let (b, _) = one.install(|| again.render(17, pose()));
     assert_eq!(a.rgba, b.rgba, "cached shading: frame 0 and frame 17 of one pose");
     // Cached frames trace camera rays only; the cache's rays are its own.
     assert_eq!((rays.shadow, rays.sky), (0, 0));
@@ -179,7 +192,8 @@ fn the_bake_is_reported_with_progress_and_in_the_summary() {
     let summary = events.iter().find(|e| e["event"] == "summary").unwrap();
     assert!(summary["cache_points"].as_u64().unwrap() > 0, "{summary}");
     assert!(summary["cache_mrays"].as_f64().unwrap() > 0.0, "{summary}");
-    assert!(summary["bake_s"].as_f64().unwrap() >= 0.0, "{summary}");
+    let bake = summary["bake_s"].as_f64().unwrap();
+    assert!(bake > 0.0 && bake < summary["wall_s"].as_f64().unwrap(), "{summary}");
     // Brute force has no cache: the figures are null.
     let o = flyby(&[
         "render",
@@ -200,7 +214,9 @@ fn the_bake_is_reported_with_progress_and_in_the_summary() {
 /// `scenes/dragon.toml` at 480×270, cached and brute force at 16 samples,
 /// against brute force at 4096 samples; per frame the differences, and
 /// over the three frames the temporal-derivative error
-/// `mean |(I_t − I_{t−1}) − (R_t − R_{t−1})|` in levels (flicker).
+/// `mean |(I_t − I_{t−1}) − (R_t − R_{t−1})|` in levels (flicker); and the
+/// bias: the mean signed difference over 16×16-pixel tiles, beside that of
+/// a second, independent reference (seed 1).
 /// Minutes in a release build:
 /// `cargo test --release --test it estimator_figures -- --ignored --nocapture`.
 #[test]
@@ -235,6 +251,38 @@ fn estimator_figures() {
     };
     let brute = "render.estimator=\"brute-force\"";
     let reference = render("reference", &["--set", brute, "--samples", "4096"]);
+    let second = render(
+        "second",
+        &["--set", brute, "--samples", "4096", "--set", "render.seed=1"],
+    );
+    // Per 16×16 tile of frame 30, the mean signed difference (levels).
+    let tiles = |a: &[f64], b: &[f64]| -> Vec<f64> {
+        let (w, h) = (480usize, 270usize);
+        let mut out = Vec::new();
+        for ty in 0..h / 16 {
+            for tx in 0..w / 16 {
+                let mut sum = 0.0;
+                for y in ty * 16..ty * 16 + 16 {
+                    for x in tx * 16..tx * 16 + 16 {
+                        for c in 0..3 {
+                            let i = (y * w + x) * 3 + c;
+                            sum += a[i] - b[i];
+                        }
+                    }
+                }
+                out.push(sum / (16.0 * 16.0 * 3.0));
+            }
+        }
+        out
+    };
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let largest = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let noise = tiles(&second[1], &reference[1]);
+    println!(
+        "two references: tile means rms {:.3}, largest {:.3} levels",
+        rms(&noise),
+        largest(&noise)
+    );
     for (name, frames) in [
         ("cached, 16 samples", render("cached", &[])),
         ("brute force, 16 samples", render("brute", &["--set", brute])),
@@ -252,5 +300,11 @@ fn estimator_figures() {
             }
         }
         println!("{name}: temporal-derivative error {:.3} levels", sum / n as f64);
+        let bias = tiles(&frames[1], &reference[1]);
+        println!(
+            "{name}: frame 30 tile means rms {:.3}, largest {:.3} levels",
+            rms(&bias),
+            largest(&bias)
+        );
     }
 }

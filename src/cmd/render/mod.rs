@@ -78,13 +78,16 @@ pub struct RenderArgs {
 /// The signals that stop a render after its frames in flight: SIGINT
 /// (Ctrl-C) and SIGTERM (`kill`, Slurm's `scancel` and time limit,
 /// Kubernetes' pod termination). The run then exits with 128 + the signal's
-/// number (130, 143), as a shell reports a process killed by it. A second
-/// such signal ends the process at once, with the same code.
 /// Poses along the whole path that plan the shading cache's lattice: its
 /// resolution follows the nearest view of each patch, which poses this
 /// dense along the path find to a few per cent on any ordinary path.
 const CACHE_PLAN_POSES: usize = 512;
 
+/// The signals that stop a render after its frames in flight: SIGINT
+/// (Ctrl-C) and SIGTERM (`kill`, Slurm's `scancel` and time limit,
+/// Kubernetes' pod termination). The run then exits with 128 + the signal's
+/// number (130, 143), as a shell reports a process killed by it. A second
+/// such signal ends the process at once, with the same code.
 const STOP_SIGNALS: [(i32, &str); 2] = [
     (signal_hook::consts::SIGINT, "SIGINT"),
     (signal_hook::consts::SIGTERM, "SIGTERM"),
@@ -212,8 +215,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     // The cache's lattice follows the whole sequence, whichever frames this
     // run renders; it bakes what this run's frames see.
-    renderer.plan_cache(&spread_poses(&scene, &path, CACHE_PLAN_POSES));
     if renderer.caches_shading() {
+        pool.install(|| renderer.plan_cache(&spread_poses(&scene, &path, CACHE_PLAN_POSES)));
         for (k, &frame) in todo.iter().enumerate() {
             if stop.load(Ordering::SeqCst) != 0 {
                 break;

@@ -28,8 +28,10 @@ pub(super) struct Tally {
 pub(super) struct CacheTally {
     pub(super) points: usize,
     pub(super) rays: RayCounts,
-    /// The time of the bake before the first frame (frames bake what it
-    /// left, inside their own time).
+    /// The time from the start of the run to the first frame: planning the
+    /// cache (its lattices, its 8-wide BVH) and baking what the frames see
+    /// through their pixel centres (frames bake what it left, inside their
+    /// own time).
     pub(super) bake: Duration,
 }
 

@@ -22,8 +22,9 @@ pub(crate) struct WideAccel {
 }
 
 impl WideAccel {
-    /// The wide BVH of `triangles`, with obvhs' fast preset: the cache
-    /// traces hundreds of rays per point, so a better tree pays.
+    /// The wide BVH of `triangles`, with obvhs' fast preset (one step
+    /// above the very fast one the packet BVH uses): the cache traces
+    /// hundreds of rays per point, so a better tree than that pays.
     pub(crate) fn build(triangles: impl IntoIterator<Item = [Vec3A; 3]>) -> WideAccel {
         let tris: Vec<Triangle> = triangles
             .into_iter()
