@@ -108,7 +108,7 @@ pub(super) struct ShadingCache {
     /// Per triangle, its lattice's planned and refined resolutions (1: its corners only).
     resolution: Vec<[u8; 2]>,
     /// Per triangle `t`, its lattices (front at `2t`, back at `2t + 1`):
-    /// its resolution and values; empty where its corners' values serve.
+    /// its resolution and values.
     lattices: Vec<OnceLock<Lattice>>,
     ground: Option<GroundCache>,
     /// The BVH its rays are traced in.
@@ -120,8 +120,8 @@ pub(super) struct ShadingCache {
 /// A triangle's or a ground tile's lattice.
 struct Lattice {
     resolution: u8,
-    /// A triangle's at [`lattice_index`], empty at resolution 1 (the
-    /// corners' values serve); a tile's row by row, `(q + 1)²`.
+    /// A triangle's at [`lattice_index`] (at resolution 1, its corners'
+    /// values); a tile's row by row, `(q + 1)²`.
     values: Box<[Value]>,
 }
 
@@ -323,10 +323,6 @@ impl ShadingCache {
         let [u, v] = s.uv;
         let lattice = self.lattice(world, shading, t, s.back);
         let r = u32::from(lattice.resolution);
-        if r == 1 {
-            let corners = self.corners(world, shading, t, s.back);
-            return corners[0] * (1.0 - u - v) + corners[1] * u + corners[2] * v;
-        }
         let lattice = &lattice.values;
         let rf = r as f32;
         let (x, y) = ((u * rf).max(0.0), (v * rf).max(0.0));
@@ -344,28 +340,26 @@ impl ShadingCache {
     /// Bake every lattice a camera sample of `cam` through a pixel centre
     /// sees, in parallel.
     pub(super) fn bake(&self, world: &World, shading: &Shading, cam: &PinholeCamera) {
-        {
-            let (w, h) = cam.size();
-            (0..h).into_par_iter().for_each(|y| {
-                for x in (0..w).step_by(LANES) {
-                    let mut px = [0.0f32; LANES];
-                    let mut py = [0.0f32; LANES];
-                    for l in 0..LANES {
-                        px[l] = (x + l as u32).min(w - 1) as f32 + 0.5;
-                        py[l] = y as f32 + 0.5;
-                    }
-                    let dirs = cam.directions(&px, &py);
-                    let view = FrameView {
-                        cam,
-                        bins: None,
-                        cache: None,
-                    };
-                    for s in world.camera_surfaces(view, (x, y), &dirs, LANES).iter().flatten() {
-                        self.radiance(world, shading, s);
-                    }
+        let (w, h) = cam.size();
+        let view = FrameView {
+            cam,
+            bins: None,
+            cache: None,
+        };
+        (0..h).into_par_iter().for_each(|y| {
+            for x in (0..w).step_by(LANES) {
+                let mut px = [0.0f32; LANES];
+                let mut py = [0.0f32; LANES];
+                for l in 0..LANES {
+                    px[l] = (x + l as u32).min(w - 1) as f32 + 0.5;
+                    py[l] = y as f32 + 0.5;
                 }
-            });
-        }
+                let dirs = cam.directions(&px, &py);
+                for s in world.camera_surfaces(view, (x, y), &dirs, LANES).iter().flatten() {
+                    self.radiance(world, shading, s);
+                }
+            }
+        });
     }
 
     /// The values at triangle `t`'s corners on the side `back` says.
@@ -410,9 +404,10 @@ impl ShadingCache {
                         (shading.open_radiance(&world.vertex_surface(v as usize, other)) - c).to_array()
                     })
                     .collect();
+                // Resolution 1: the lattice is its corners, at (0, 0), (1, 0), (0, 1).
                 let flat = Lattice {
                     resolution: 1,
-                    values: Box::default(),
+                    values: corners.map(|c| c.to_array()).into(),
                 };
                 (flat, spread(shadowing.iter()))
             } else {

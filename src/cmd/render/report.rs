@@ -179,13 +179,7 @@ impl Progress {
             bar.set_position(done);
             return;
         }
-        if self.quiet {
-            return;
-        }
-        let now = Instant::now();
-        let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
-        if due || done == self.total {
-            self.last_line.set(Some(now));
+        if self.line_due(done == self.total) {
             eprintln!(
                 "frame {done}/{} done, {:.1} s elapsed, ETA {eta:.1} s, {rate:.1} Mrays/s",
                 self.total,
@@ -211,18 +205,26 @@ impl Progress {
             ));
             return;
         }
-        if self.quiet {
-            return;
-        }
-        let now = Instant::now();
-        let due = self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
-        if due || done == total {
-            self.last_line.set(Some(now));
+        if self.line_due(done == total) {
             eprintln!(
                 "baking the shading cache: {done}/{total} views, {:.1} s elapsed",
                 elapsed.as_secs_f64()
             );
         }
+    }
+
+    /// Whether a plain progress line is due: not quiet, and a second since
+    /// the last one or the `last` step.
+    fn line_due(&self, last: bool) -> bool {
+        if self.quiet {
+            return false;
+        }
+        let now = Instant::now();
+        let due = last || self.last_line.get().is_none_or(|t| now - t >= Duration::from_secs(1));
+        if due {
+            self.last_line.set(Some(now));
+        }
+        due
     }
 
     pub(super) fn finish(&self) {
