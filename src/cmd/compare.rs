@@ -1,20 +1,22 @@
 //! `flyby compare REF DIR`: how far the frames of DIR are from those of
 //! REF (a reference render), frame by frame with the same file names, in
 //! 8-bit levels ([`flyby::compare`]) over R, G, B (and alpha where either
-//! file has it); exit 1 when a frame exceeds a threshold or is missing. Two
-//! PNG files compare as one pair.
+//! file has it), and in mean LDR-FLIP over R, G, B; exit 1 when a frame
+//! exceeds a threshold or is missing. Two files compare as one pair. EXR
+//! frames (linear light) are sRGB-encoded first, clamped to [0, 1], so
+//! their levels mean what a PNG's do.
 
 use super::frame_files;
 use anyhow::{Context, bail};
-use flyby::compare::{Difference, difference};
+use flyby::compare::{Difference, difference, flip_mean};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct CompareArgs {
-    /// The reference: a folder of PNG frames, or one PNG file.
+    /// The reference: a folder of PNG or EXR frames, or one such file.
     reference: PathBuf,
-    /// The frames to judge: a folder holding the reference's file names, or one PNG file.
+    /// The frames to judge: a folder holding the reference's file names, or one file.
     dir: PathBuf,
     /// A channel value counts as over when it differs by more than this many levels (of 255).
     #[arg(long, default_value_t = 2.0, value_parser = levels)]
@@ -31,6 +33,9 @@ pub struct CompareArgs {
     /// Fail a frame with more than this percentage of values over --tolerance.
     #[arg(long, value_parser = percent)]
     max_over_percent: Option<f64>,
+    /// Fail a frame whose mean FLIP difference (0 to 1) exceeds this.
+    #[arg(long, value_parser = unit)]
+    max_flip: Option<f64>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
@@ -43,6 +48,13 @@ fn levels(s: &str) -> Result<f64, String> {
     }
 }
 
+fn unit(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("{s} is not a FLIP difference from 0 to 1")),
+    }
+}
+
 fn percent(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && (0.0..=100.0).contains(&v) => Ok(v),
@@ -52,16 +64,40 @@ fn percent(s: &str) -> Result<f64, String> {
 
 /// A frame, decoded once.
 fn decode(path: &Path) -> anyhow::Result<image::DynamicImage> {
-    image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .with_context(|| format!("cannot read {}", path.display()))?
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    if reader.format() == Some(image::ImageFormat::OpenExr) {
+        // Its blocks are allocated before the decoder's limits apply.
+        flyby::output::exr_frame::check_header(std::io::Cursor::new(&bytes))
+            .with_context(|| format!("{}: not a decodable image", path.display()))?;
+    }
+    reader
         .decode()
         .with_context(|| format!("{}: not a decodable image", path.display()))
 }
 
 /// A frame's channel values in levels: RGBA when `alpha` (255 for an image
-/// without it), else RGB.
+/// without it), else RGB. A float image holds linear light: its colour is
+/// sRGB-encoded (clamped to [0, 1]) and its alpha kept, both times 255.
 fn levels_of(img: &image::DynamicImage, alpha: bool) -> Vec<f64> {
+    if matches!(
+        img,
+        image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
+    ) {
+        let channels = if alpha { 4 } else { 3 };
+        return img
+            .to_rgba32f()
+            .pixels()
+            .flat_map(|p| {
+                (0..channels).map(move |c| {
+                    let v = if c == 3 { p[3] } else { flyby::output::srgb_encode(p[c]) };
+                    255.0 * f64::from(v.clamp(0.0, 1.0))
+                })
+            })
+            .collect();
+    }
     // Through 16 bits: an 8-bit value v becomes 257·v, so v/257 gives back
     // its level exactly.
     let values = if alpha {
@@ -70,6 +106,15 @@ fn levels_of(img: &image::DynamicImage, alpha: bool) -> Vec<f64> {
         img.to_rgb16().into_raw()
     };
     values.into_iter().map(|v| f64::from(v) / 257.0).collect()
+}
+
+/// The RGB8 image FLIP judges: the colour levels of `levels` (`channels`
+/// per pixel), rounded.
+fn rgb8_of(levels: &[f64], channels: usize) -> Vec<u8> {
+    levels
+        .chunks_exact(channels)
+        .flat_map(|p| p[..3].iter().map(|&v| v.round().clamp(0.0, 255.0) as u8))
+        .collect()
 }
 
 /// A frame to compare: its file name, the reference's file and the judged one.
@@ -90,15 +135,15 @@ fn pairs(reference: &Path, dir: &Path) -> anyhow::Result<(Vec<Pair>, Vec<String>
         }
         if !p.is_dir() {
             bail!(
-                "{}: a file, but the other is a folder: give two folders of frames or two PNG files",
+                "{}: a file, but the other is a folder: give two folders of frames or two image files",
                 p.display()
             );
         }
     }
-    let files =
-        frame_files::list(reference, &["png"]).with_context(|| format!("cannot list {}", reference.display()))?;
+    let files = frame_files::list(reference, &["png", "exr"])
+        .with_context(|| format!("cannot list {}", reference.display()))?;
     if files.is_empty() {
-        bail!("{}: no PNG frames in the reference", reference.display());
+        bail!("{}: no PNG or EXR frames in the reference", reference.display());
     }
     let (mut found, mut missing) = (Vec::new(), Vec::new());
     for f in files {
@@ -127,7 +172,7 @@ fn pairs(reference: &Path, dir: &Path) -> anyhow::Result<(Vec<Pair>, Vec<String>
 
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let (pairs, missing) = pairs(&args.reference, &args.dir)?;
-    let mut rows: Vec<(String, Difference)> = Vec::new();
+    let mut rows: Vec<(String, Difference, f64)> = Vec::new();
     for (name, a, b) in &pairs {
         let (ia, ib) = (decode(a)?, decode(b)?);
         let (sa, sb) = ((ia.width(), ia.height()), (ib.width(), ib.height()));
@@ -145,27 +190,33 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         // Alpha counts when either file has it (a transparent render).
         let alpha = ia.color().has_alpha() || ib.color().has_alpha();
         let (va, vb) = (levels_of(&ia, alpha), levels_of(&ib, alpha));
-        rows.push((name.clone(), difference(&va, &vb, args.tolerance)));
+        let channels = if alpha { 4 } else { 3 };
+        let flip = flip_mean(&rgb8_of(&va, channels), &rgb8_of(&vb, channels), sa.0, sa.1);
+        rows.push((name.clone(), difference(&va, &vb, args.tolerance), flip));
     }
     let limits = [
         ("p99", args.max_p99, "--max-p99"),
         ("rmse", args.max_rmse, "--max-rmse"),
         ("mean", args.max_mean, "--max-mean"),
         ("over", args.max_over_percent, "--max-over-percent"),
+        ("flip", args.max_flip, "--max-flip"),
     ];
-    let figure = |d: &Difference, what: &str| match what {
+    let figure = |d: &Difference, flip: f64, what: &str| match what {
         "p99" => d.p99,
         "rmse" => d.rmse,
         "mean" => d.mean_abs,
+        "flip" => flip,
         _ => 100.0 * d.over_share,
     };
     let mut failures = Vec::new();
-    for (name, d) in &rows {
+    for (name, d, flip) in &rows {
         for (what, limit, flag) in limits {
+            let value = figure(d, *flip, what);
             if let Some(l) = limit
-                && figure(d, what) > l
+                && value > l
             {
-                failures.push(format!("{name}: {what} {:.3} > {flag} {l}", figure(d, what)));
+                let digits = if what == "flip" { 4 } else { 3 };
+                failures.push(format!("{name}: {what} {value:.digits$} > {flag} {l}"));
             }
         }
     }
@@ -175,7 +226,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     if args.json {
         let frames: Vec<serde_json::Value> = rows
             .iter()
-            .map(|(name, d)| serde_json::json!({"file": name, "rmse": d.rmse, "mean_abs": d.mean_abs, "p99": d.p99, "max": d.max, "over_share": d.over_share}))
+            .map(|(name, d, flip)| serde_json::json!({"file": name, "rmse": d.rmse, "mean_abs": d.mean_abs, "p99": d.p99, "max": d.max, "over_share": d.over_share, "flip_mean": flip}))
             .collect();
         println!(
             "{}",
@@ -200,12 +251,12 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
             args.tolerance
         );
         println!(
-            "{:<24} {:>8} {:>8} {:>8} {:>6} {:>8}",
-            "frame", "rmse", "mean", "p99", "max", "over %"
+            "{:<24} {:>8} {:>8} {:>8} {:>6} {:>8} {:>7}",
+            "frame", "rmse", "mean", "p99", "max", "over %", "flip"
         );
-        for (name, d) in &rows {
+        for (name, d, flip) in &rows {
             println!(
-                "{name:<24} {:>8.3} {:>8.3} {:>8.3} {:>6.1} {:>8.3}",
+                "{name:<24} {:>8.3} {:>8.3} {:>8.3} {:>6.1} {:>8.3} {flip:>7.4}",
                 d.rmse,
                 d.mean_abs,
                 d.p99,

@@ -102,3 +102,88 @@ fn a_render_matches_itself_exactly_and_not_another_seed() {
     assert_eq!(v["ok"], false);
     assert!(v["frames"][0]["rmse"].as_f64().unwrap() > 0.0, "{v}");
 }
+
+#[test]
+fn flip_judges_what_a_viewer_sees_and_max_flip_fails_a_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("ref"), dir.path().join("new"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    frame(&[]).save(a.join("f_0.png")).unwrap();
+    frame(&[]).save(b.join("f_0.png")).unwrap();
+    frame(&[]).save(a.join("f_1.png")).unwrap();
+    // One pixel turned white: plain to a viewer.
+    frame(&[(55, 0, 255), (55, 1, 255), (55, 2, 255)])
+        .save(b.join("f_1.png"))
+        .unwrap();
+    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let o = flyby(&["compare", a_s, b_s, "--json"]);
+    let v = json(&o);
+    assert_eq!(v["frames"][0]["flip_mean"], 0.0, "{v}");
+    let flip = v["frames"][1]["flip_mean"].as_f64().unwrap();
+    assert!(flip > 0.002 && flip < 0.2, "{v}");
+    let o = flyby(&["compare", a_s, b_s, "--max-flip", "0.001"]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(&format!("FAIL: f_1.png: flip {flip:.4} > --max-flip 0.001\n")),
+        "{out}"
+    );
+    assert!(!out.contains("FAIL: f_0.png"), "{out}");
+    assert!(
+        out.lines().nth(1).unwrap().ends_with(" flip"),
+        "the table has a flip column: {out}"
+    );
+    let o = flyby(&["compare", a_s, b_s, "--max-flip", "1.5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("1.5 is not a FLIP difference from 0 to 1"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn exr_frames_compare_in_the_levels_of_their_srgb_encoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("ref"), dir.path().join("new"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    // Linear 0.21404114 encodes to sRGB 0.5: 127.5 levels.
+    let grey = image::Rgb32FImage::from_pixel(10, 10, image::Rgb([0.214_041_14f32; 3]));
+    let mut changed = grey.clone();
+    changed.put_pixel(3, 3, image::Rgb([1.0, 4.0, 0.0])); // 4.0 clamps to 255
+    image::DynamicImage::ImageRgb32F(grey).save(a.join("f_0.exr")).unwrap();
+    image::DynamicImage::ImageRgb32F(changed)
+        .save(b.join("f_0.exr"))
+        .unwrap();
+    let o = flyby(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let f = &json(&o)["frames"][0];
+    assert_eq!(f["file"], "f_0.exr");
+    assert!((f["max"].as_f64().unwrap() - 127.5).abs() < 1e-3, "{f}");
+    let mean = 3.0 * 127.5 / 300.0;
+    assert!((f["mean_abs"].as_f64().unwrap() - mean).abs() < 1e-3, "{f}");
+    assert!(f["flip_mean"].as_f64().unwrap() > 0.0, "{f}");
+
+    // flyby's own EXR frames: the same render matches itself, another seed does not.
+    let scene = write(dir.path(), "s.toml", &tiny_scene(&bunny(), 2, "", "format = \"exr\""));
+    let (x, y, z) = (dir.path().join("x"), dir.path().join("y"), dir.path().join("z"));
+    render_ok(&scene, &x, &[]);
+    render_ok(&scene, &y, &["--threads", "1"]);
+    render_ok(&scene, &z, &["--set", "render.seed=7"]);
+    let o = flyby(&[
+        "compare",
+        x.to_str().unwrap(),
+        y.to_str().unwrap(),
+        "--max-rmse",
+        "0",
+        "--max-flip",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let o = flyby(&["compare", x.to_str().unwrap(), z.to_str().unwrap(), "--json"]);
+    let v = json(&o);
+    assert_eq!(v["frames"].as_array().unwrap().len(), 2, "{v}");
+    assert!(v["frames"][0]["rmse"].as_f64().unwrap() > 0.0, "{v}");
+}
