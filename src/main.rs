@@ -22,6 +22,8 @@ struct Cli {
 enum Command {
     /// Render the frames of a scene into image files (PNG or EXR) with a manifest.
     Render(cmd::render::RenderArgs),
+    /// Compute a scene's shading cache once for its whole sequence and write it to a file, for `render --cache FILE` on every shard of a farm.
+    Bake(cmd::render::bake::BakeArgs),
     /// Write a commented scene file for a mesh that renders as it is: a level turntable (the default) or a fly-by, fitted to the mesh's size.
     New(cmd::new::NewArgs),
     /// Write the per-frame camera poses of a scene as CSV and JSON.
@@ -38,7 +40,7 @@ enum Command {
     CheckRoll(cmd::check_roll::CheckRollArgs),
     /// Measure BVH build, ray and frame throughput for 1 and 2 threads (release builds only make sense).
     Bench(cmd::bench::BenchArgs),
-    /// Compare frames with a reference render, file by file, in 8-bit levels: RMSE, mean, 99th percentile, share over a tolerance; exit 1 over a threshold
+    /// Compare frames (PNG or EXR) with a reference render, file by file: RMSE, mean, 99th percentile, share over a tolerance in 8-bit levels, and NVIDIA FLIP; exit 1 over a threshold
     Compare(cmd::compare::CompareArgs),
 }
 
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cmd::render::run(a),
+        Command::Bake(a) => cmd::render::bake::run(a),
         Command::New(a) => cmd::new::run(a),
         Command::Path(a) => cmd::path::run(a),
         Command::Export(a) => cmd::export::run(a),

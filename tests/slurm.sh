@@ -5,7 +5,8 @@
 # slurmctld and slurmd directly (no systemd) with their own socket, ports and
 # state in a temporary folder, submits the recipe exactly as docs/farm.md
 # writes it, and checks: frames byte-identical to a single render and
-# `verify` exit 0; a cancelled run keeps only complete frames, writes
+# `verify` exit 0, every task filling its shading cache from the bake job's
+# file; a cancelled run keeps only complete frames, writes
 # manifests and is recorded by Slurm with exit 143; resubmitting the shards
 # that own missing frames completes the sequence byte-identically; a stepped
 # array and a resubmitted subset render exactly their shards. It stops every
@@ -94,6 +95,9 @@ echo "tests/slurm.sh: one-node Slurm cluster up ($(slurmctld -V))"
 awk '/<!-- slurm-recipe/ {on = 1; next} on && /^```sh/ {inside = 1; next} inside && /^```/ {exit} inside' \
   "$REPO/docs/farm.md" >"$T/recipe.sh"
 grep -q '^exec flyby render' "$T/recipe.sh" || fail "no Slurm recipe found in docs/farm.md"
+awk '/<!-- slurm-submit/ {on = 1; next} on && /^```sh/ {inside = 1; next} inside && /^```/ {exit} inside' \
+  "$REPO/docs/farm.md" >"$T/submit.sh"
+grep -q 'flyby bake' "$T/submit.sh" || fail "no Slurm submission with a bake found in docs/farm.md"
 ln -s "$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")" "$T/bin/flyby"
 export PATH="$T/bin:$PATH"
 
@@ -130,14 +134,26 @@ SCENE
 }
 
 # Submit the recipe (array and CPUs as given) and wait for the whole array.
+# Its shading cache is baked first, outside Slurm, where it is missing.
 submit() {
   local w=$1 array=$2
+  [ -f "$w/out/dragon/shading.cache" ] || "$BIN" bake "$w/scenes/dragon.toml" -q
   sbatch --parsable --array="$array" --cpus-per-task=1 --chdir="$w" \
     --output="$T/slurm-%A_%a.out" "$T/recipe.sh"
+}
+# The submission of docs/farm.md (a bake job, then the array after it), run
+# in the work folder with the recipe as render.sh; one CPU per task, as the
+# node has two. Prints the array's job id.
+submit_as_documented() {
+  local w=$1
+  sed 's/--cpus-per-task=[0-9]*/--cpus-per-task=1/' "$T/recipe.sh" >"$w/render.sh"
+  (cd "$w" && SBATCH_OUTPUT="$T/slurm-%A_%a.out" bash <(sed 's/--cpus-per-task=[0-9]*/--cpus-per-task=1/' "$T/submit.sh")) | tail -1
 }
 wait_job() {
   for _ in $(seq 6000); do
     [ -z "$(squeue -h -j "$1" 2>/dev/null)" ] && return 0
+    squeue -h -j "$1" -o %r 2>/dev/null | grep -q DependencyNeverSatisfied &&
+      fail "job $1 waits on a bake that failed: $(cat "$T"/slurm-*.out 2>/dev/null | tail -5)"
     sleep 0.1
   done
   fail "job $1 did not finish: $(squeue -j "$1")"
@@ -153,15 +169,19 @@ same_as_single() {
 }
 pngs() { ls "$1/out/dragon" | grep '^dragon_.*\.png$' | tr '\n' ' '; }
 
-# 1. The recipe as written (16 shards), frames identical to one render.
+# 1. The recipe as written (a bake job, then 16 shards that use its cache),
+# frames identical to one render without a cache file.
 W=$(workdir plain 32 "width = 64
 height = 36
 samples = 4")
-job=$(submit "$W" 0-15)
+job=$(submit_as_documented "$W")
 wait_job "$job"
+[ -f "$W/out/dragon/shading.cache" ] || fail "the bake job wrote no out/dragon/shading.cache"
 same_as_single "$W"
 "$BIN" verify "$W/out/dragon" >/dev/null || fail "verify after the array: $("$BIN" verify "$W/out/dragon")"
-echo "tests/slurm.sh: ok: a 16-task array renders the single run's frames; verify exits 0"
+used=$(grep -l "from out/dragon/shading.cache" "$T"/slurm-"$job"_*.out | wc -l)
+[ "$used" = 16 ] || fail "$used of 16 tasks say they filled their cache from out/dragon/shading.cache"
+echo "tests/slurm.sh: ok: a bake job, then a 16-task array that uses its cache, renders the single run's frames; verify exits 0"
 
 # 2. scancel mid-way, then resubmit the shards that own missing frames.
 W=$(workdir cancel 24 "width = 320

@@ -14,7 +14,7 @@ use super::camera::PinholeCamera;
 use super::film::{FrameImage, PassPixel, PassSums, Pixel};
 use super::sampler;
 use super::shade::{PacketDims, RayCounts, Shading, ShadingBatch};
-use super::world::World;
+use super::world::{Surface, World};
 use super::{FrameView, RenderSettings};
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -39,6 +39,18 @@ const FINE_DIMENSION: u64 = 15;
 
 /// A rendered tile: its pixels, row-major within the tile, and its rays.
 type Tile = (Vec<Pixel>, RayCounts);
+
+/// A pixel's samples in the tile's batch.
+#[derive(Clone, Copy)]
+struct Traced {
+    /// The index of its first sample in the batch, and their count.
+    first: usize,
+    n: usize,
+    /// With cached shading: how many of its first samples hit the mesh,
+    /// and whether they spread by more than `EDGE_SPREAD`.
+    mesh_hits: u32,
+    spread: bool,
+}
 
 /// What a thread's tiles reuse from one to the next.
 struct TileState {
@@ -170,12 +182,15 @@ impl Integrator {
                 traced.push(self.pixel(world, shading, frame, view, (x, y), &mut light_u, &mut rays, batch));
             }
         }
+        if view.cache.is_some() && self.fine.len() > self.samples {
+            self.refine_edges(world, shading, view, corner, &mut traced, &mut rays, batch);
+        }
         shading.finish(world, batch);
         let passes = shading.passes();
         let out = traced
             .into_iter()
-            .map(|first| {
-                let Some((first, n)) = first else {
+            .map(|traced| {
+                let Some(Traced { first, n, .. }) = traced else {
                     return ([0.0; 4], f32::INFINITY, PassPixel::default());
                 };
                 let (mut color, mut alpha, mut weighted_depth) = (Vec3A::ZERO, 0.0, 0.0);
@@ -255,8 +270,8 @@ impl Integrator {
         self.samples
     }
 
-    /// Trace pixel `(x, y)`'s samples into `batch`: the index of its first
-    /// sample there and their count, or `None` when it sees nothing at all.
+    /// Trace pixel `(x, y)`'s samples into `batch`, or `None` when it sees
+    /// nothing at all.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn pixel(
@@ -269,7 +284,7 @@ impl Integrator {
         light_u: &mut [[[f32; 2]; LANES]],
         rays: &mut RayCounts,
         batch: &mut ShadingBatch,
-    ) -> Option<(usize, usize)> {
+    ) -> Option<Traced> {
         let n = self.samples;
         // Every sample of such a pixel misses the mesh and (when there is a
         // ground, which only falling rays reach) the ground: nothing to
@@ -288,6 +303,7 @@ impl Integrator {
         let (pos_seed, sky_seed) = (seed(0), seed(1));
         let pattern = &self.pattern;
         let first_sample = batch.len();
+        let mut mesh_hits = 0;
         // The pixel's samples go through the BVH together, LANES at a time.
         for first in (0..n).step_by(LANES) {
             let lanes = (n - first).min(LANES as u32) as usize;
@@ -295,6 +311,7 @@ impl Integrator {
             if let Some(cache) = view.cache {
                 rays.primary += lanes as u64;
                 let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
+                mesh_hits += count_mesh_hits(&surfaces);
                 shading.shade_known(&surfaces, lanes, |s| cache.radiance(world, shading, s), batch);
                 continue;
             }
@@ -314,18 +331,107 @@ impl Integrator {
             let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
             shading.shade_packet(world, &surfaces, lanes, &dims, rays, batch);
         }
-        let Some(cache) = view.cache else {
-            return Some((first_sample, n as usize));
-        };
-        // With cached shading the samples differ only where the pixel
-        // straddles an edge or a shadow's: there its few samples would leave
-        // the edge's coverage off by levels, so it takes `FINE_SAMPLES`.
-        let fine = self.fine.len();
-        if fine <= n || !shading.spread_over(batch, first_sample, EDGE_SPREAD) {
-            return Some((first_sample, n as usize));
+        Some(Traced {
+            first: first_sample,
+            n: n as usize,
+            mesh_hits,
+            spread: view.cache.is_some() && shading.spread_over(batch, first_sample, EDGE_SPREAD),
+        })
+    }
+
+    /// With cached shading, give `FINE_SAMPLES` to the tile's pixels that
+    /// straddle an edge, where their few samples would leave its coverage
+    /// off by levels: those whose first samples spread, and those whose
+    /// first samples all miss (or all hit) the mesh while a neighbour's
+    /// (up, down, left or right, in this tile or the next) do not: a
+    /// sliver thinner than the pattern's strata, or a gap, lies between.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn refine_edges(
+        &self,
+        world: &World,
+        shading: &Shading,
+        view: FrameView,
+        (x0, y0): (u32, u32),
+        traced: &mut [Option<Traced>],
+        rays: &mut RayCounts,
+        batch: &mut ShadingBatch,
+    ) {
+        let (w, h) = (self.width, self.height);
+        let (tw, th) = (TILE.min(w - x0), TILE.min(h - y0));
+        let n = self.samples;
+        // The mesh hits of the tile's pixels and of the ring round it.
+        let (gw, gh) = (tw + 2, th + 2);
+        let mut hits = vec![None; (gw * gh) as usize];
+        for gy in 0..gh {
+            for gx in 0..gw {
+                let (x, y) = ((x0 + gx).wrapping_sub(1), (y0 + gy).wrapping_sub(1));
+                if x >= w || y >= h {
+                    continue;
+                }
+                let inside = (1..=tw).contains(&gx) && (1..=th).contains(&gy);
+                hits[(gy * gw + gx) as usize] = Some(if inside {
+                    traced[((gy - 1) * tw + gx - 1) as usize].map_or(0, |t| t.mesh_hits)
+                } else {
+                    self.mesh_hits(world, view, (x, y), rays)
+                });
+            }
         }
-        batch.truncate(first_sample);
-        let fine_seed = seed(FINE_DIMENSION);
+        for ty in 0..th {
+            for tx in 0..tw {
+                let Some(t) = traced[(ty * tw + tx) as usize] else {
+                    continue;
+                };
+                let at = |dx: u32, dy: u32| hits[((ty + dy) * gw + tx + dx) as usize];
+                let c = t.mesh_hits;
+                let differs = [at(1, 0), at(1, 2), at(0, 1), at(2, 1)]
+                    .into_iter()
+                    .flatten()
+                    .any(|o| (c == 0 && o > 0) || (c == n && o < n));
+                if t.spread || differs {
+                    let (first, fine) = self.fine_samples(world, shading, view, (x0 + tx, y0 + ty), rays, batch);
+                    traced[(ty * tw + tx) as usize] = Some(Traced { first, n: fine, ..t });
+                }
+            }
+        }
+    }
+
+    /// How many of pixel `(x, y)`'s first samples hit the mesh, as
+    /// [`Integrator::pixel`] traces them with cached shading.
+    #[inline(always)]
+    fn mesh_hits(&self, world: &World, view: FrameView, (x, y): (u32, u32), rays: &mut RayCounts) -> u32 {
+        if view.bins.is_some_and(|b| b.sees_nothing(x, y)) {
+            return 0;
+        }
+        let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
+        let pos_seed = sampler::pattern_seed(u64::from(self.seed) << 32, pixel, 0);
+        let n = self.samples;
+        let mut hits = 0;
+        for first in (0..n).step_by(LANES) {
+            let lanes = (n - first).min(LANES as u32) as usize;
+            let dirs = self.directions(view.cam, (x, y), first, pos_seed);
+            rays.primary += lanes as u64;
+            hits += count_mesh_hits(&world.camera_surfaces(view, (x, y), &dirs, lanes));
+        }
+        hits
+    }
+
+    /// Trace pixel `(x, y)`'s `FINE_SAMPLES` into `batch`: the index of the
+    /// first and their count.
+    #[inline(always)]
+    fn fine_samples(
+        &self,
+        world: &World,
+        shading: &Shading,
+        view: FrameView,
+        (x, y): (u32, u32),
+        rays: &mut RayCounts,
+        batch: &mut ShadingBatch,
+    ) -> (usize, usize) {
+        let cache = view.cache.expect("fine samples are for cached shading");
+        let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
+        let fine_seed = sampler::pattern_seed(u64::from(self.seed) << 32, pixel, FINE_DIMENSION);
+        let (first_sample, fine) = (batch.len(), self.fine.len());
         for first in (0..fine).step_by(LANES) {
             let lanes = (fine - first).min(LANES as u32) as usize;
             let dirs = self.directions_in(&self.fine, view.cam, (x, y), first, fine_seed);
@@ -333,6 +439,12 @@ impl Integrator {
             let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
             shading.shade_known(&surfaces, lanes, |s| cache.radiance(world, shading, s), batch);
         }
-        Some((first_sample, fine as usize))
+        (first_sample, fine as usize)
     }
+}
+
+/// How many of `surfaces` lie on the mesh (not the ground, not nothing).
+#[inline(always)]
+fn count_mesh_hits(surfaces: &[Option<Surface>]) -> u32 {
+    surfaces.iter().flatten().filter(|s| s.triangle != u32::MAX).count() as u32
 }

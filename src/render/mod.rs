@@ -53,6 +53,7 @@ use crate::mesh::Mesh;
 use crate::path::CameraPose;
 use accel::screen_bins::ScreenBins;
 use cache::ShadingCache;
+pub use cache::{CacheFileError, CacheFingerprint, check_cache_file, is_cache_file};
 use camera::PinholeCamera;
 pub use film::{FrameImage, PassPixel};
 use integrator::Integrator;
@@ -154,6 +155,33 @@ impl Renderer {
         if let Some(cache) = self.active_cache(Some(pose)) {
             cache.bake(&self.world, &self.shading, &self.camera(pose));
         }
+    }
+
+    /// The shading cache's values baked so far as the bytes of a cache
+    /// file whose header names `source`; `None` without a cache (the
+    /// brute-force estimator, or before [`Renderer::plan_cache`]).
+    pub fn cache_file(&self, source: &str) -> Option<Vec<u8>> {
+        let cache = self.cache.get()?;
+        Some(cache.to_bytes(cache.fingerprint(&self.world, &self.shading_key()), source))
+    }
+
+    /// Fill the shading cache planned by [`Renderer::plan_cache`] with the
+    /// values of a cache file; how many points it held. Frames rendered
+    /// after are identical to frames rendered without it: a file baked for
+    /// other geometry, shading, plan or flyby version is refused whole.
+    pub fn load_cache_file(&self, bytes: &[u8]) -> Result<usize, CacheFileError> {
+        let cache = self.cache.get().ok_or(CacheFileError::Unused)?;
+        cache.load(bytes, &cache.fingerprint(&self.world, &self.shading_key()))
+    }
+
+    /// The settings the cache's values depend on, every float exactly
+    /// (Debug prints the shortest form that reads back the same).
+    fn shading_key(&self) -> String {
+        let s = &self.settings;
+        format!(
+            "seed {:?} sky {:?} occlusion {:?} ground {:?} {:?} lights {:?}",
+            s.seed, s.sky, s.ambient_occlusion, s.ground, s.ground_color, s.lights
+        )
     }
 
     /// The rays traced for the shading cache so far, and its points.

@@ -128,14 +128,6 @@ impl ShadingBatch {
         self.samples.len()
     }
 
-    /// Keep only its first `len` samples.
-    pub(super) fn truncate(&mut self, len: usize) {
-        let lights = self.deferred.len();
-        self.samples.truncate(len);
-        self.cosines.truncate(len * lights);
-        self.extras.truncate(len);
-    }
-
     /// Empty it, keeping the buffers.
     pub(super) fn clear(&mut self) {
         self.samples.clear();

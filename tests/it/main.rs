@@ -9,6 +9,7 @@ mod common;
 
 mod bad_input;
 mod batch;
+mod cache_file;
 mod cached_shading;
 mod camera_projection;
 mod chains;

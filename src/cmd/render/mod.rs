@@ -3,6 +3,7 @@
 //! and stopping on a signal; `frames` parses the selection and the thread
 //! count, `report` the progress and the run's last line.
 
+pub mod bake;
 mod frames;
 mod report;
 
@@ -23,7 +24,7 @@ use flyby::output::{
 use flyby::path::{CameraPath, CameraPose};
 use flyby::poses::{FramePose, FrameSample, frame_samples_of, spread_poses};
 use flyby::render::memory::{available_memory, check_frame_memory};
-use flyby::render::{FrameImage, RayCounts, Renderer};
+use flyby::render::{CacheFileError, Estimator, FrameImage, RayCounts, Renderer, check_cache_file};
 use flyby::scene::{Override, Scene};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -71,6 +72,9 @@ pub struct RenderArgs {
     /// Report progress and the summary as JSON, one object per line on standard output.
     #[arg(long)]
     json: bool,
+    /// Fill the shading cache from FILE, which `flyby bake` wrote for this scene, instead of baking it again (the frames are identical either way).
+    #[arg(long, value_name = "FILE")]
+    cache: Option<PathBuf>,
     #[command(flatten)]
     overrides: super::SceneOverrides,
 }
@@ -174,11 +178,16 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         threads,
         output,
     } = plan(&args)?;
+    let cache_file = match &args.cache {
+        Some(file) => Some(read_cache_file(file, &scene)?),
+        None => None,
+    };
     let cam = &scene.camera;
     // The poses are solved over the selection's hull: their cost follows
     // what is rendered.
     let range = selected[0]..selected[selected.len() - 1] + 1;
     let (mesh, placement) = load_mesh(&scene)?;
+    let created = super::missing_folders(&output.directory);
     ensure_writable_dir(&output.directory, "output directory")?;
     let fingerprints = scene_fingerprints(&scene, output.format)?;
     // Leftovers of killed runs: never complete, never under a final name.
@@ -213,18 +222,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
 
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
-    // The cache's lattice follows the whole sequence, whichever frames this
-    // run renders; it bakes what this run's frames see.
-    if renderer.caches_shading() {
-        pool.install(|| renderer.plan_cache(&spread_poses(&scene, &path, CACHE_PLAN_POSES)));
-        for (k, &frame) in todo.iter().enumerate() {
-            if stop.load(Ordering::SeqCst) != 0 {
-                break;
-            }
-            pool.install(|| renderer.bake(sample_of(frame).pose));
-            progress.view_baked(k + 1, todo.len(), start.elapsed(), args.json);
-        }
-    }
+    let loaded = plan_cache(&pool, &renderer, &scene, &path, cache_file.as_ref()).inspect_err(|_| {
+        super::remove_empty_folders(&created);
+    })?;
+    let poses = todo.iter().map(|&f| sample_of(f).pose);
+    bake_views(&pool, &renderer, poses, &progress, &stop, args.json);
     let bake = start.elapsed();
     let mut rays = RayCounts::default();
     let encoding = FrameEncoding {
@@ -301,9 +303,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             rays,
             build: renderer.build_time,
             threads,
-            cache: renderer
-                .cache_stats()
-                .map(|(rays, points)| CacheTally { points, rays, bake }),
+            cache: renderer.cache_stats().map(|(rays, points)| CacheTally {
+                points,
+                rays,
+                bake,
+                loaded: cache_file.as_ref().map(|c| (c.path.clone(), loaded)),
+            }),
         },
         &output.directory,
     );
@@ -312,6 +317,105 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// A shading cache file as `--cache` names it, read whole.
+struct CacheFile {
+    path: PathBuf,
+    bytes: Vec<u8>,
+}
+
+/// Read `--cache FILE` for `scene`, before anything else is done.
+fn read_cache_file(path: &std::path::Path, scene: &Scene) -> anyhow::Result<CacheFile> {
+    if scene.render.estimator != Estimator::Cached {
+        anyhow::bail!(
+            "--cache {}: scene {} sets render.estimator = \"brute-force\", which uses no shading cache",
+            path.display(),
+            scene.file.display()
+        );
+    }
+    let bytes = std::fs::read(path).with_context(|| format!("--cache {}: cannot read the file", path.display()))?;
+    // What can be checked before the mesh is read; what it was baked for
+    // is checked once the cache is planned.
+    check_cache_file(&bytes).map_err(|e| cache_file_error(path, scene, e))?;
+    Ok(CacheFile {
+        path: path.to_path_buf(),
+        bytes,
+    })
+}
+
+/// Plan the renderer's shading cache from poses spread over the whole path,
+/// so that every run of the scene plans the same lattices whichever frames
+/// it renders, and fill it from `file`: the number of points it held.
+fn plan_cache(
+    pool: &rayon::ThreadPool,
+    renderer: &Renderer,
+    scene: &Scene,
+    path: &CameraPath,
+    file: Option<&CacheFile>,
+) -> anyhow::Result<usize> {
+    if !renderer.caches_shading() {
+        return Ok(0);
+    }
+    pool.install(|| renderer.plan_cache(&spread_poses(scene, path, CACHE_PLAN_POSES)));
+    let Some(file) = file else { return Ok(0) };
+    renderer
+        .load_cache_file(&file.bytes)
+        .map_err(|e| cache_file_error(&file.path, scene, e))
+}
+
+/// The message for a cache file that cannot be used, in the scene's words.
+fn cache_file_error(file: &std::path::Path, scene: &Scene, e: CacheFileError) -> anyhow::Error {
+    let again = format!(
+        "bake it again: flyby bake {} --output {}",
+        scene.file.display(),
+        file.display()
+    );
+    let why = match e {
+        CacheFileError::Mismatch { baked_from, differs } => {
+            let what: Vec<&str> = differs
+                .iter()
+                .map(|d| match *d {
+                    "geometry" => "another mesh (mesh.path, mesh.radius, its placement)",
+                    "shading" => "other shading (render.sky, render.ambient_occlusion, render.ground, render.ground_color, render.seed, [[render.light]])",
+                    _ => "another camera path or frame (the camera's keys, render.width, render.height)",
+                })
+                .collect();
+            format!("it was baked from {baked_from} for {}", what.join("; "))
+        }
+        CacheFileError::NotACache => {
+            return anyhow::anyhow!(
+                "--cache {}: it is not a flyby shading cache; `flyby bake {}` writes one",
+                file.display(),
+                scene.file.display()
+            );
+        }
+        e => e.to_string(),
+    };
+    anyhow::anyhow!("--cache {}: {why}; {again}", file.display())
+}
+
+/// Bake what the pixel centres of each of `poses` see into the shading
+/// cache, with progress, until a stop signal.
+fn bake_views(
+    pool: &rayon::ThreadPool,
+    renderer: &Renderer,
+    poses: impl ExactSizeIterator<Item = CameraPose>,
+    progress: &Progress,
+    stop: &AtomicUsize,
+    json: bool,
+) {
+    if !renderer.caches_shading() {
+        return;
+    }
+    let (total, start) = (poses.len(), Instant::now());
+    for (k, pose) in poses.enumerate() {
+        if stop.load(Ordering::SeqCst) != 0 {
+            break;
+        }
+        pool.install(|| renderer.bake(pose));
+        progress.view_baked(k + 1, total, start.elapsed(), json);
+    }
 }
 
 /// Of `frames`, those whose file does not pass the check `verify` makes:

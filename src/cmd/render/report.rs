@@ -33,6 +33,8 @@ pub(super) struct CacheTally {
     /// through their pixel centres (frames bake what it left, inside their
     /// own time).
     pub(super) bake: Duration,
+    /// The cache file it was filled from, and the points that file held.
+    pub(super) loaded: Option<(std::path::PathBuf, usize)>,
 }
 
 /// The run's last line (or JSON summary event) on the terminal.
@@ -55,6 +57,8 @@ pub(super) fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &st
             "cache_points": t.cache.as_ref().map(|c| c.points),
             "cache_mrays": t.cache.as_ref().map(|c| total_rays(&c.rays) / 1e6),
             "bake_s": t.cache.as_ref().map(|c| c.bake.as_secs_f64()),
+            "cache_file": t.cache.as_ref().and_then(|c| c.loaded.as_ref()).map(|(f, _)| f.display().to_string()),
+            "cache_file_points": t.cache.as_ref().and_then(|c| c.loaded.as_ref()).map(|(_, n)| *n),
             "output": directory.display().to_string(),
         }));
     } else if !args.quiet && t.rendered == 0 && !t.interrupted {
@@ -82,8 +86,12 @@ pub(super) fn report(args: &RenderArgs, scene: &Scene, t: &Tally, directory: &st
             t.build.as_secs_f64() * 1e3,
             match &t.cache {
                 Some(c) => format!(
-                    "; shading cache {} points, {:.1} Mrays, baked in {:.2} s",
+                    "; shading cache {} points{}, {:.1} Mrays, baked in {:.2} s",
                     c.points,
+                    match &c.loaded {
+                        Some((file, n)) => format!(" ({n} from {})", file.display()),
+                        None => String::new(),
+                    },
                     total_rays(&c.rays) / 1e6,
                     c.bake.as_secs_f64()
                 ),

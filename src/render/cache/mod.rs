@@ -2,10 +2,18 @@
 //! two-sided Lambert, so the radiance per unit albedo leaving a surface
 //! point, `L(x)/ρ = Σ_i E_i ⟨cos θ_i V_i⟩/π + ⟨L_sky V⟩` (see `shade`), is
 //! the same in every frame. It is computed once per point of a lattice on
-//! the surfaces, with `POINT_SAMPLES` rays per term, and camera samples
-//! interpolate it linearly: object-space baking, as lightmaps and V-Ray's
-//! fly-through light cache do, without the noise of one shading ray per
-//! camera sample and without flicker.
+//! the surfaces, with `POINT_SAMPLES` rays per term: object-space baking,
+//! as lightmaps and V-Ray's fly-through light cache do, without the noise
+//! of one shading ray per camera sample and without flicker.
+//!
+//! What the lattice holds is the point's *shadowing*, `S(x) = O(x) − L(x)/ρ`,
+//! where `O(x) = Σ_i E_i max(0, n·l_i)/π + L_sky` is its radiance were
+//! nothing in the way (the lights' centres, the open sky). A camera sample
+//! at `y` gets `O(y) − S̃(y)`, `S̃` interpolated linearly: the cosine terms
+//! are exact at the sample's own shading normal, and only the shadowing,
+//! smooth and mostly zero, is interpolated. (Interpolating `L` itself
+//! darkens curved surfaces: the cosine of a normalized interpolated normal
+//! exceeds the interpolated cosines, by 0.2 levels on the dragon.)
 //!
 //! The lattice follows the largest size at which any of the sequence's
 //! cameras sees a patch: points `TEXEL_PX` pixels apart there.
@@ -22,6 +30,11 @@
 //! [`ShadingCache::bake`] is asked), and each point's rays are seeded by
 //! the point alone, so the values do not depend on which frame, thread or
 //! shard asks first: frames stay bit-identical however they are rendered.
+
+mod file;
+mod plan;
+
+pub use file::{CacheFileError, CacheFingerprint, check_cache_file, is_cache_file};
 
 use super::FrameView;
 use super::accel::LANES;
@@ -94,7 +107,7 @@ fn point_key(kind: u64, resolution: u32, place: u64) -> u64 {
     (kind << KIND_SHIFT) | (u64::from(resolution) << RESOLUTION_SHIFT) | place
 }
 
-/// Baked radiance per unit albedo, linear RGB.
+/// Baked shadowing (open radiance less radiance) per unit albedo, linear RGB.
 type Value = [f32; 3];
 
 /// The cache of one mesh's world for one camera path.
@@ -144,145 +157,12 @@ struct GroundCache {
     tiles: Vec<OnceLock<Lattice>>,
 }
 
-/// Which cameras see a sphere, and from how near: the smallest distance
-/// from a camera of `cams` whose view cone reaches it, minus its radius.
-fn nearest_view(cams: &[CameraCone], centre: Vec3A, radius: f32) -> Option<f32> {
-    let mut nearest = f32::INFINITY;
-    for cam in cams {
-        let to = centre - cam.origin;
-        let d = to.length();
-        if d <= radius {
-            return Some(0.0);
-        }
-        // Inside the cone widened by the sphere's angular radius.
-        let cos = cam.forward.dot(to) / d;
-        let widen = (radius / d).asin();
-        if cos >= (cam.half_angle + widen).min(std::f32::consts::PI).cos() {
-            nearest = nearest.min(d - radius);
-        }
-    }
-    nearest.is_finite().then_some(nearest)
-}
-
-/// A camera's eye, axis and the half-angle of the cone round its frame.
-struct CameraCone {
-    origin: Vec3A,
-    forward: Vec3A,
-    half_angle: f32,
-}
-
-/// A lattice's resolution for a patch of size `size` (its longest side)
-/// seen from as near as `distance` with `pixel` radians per pixel (at most
-/// `max`), and its refined resolution, `REFINE` times finer (at most
-/// `fine_max`): never finer than `TEXEL_PX / REFINE` pixels, however small
-/// the patch.
-fn lattice_resolution(size: f32, distance: Option<f32>, pixel: f32, max: u32, fine_max: u32) -> [u8; 2] {
-    let Some(d) = distance else { return [1, 1] };
-    let spacing = TEXEL_PX * pixel * d;
-    let texels = if spacing > 0.0 { size / spacing } else { f32::INFINITY };
-    [
-        texels.round().clamp(1.0, max as f32) as u8,
-        (texels * REFINE as f32).round().clamp(1.0, fine_max as f32) as u8,
-    ]
-}
-
 /// Index of lattice point `(i, j)` (`i + j ≤ r`) of a triangle of resolution `r`.
 fn lattice_index(r: u32, i: u32, j: u32) -> usize {
     (j * (r + 1) - j * j.saturating_sub(1) / 2 + i) as usize
 }
 
 impl ShadingCache {
-    /// The cache of `world` for frames seen by `cams` (all the sequence's
-    /// cameras, or a sample of them along the path), seeded by `seed`.
-    pub(super) fn plan(world: &World, shading: &Shading, cams: &[PinholeCamera], seed: u32) -> ShadingCache {
-        let cones: Vec<CameraCone> = cams
-            .iter()
-            .map(|c| {
-                let (hw, hh) = c.half_extents();
-                CameraCone {
-                    origin: c.origin,
-                    forward: c.forward(),
-                    half_angle: (hw * hw + hh * hh).sqrt().atan(),
-                }
-            })
-            .collect();
-        // Radians per pixel at the centre of the frame (the finest anywhere).
-        let pixel = cams
-            .iter()
-            .map(|c| 2.0 * c.half_extents().1 / c.size().1 as f32)
-            .fold(f32::INFINITY, f32::min);
-        let mesh = &world.mesh;
-        let resolution: Vec<[u8; 2]> = mesh
-            .indices
-            .par_iter()
-            .map(|tri| {
-                let [a, b, c] = tri.map(|i| mesh.positions[i as usize]);
-                let centre = (a + b + c) / 3.0;
-                let radius = [a, b, c].map(|p| p.distance(centre)).into_iter().fold(0.0, f32::max);
-                let size = [a.distance(b), b.distance(c), c.distance(a)]
-                    .into_iter()
-                    .fold(0.0, f32::max);
-                lattice_resolution(
-                    size,
-                    nearest_view(&cones, centre, radius),
-                    pixel,
-                    MAX_TRIANGLE_RES,
-                    MAX_TRIANGLE_RES,
-                )
-            })
-            .collect();
-        let (low, high) = mesh.bounds();
-        let (centre, radius) = ((low + high) * 0.5, (high - low).length() * 0.5);
-        // Whether a ground tile (centre, half-diagonal) may see the mesh's
-        // shadow or its contact: within reach of the bounding sphere, or of
-        // its shadow along a light (widened by the light's disc).
-        let near_mesh = |tile: Vec3A, half: f32| {
-            let to = centre - tile;
-            if Vec3A::new(to.x, 0.0, to.z).length() < CONTACT_RADII * radius + half {
-                return true;
-            }
-            shading.lights().iter().any(|l| {
-                let d = Vec3A::from(l.direction);
-                let along = to.dot(d);
-                along > 0.0 && (to - d * along).length() < radius + half + along * l.angular_radius.tan()
-            })
-        };
-        let ground = world.ground_extent().map(|(y, reach)| {
-            let side = 2.0 * reach / GROUND_TILES as f32;
-            let half_diagonal = side * std::f32::consts::FRAC_1_SQRT_2;
-            let resolution = (0..GROUND_TILES * GROUND_TILES)
-                .into_par_iter()
-                .map(|t| {
-                    let (tx, tz) = (t % GROUND_TILES, t / GROUND_TILES);
-                    let tile = Vec3A::new(-reach + (tx as f32 + 0.5) * side, y, -reach + (tz as f32 + 0.5) * side);
-                    let near = nearest_view(&cones, tile, half_diagonal);
-                    let max = if near_mesh(tile, half_diagonal) {
-                        MAX_TILE_RES
-                    } else {
-                        FAR_TILE_RES
-                    };
-                    lattice_resolution(side, near, pixel, max, MAX_TILE_RES)
-                })
-                .collect::<Vec<[u8; 2]>>();
-            GroundCache {
-                reach,
-                tiles: resolution.iter().map(|_| OnceLock::new()).collect(),
-                resolution,
-            }
-        });
-        ShadingCache {
-            pattern: Cmj::new(POINT_SAMPLES),
-            fine_pattern: Cmj::new(FINE_POINT_SAMPLES),
-            seed,
-            vertices: (0..2 * mesh.positions.len()).map(|_| OnceLock::new()).collect(),
-            lattices: (0..2 * resolution.len()).map(|_| OnceLock::new()).collect(),
-            resolution,
-            ground,
-            wide: WideAccel::build(mesh.triangles()),
-            rays: [AtomicU64::new(0), AtomicU64::new(0)],
-        }
-    }
-
     /// Rays traced for the cache so far (towards the lights, towards the sky).
     pub(super) fn rays(&self) -> RayCounts {
         RayCounts {
@@ -313,11 +193,18 @@ impl ShadingCache {
         vertices + lattices + ground
     }
 
-    /// The radiance per unit albedo that a camera sample sees at `s`.
+    /// The radiance per unit albedo that a camera sample sees at `s`: its
+    /// own open radiance less the shadowing interpolated there.
     #[inline(always)]
     pub(super) fn radiance(&self, world: &World, shading: &Shading, s: &Surface) -> Vec3A {
+        (shading.open_radiance(s) - self.shadowing(world, shading, s)).max(Vec3A::ZERO)
+    }
+
+    /// The shadowing (open radiance less radiance) interpolated at `s`.
+    #[inline(always)]
+    fn shadowing(&self, world: &World, shading: &Shading, s: &Surface) -> Vec3A {
         if s.triangle == u32::MAX {
-            return self.ground_radiance(world, shading, s.p);
+            return self.ground_shadowing(world, shading, s.p);
         }
         let t = s.triangle as usize;
         let [u, v] = s.uv;
@@ -392,24 +279,13 @@ impl ShadingCache {
             let [planned, fine] = self.resolution[t].map(u32::from);
             let corners = self.corners(world, shading, t, back);
             let (coarse, shadowing) = if planned == 1 {
-                // The corners' shadowing: their values less their open sky and light.
-                let mesh = &world.mesh;
-                let tri = mesh.indices[t];
-                let facing = self.facing(world, t, back);
-                let shadowing: Vec<Value> = tri
-                    .iter()
-                    .zip(corners)
-                    .map(|(&v, c)| {
-                        let other = mesh.normals[v as usize].dot(facing) < 0.0;
-                        (shading.open_radiance(&world.vertex_surface(v as usize, other)) - c).to_array()
-                    })
-                    .collect();
                 // Resolution 1: the lattice is its corners, at (0, 0), (1, 0), (0, 1).
                 let flat = Lattice {
                     resolution: 1,
                     values: corners.map(|c| c.to_array()).into(),
                 };
-                (flat, spread(shadowing.iter()))
+                let spread = spread(flat.values.iter());
+                (flat, spread)
             } else {
                 self.bake_triangle(world, shading, t, back, planned, corners, &self.pattern)
             };
@@ -459,7 +335,7 @@ impl ShadingCache {
                         let s = world.triangle_surface(t, [i as f32 / r as f32, j as f32 / r as f32], back);
                         let seed = |d| sampler::pattern_seed(stream, point_key(1, r, (point << 12) | k as u64), d);
                         let value = self.point(world, shading, &s, pattern, seed);
-                        shadowing.push((shading.open_radiance(&s) - Vec3A::from(value)).to_array());
+                        shadowing.push(value);
                         value
                     }
                 };
@@ -472,8 +348,8 @@ impl ShadingCache {
         (lattice, spread(shadowing.iter()))
     }
 
-    /// The ground's value at `p` (on the ground), bilinear within its tile.
-    fn ground_radiance(&self, world: &World, shading: &Shading, p: Vec3A) -> Vec3A {
+    /// The ground's shadowing at `p` (on the ground), bilinear within its tile.
+    fn ground_shadowing(&self, world: &World, shading: &Shading, p: Vec3A) -> Vec3A {
         let g = self
             .ground
             .as_ref()
@@ -533,7 +409,7 @@ impl ShadingCache {
                 let value = self.point(world, shading, &s, pattern, |d| {
                     sampler::pattern_seed(stream, point_key(2, q, (tile << 16) | k), d)
                 });
-                shadowing.push((shading.open_radiance(&s) - Vec3A::from(value)).to_array());
+                shadowing.push(value);
                 values.push(value);
             }
         }
@@ -544,13 +420,14 @@ impl ShadingCache {
         (lattice, spread(shadowing.iter()))
     }
 
-    /// One lattice point's value, its rays seeded by `seed(dimension)`.
+    /// One lattice point's shadowing (its open radiance less its
+    /// radiance), its rays seeded by `seed(dimension)`.
     fn point(&self, world: &World, shading: &Shading, s: &Surface, pattern: &Cmj, seed: impl Fn(u64) -> u32) -> Value {
         let mut rays = RayCounts::default();
         let value = shading.point_radiance(world, &self.wide, s, pattern, seed, &mut rays);
         self.rays[0].fetch_add(rays.shadow, Ordering::Relaxed);
         self.rays[1].fetch_add(rays.sky, Ordering::Relaxed);
-        value.to_array()
+        (shading.open_radiance(s) - value).to_array()
     }
 }
 

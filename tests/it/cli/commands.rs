@@ -5,10 +5,14 @@ use crate::common::*;
 use std::process::{Command, Stdio};
 
 /// Each subcommand and the one line `flyby --help` and its own help give.
-const SUBCOMMANDS: [(&str, &str); 10] = [
+const SUBCOMMANDS: [(&str, &str); 11] = [
     (
         "render",
         "Render the frames of a scene into image files (PNG or EXR) with a manifest",
+    ),
+    (
+        "bake",
+        "Compute a scene's shading cache once for its whole sequence and write it to a file, for `render --cache FILE` on every shard of a farm",
     ),
     (
         "new",
@@ -41,14 +45,14 @@ const SUBCOMMANDS: [(&str, &str); 10] = [
     ),
     (
         "compare",
-        "Compare frames with a reference render, file by file, in 8-bit levels: RMSE, mean, 99th percentile, share over a tolerance; exit 1 over a threshold",
+        "Compare frames (PNG or EXR) with a reference render, file by file: RMSE, mean, 99th percentile, share over a tolerance in 8-bit levels, and NVIDIA FLIP; exit 1 over a threshold",
     ),
 ];
 
 /// The argument each subcommand cannot do without (`bench` has none).
 fn required(sub: &str) -> Option<&'static str> {
     match sub {
-        "render" | "path" | "export" | "plot" => Some("<SCENE>"),
+        "render" | "bake" | "path" | "export" | "plot" => Some("<SCENE>"),
         "new" => Some("--mesh <MESH>"),
         "verify" | "preview" => Some("<DIR>"),
         "check-roll" => Some("<INPUT>"),
