@@ -4,7 +4,7 @@
 //! file has it), and in mean LDR-FLIP over R, G, B; exit 1 when a frame
 //! exceeds a threshold or is missing. Two files compare as one pair. EXR
 //! frames (linear light) are sRGB-encoded first, clamped to [0, 1], so
-//! their levels mean what a PNG's do.
+//! that their levels read as an 8-bit frame's.
 
 use super::frame_files;
 use anyhow::{Context, bail};

@@ -144,25 +144,6 @@ pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The folders of `dir` that do not exist yet, deepest first: what
-/// [`ensure_writable_dir`] is about to create.
-pub fn missing_folders(dir: &Path) -> Vec<std::path::PathBuf> {
-    dir.ancestors()
-        .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
-        .map(Path::to_path_buf)
-        .collect()
-}
-
-/// Remove `folders` (from [`missing_folders`]) again where they are still
-/// empty: a run that stops on bad input leaves nothing behind.
-pub fn remove_empty_folders(folders: &[std::path::PathBuf]) {
-    for d in folders {
-        if std::fs::remove_dir(d).is_err() {
-            break;
-        }
-    }
-}
-
 /// Create the folder of an output file the user named, if it is missing
 /// (nothing for `-`, standard output).
 pub fn ensure_parent(target: &Path, what: &str) -> anyhow::Result<()> {

@@ -58,6 +58,7 @@ fn frames_rendered_with_a_baked_cache_are_the_frames_rendered_without() {
     assert_eq!(summary["event"], "summary");
     assert_eq!(summary["views"], FRAMES);
     let points = summary["cache_points"].as_u64().unwrap();
+    let baked_mrays = summary["cache_mrays"].as_f64().unwrap();
     assert!(points > 1000, "{summary}");
     bake(&s, &two, &["--threads", "2"]);
     assert!(
@@ -106,6 +107,13 @@ fn frames_rendered_with_a_baked_cache_are_the_frames_rendered_without() {
             assert!(loaded > 0 && loaded < points, "{name}: {loaded} of {points}");
         } else {
             assert_eq!(loaded, points, "{name}");
+            // The values were used, not baked again: only what jittered samples
+            // reach beyond the pixel centres the bake traced is left.
+            let mrays = summary["cache_mrays"].as_f64().unwrap();
+            assert!(
+                mrays < 0.5 * baked_mrays,
+                "{name}: {mrays} Mrays against the bake's {baked_mrays}"
+            );
         }
     }
 }
@@ -145,7 +153,7 @@ fn a_cache_file_baked_for_anything_else_is_refused() {
     let bytes = std::fs::read(&file).unwrap();
     let again = format!("bake it again: flyby bake {} --output {}", s.display(), file.display());
     let shading = "other shading (render.sky, render.ambient_occlusion, render.ground, render.ground_color, render.seed, [[render.light]])";
-    let plan = "another camera path or frame (the camera's keys, render.width, render.height)";
+    let plan = "another camera path or frame (the camera's keys, camera.fov_y_deg, render.width, render.height)";
     let from = format!("it was baked from {} for", s.display());
     refused(
         dir.path(),
@@ -195,9 +203,7 @@ fn a_cache_file_baked_for_anything_else_is_refused() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains(&format!(
-            "for another mesh (mesh.path, mesh.radius, its placement); {plan}"
-        )),
+        stderr(&o).contains("for another mesh (mesh.path, mesh.radius, its placement); bake it again"),
         "{}",
         stderr(&o)
     );
@@ -206,38 +212,24 @@ fn a_cache_file_baked_for_anything_else_is_refused() {
     // Cut short, or one byte changed.
     let cut = write(dir.path(), "cut.cache", "");
     std::fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
-    let damaged = "it is truncated or damaged (its checksum does not match)";
-    refused(
-        dir.path(),
-        &s,
-        &cut,
-        &[],
-        &format!(
-            "{damaged}; bake it again: flyby bake {} --output {}",
-            s.display(),
-            cut.display()
-        ),
+    let damaged = format!(
+        "it is truncated or damaged (its checksum does not match); bake it again: flyby bake {} --output {}",
+        s.display(),
+        cut.display()
     );
+    refused(dir.path(), &s, &cut, &[], &damaged);
     let mut flipped = bytes.clone();
     let middle = flipped.len() / 2;
     flipped[middle] ^= 1;
     std::fs::write(&cut, &flipped).unwrap();
-    refused(
-        dir.path(),
-        &s,
-        &cut,
-        &[],
-        &format!(
-            "{damaged}; bake it again: flyby bake {} --output {}",
-            s.display(),
-            cut.display()
-        ),
-    );
+    refused(dir.path(), &s, &cut, &[], &damaged);
 
     // Another flyby version's file, sound otherwise.
     let version = format!("\"flyby\":\"{}\"", env!("CARGO_PKG_VERSION"));
-    let text = String::from_utf8_lossy(&bytes[..400]).into_owned();
-    let at = text.find(&version).expect("the header names the version");
+    let at = bytes
+        .windows(version.len())
+        .position(|w| w == version.as_bytes())
+        .expect("the header names the version");
     let mut old = bytes[..bytes.len() - 32].to_vec();
     old.splice(at..at + version.len(), "\"flyby\":\"0.0.1\"".bytes());
     let length = u32::from_le_bytes(old[20..24].try_into().unwrap()) as usize;

@@ -45,6 +45,9 @@ pub struct BakeArgs {
 
 /// Refuse to replace `file` unless it is missing or a cache file.
 fn check_target(file: &Path) -> anyhow::Result<()> {
+    if file.as_os_str() == "-" {
+        anyhow::bail!("--output -: a shading cache is binary; name a file to write");
+    }
     if file.is_dir() {
         anyhow::bail!("--output {}: is a folder; name the cache file to write", file.display());
     }
@@ -86,6 +89,7 @@ pub fn run(args: BakeArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| scene.output.directory.join(DEFAULT_FILE));
     check_target(&file)?;
+    crate::cmd::ensure_parent(&file, "--output")?;
     let (mesh, _) = load_mesh(&scene)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let range = frames[0]..frames[frames.len() - 1] + 1;
@@ -108,7 +112,6 @@ pub fn run(args: BakeArgs) -> anyhow::Result<ExitCode> {
     let bytes = renderer
         .cache_file(&scene.file.display().to_string())
         .expect("the cached estimator has a planned cache");
-    crate::cmd::ensure_parent(&file, "--output")?;
     write_bytes_atomically(&file, &bytes).with_context(|| format!("--output {}", file.display()))?;
     let (rays, points) = renderer.cache_stats().expect("a planned cache");
     let secs = start.elapsed().as_secs_f64();

@@ -187,14 +187,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     // what is rendered.
     let range = selected[0]..selected[selected.len() - 1] + 1;
     let (mesh, placement) = load_mesh(&scene)?;
-    let created = super::missing_folders(&output.directory);
-    ensure_writable_dir(&output.directory, "output directory")?;
-    let fingerprints = scene_fingerprints(&scene, output.format)?;
-    // Leftovers of killed runs: never complete, never under a final name.
-    // Another render may be writing into this folder: keep what is its.
-    for f in stale_temporary_files(&output.directory) {
-        let _ = std::fs::remove_file(f);
+    if output.directory.exists() && !output.directory.is_dir() {
+        // Said before the mesh's BVH is built, as ensure_writable_dir says it.
+        ensure_writable_dir(&output.directory, "output directory")?;
     }
+    let fingerprints = scene_fingerprints(&scene, output.format)?;
     let mine: Vec<usize> = selected.iter().copied().filter(|&f| shard.owns(f)).collect();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let todo = if args.resume {
@@ -206,28 +203,37 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let range_samples = frame_samples_of(&scene, &path, range.clone());
     let sample_of = |frame: usize| &range_samples[frame - range.start];
     let chosen: Vec<FrameSample> = selected.iter().map(|&f| *sample_of(f)).collect();
-    if !args.json && !args.quiet {
-        eprintln!("{}", start_line(&scene, &mesh, &chosen, &output.directory));
-    }
-    for w in super::mesh_warnings(&scene, &path, &mesh, &chosen) {
-        eprintln!("warning: {w}");
-    }
-
+    let line = start_line(&scene, &mesh, &chosen, &output.directory);
+    let warnings = super::mesh_warnings(&scene, &path, &mesh, &chosen);
     let facts = mesh_record(&scene, &mesh, placement);
     super::release_free_memory();
+    let planning = Instant::now();
     let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone()));
     super::release_free_memory();
     // EXR frames carry the compositing passes; PNG frames need none.
     renderer.keep_passes(output.format.carries_passes());
+    // A cache file baked for something else is refused here, before
+    // anything is written.
+    let loaded = plan_cache(&pool, &renderer, &scene, &path, cache_file.as_ref())?;
+    let planned = planning.elapsed() - renderer.build_time;
 
+    ensure_writable_dir(&output.directory, "output directory")?;
+    // Leftovers of killed runs: never complete, never under a final name.
+    // Another render may be writing into this folder: keep what is its.
+    for f in stale_temporary_files(&output.directory) {
+        let _ = std::fs::remove_file(f);
+    }
+    if !args.json && !args.quiet {
+        eprintln!("{line}");
+    }
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
     let progress = Progress::new(todo.len() as u64, args.quiet || args.json);
     let start = Instant::now();
-    let loaded = plan_cache(&pool, &renderer, &scene, &path, cache_file.as_ref()).inspect_err(|_| {
-        super::remove_empty_folders(&created);
-    })?;
     let poses = todo.iter().map(|&f| sample_of(f).pose);
     bake_views(&pool, &renderer, poses, &progress, &stop, args.json);
-    let bake = start.elapsed();
+    let bake = planned + start.elapsed();
     let mut rays = RayCounts::default();
     let encoding = FrameEncoding {
         format: output.format,
@@ -280,7 +286,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             pose: FramePose::new(sample_of(frame), cam.fps),
         })
         .collect();
-    let wall = start.elapsed();
+    let wall = planned + start.elapsed();
     progress.finish();
 
     let manifest = Manifest::new(
@@ -372,13 +378,21 @@ fn cache_file_error(file: &std::path::Path, scene: &Scene, e: CacheFileError) ->
         file.display()
     );
     let why = match e {
-        CacheFileError::Mismatch { baked_from, differs } => {
+        CacheFileError::Mismatch {
+            baked_from,
+            mut differs,
+        } => {
+            // The plan follows the mesh and the lights too: it names the
+            // camera only when nothing else differs.
+            if differs.len() > 1 {
+                differs.retain(|d| *d != "plan");
+            }
             let what: Vec<&str> = differs
                 .iter()
                 .map(|d| match *d {
                     "geometry" => "another mesh (mesh.path, mesh.radius, its placement)",
                     "shading" => "other shading (render.sky, render.ambient_occlusion, render.ground, render.ground_color, render.seed, [[render.light]])",
-                    _ => "another camera path or frame (the camera's keys, render.width, render.height)",
+                    _ => "another camera path or frame (the camera's keys, camera.fov_y_deg, render.width, render.height)",
                 })
                 .collect();
             format!("it was baked from {baked_from} for {}", what.join("; "))

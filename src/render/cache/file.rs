@@ -71,6 +71,9 @@ pub enum CacheFileError {
     /// Cut short or changed since it was written.
     #[error("it is truncated or damaged (its checksum does not match)")]
     Damaged,
+    /// Sound, but its values do not fit this cache's lattices.
+    #[error("its values do not fit this scene's lattices")]
+    Misfit,
     /// Written by another flyby version, whose values may differ.
     #[error("it was baked by flyby {found}; this is flyby {}", env!("CARGO_PKG_VERSION"))]
     Version {
@@ -275,49 +278,57 @@ impl ShadingCache {
                 differs,
             });
         }
-        // Read it all before filling anything.
-        let mut vertices = Vec::new();
-        for _ in 0..r.u32()? {
-            let slot = r.u32()? as usize;
-            let value = r.values(1)?[0];
-            if slot >= self.vertices.len() {
-                return Err(CacheFileError::Damaged);
-            }
-            vertices.push((slot, value));
-        }
-        let tiles: &[[u8; 2]] = self.ground.as_ref().map_or(&[], |g| &g.resolution);
-        let mut lattices: [Vec<(usize, Lattice)>; 2] = Default::default();
-        for (kind, found) in lattices.iter_mut().enumerate() {
+        // Read it all before filling anything. Past a sound checksum, a
+        // value that does not fit was written for other lattices.
+        let mut parse = || -> Result<_, CacheFileError> {
+            let mut vertices = Vec::new();
             for _ in 0..r.u32()? {
                 let slot = r.u32()? as usize;
-                let resolution = r.take(1)?[0];
-                // A lattice is at its slot's planned or refined resolution.
-                let planned = if kind == 0 {
-                    self.resolution.get(slot / 2)
-                } else {
-                    tiles.get(slot)
-                };
-                if planned.is_none_or(|p| !p.contains(&resolution)) || resolution == 0 {
-                    return Err(CacheFileError::Damaged);
+                let value = r.values(1)?[0];
+                if slot >= self.vertices.len() {
+                    return Err(CacheFileError::Misfit);
                 }
-                let q = u32::from(resolution);
-                let n = if kind == 0 {
-                    triangle_values(q)
-                } else {
-                    ((q + 1) * (q + 1)) as usize
-                };
-                found.push((
-                    slot,
-                    Lattice {
-                        resolution,
-                        values: r.values(n)?,
-                    },
-                ));
+                vertices.push((slot, value));
             }
-        }
-        if !r.0.is_empty() {
-            return Err(CacheFileError::Damaged);
-        }
+            let tiles: &[[u8; 2]] = self.ground.as_ref().map_or(&[], |g| &g.resolution);
+            let mut lattices: [Vec<(usize, Lattice)>; 2] = Default::default();
+            for (kind, found) in lattices.iter_mut().enumerate() {
+                for _ in 0..r.u32()? {
+                    let slot = r.u32()? as usize;
+                    let resolution = r.take(1)?[0];
+                    // A lattice is at its slot's planned or refined resolution.
+                    let planned = if kind == 0 {
+                        self.resolution.get(slot / 2)
+                    } else {
+                        tiles.get(slot)
+                    };
+                    if planned.is_none_or(|p| !p.contains(&resolution)) || resolution == 0 {
+                        return Err(CacheFileError::Misfit);
+                    }
+                    let q = u32::from(resolution);
+                    let n = if kind == 0 {
+                        triangle_values(q)
+                    } else {
+                        ((q + 1) * (q + 1)) as usize
+                    };
+                    found.push((
+                        slot,
+                        Lattice {
+                            resolution,
+                            values: r.values(n)?,
+                        },
+                    ));
+                }
+            }
+            if !r.0.is_empty() {
+                return Err(CacheFileError::Misfit);
+            }
+            Ok((vertices, lattices))
+        };
+        let (vertices, lattices) = parse().map_err(|e| match e {
+            CacheFileError::Damaged => CacheFileError::Misfit,
+            e => e,
+        })?;
         let points = vertices.len()
             + lattices[0]
                 .iter()
