@@ -370,6 +370,10 @@ impl Integrator {
                     continue;
                 }
                 let inside = (1..=tw).contains(&gx) && (1..=th).contains(&gy);
+                let corner = !(1..=tw).contains(&gx) && !(1..=th).contains(&gy);
+                if corner {
+                    continue; // no pixel of the tile has it as a neighbour
+                }
                 hits[(gy * gw + gx) as usize] = Some(if inside {
                     traced[((gy - 1) * tw + gx - 1) as usize].map_or(0, |t| t.mesh_hits)
                 } else {
