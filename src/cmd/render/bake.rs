@@ -4,7 +4,7 @@
 //! instead of baking it again, and renders the same frames it would have
 //! rendered without it.
 
-use super::frames::{MAX_THREADS, parse_frames, threads_from_env};
+use super::frames::{MAX_THREADS, selection, threads_of};
 use super::report::{Progress, json_line, total_rays};
 use super::{bake_views, plan_cache, watch_stop_signals};
 use crate::cmd::{load_mesh, load_scene};
@@ -76,14 +76,8 @@ pub fn run(args: BakeArgs) -> anyhow::Result<ExitCode> {
             scene.file.display()
         );
     }
-    let frames = match &args.frames {
-        Some(f) => parse_frames(f, scene.camera.frames)?,
-        None => (0..scene.camera.frames).collect(),
-    };
-    let threads = match args.threads {
-        Some(n) => n as usize,
-        None => threads_from_env(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?,
-    };
+    let frames = selection(args.frames.as_deref(), scene.camera.frames)?;
+    let threads = threads_of(args.threads)?;
     let file = args
         .output
         .clone()

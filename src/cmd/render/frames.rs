@@ -81,6 +81,22 @@ pub(super) fn parse_frames(text: &str, frames: usize) -> anyhow::Result<Vec<usiz
 /// The most worker threads `--threads` or `RAYON_NUM_THREADS` may ask for.
 pub(super) const MAX_THREADS: u32 = 1024;
 
+/// The worker threads of a run: `--threads` if given, else the environment's.
+pub(super) fn threads_of(flag: Option<u32>) -> anyhow::Result<usize> {
+    match flag {
+        Some(n) => Ok(n as usize),
+        None => threads_from_env(std::env::var("RAYON_NUM_THREADS").ok().as_deref()),
+    }
+}
+
+/// The frames `--frames` selects of a sequence of `count` (all without it).
+pub(super) fn selection(flag: Option<&str>, count: usize) -> anyhow::Result<Vec<usize>> {
+    match flag {
+        Some(f) => parse_frames(f, count),
+        None => Ok((0..count).collect()),
+    }
+}
+
 /// The thread count without `--threads`: `RAYON_NUM_THREADS` when set, as
 /// rayon reads it (0 or empty: all cores), else all cores. A value that is
 /// not a count is an error, where rayon would ignore it.

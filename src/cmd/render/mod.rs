@@ -7,7 +7,7 @@ pub mod bake;
 mod frames;
 mod report;
 
-use frames::{MAX_THREADS, parse_frames, threads_from_env};
+use frames::{MAX_THREADS, selection, threads_of};
 use report::{CacheTally, Progress, Tally, json_line, report, start_line, total_rays};
 
 use super::batch::{
@@ -129,15 +129,9 @@ struct Plan {
 fn plan(args: &RenderArgs) -> anyhow::Result<Plan> {
     let overrides = args.overrides.list()?;
     let (scene, path) = load_scene(&args.scene, &overrides)?;
-    let selected = match &args.frames {
-        Some(f) => parse_frames(f, scene.camera.frames)?,
-        None => (0..scene.camera.frames).collect(),
-    };
+    let selected = selection(args.frames.as_deref(), scene.camera.frames)?;
     let shard = shard_of(args)?;
-    let threads = match args.threads {
-        Some(n) => n as usize,
-        None => threads_from_env(std::env::var("RAYON_NUM_THREADS").ok().as_deref())?,
-    };
+    let threads = threads_of(args.threads)?;
     let mut output = scene.output.clone();
     if let Some(dir) = &args.output {
         output.directory = dir.clone();
