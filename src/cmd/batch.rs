@@ -16,8 +16,8 @@
 //!   watch a run by. What a frame is worth is decided by the file itself
 //!   ([`check_frame`]), so a journal may be lost or torn.
 
-use flyby::output::ImageFormat;
 use flyby::output::read_fingerprint;
+use flyby::output::{ImageFormat, OutputSettings};
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::Path;
@@ -191,6 +191,18 @@ pub fn check_frame(file: &Path, format: ImageFormat, fingerprint: &str) -> Frame
         Ok(Some(f)) if f == fingerprint => FrameState::Ok,
         Ok(_) => FrameState::Stale,
     }
+}
+
+/// Check every file of frame `frame` in `dir` (the frame and, when the
+/// scene writes them, its dataset passes, PNGs that carry the same
+/// fingerprint): the first that is not [`FrameState::Ok`] says the state.
+pub fn check_frame_files(dir: &Path, output: &OutputSettings, frame: usize, fingerprint: &str) -> FrameState {
+    let colour = check_frame(&dir.join(output.file_name(frame)), output.format, fingerprint);
+    let passes = output.pass_names(frame).into_iter().flatten();
+    std::iter::once(colour)
+        .chain(passes.map(|p| check_frame(&dir.join(p), ImageFormat::Png, fingerprint)))
+        .find(|&s| s != FrameState::Ok)
+        .unwrap_or(FrameState::Ok)
 }
 
 /// The journal's file name for a shard.

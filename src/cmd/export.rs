@@ -1,12 +1,23 @@
-//! `flyby export SCENE`: the camera path, mesh and lights as glTF and USD.
+//! `flyby export SCENE`: the camera path, mesh and lights as glTF and USD,
+//! and the frames as a dataset (`transforms.json`, a COLMAP text model).
 
 use super::write_named;
 use super::{ensure_parent, load_mesh, load_scene};
-use anyhow::bail;
-use flyby::export::{Shot, gltf, usd};
-use flyby::poses::frame_poses;
+use anyhow::{Context, bail};
+use flyby::export::transforms::{DatasetFrame, TransformsOptions, to_transforms_json};
+use flyby::export::{Shot, colmap, gltf, tracks, usd};
+use flyby::mesh::Mesh;
+use flyby::path::CameraPath;
+use flyby::poses::{FramePose, frame_poses};
+use flyby::render::Renderer;
+use flyby::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+/// Points on the mesh in a COLMAP model unless `--points` says otherwise:
+/// as many as a structure-from-motion run on such frames finds, enough to
+/// start a splatting model from.
+const DEFAULT_POINTS: usize = 20_000;
 
 #[derive(clap::Args)]
 pub struct ExportArgs {
@@ -22,7 +33,23 @@ pub struct ExportArgs {
     /// in the output directory.
     #[arg(long, value_name = "FILE")]
     usd: Option<PathBuf>,
-    /// The output directory for the default file names (default: the scene's output.directory).
+    /// Write Nerfstudio's transforms.json (also read by instant-ngp) here, naming the frames as
+    /// `flyby render` writes them. Default FILE: transforms.json in the frames' folder.
+    #[arg(long, value_name = "FILE")]
+    transforms: Option<Option<PathBuf>>,
+    /// In transforms.json, hold out every K-th frame (0, K, 2K, …) as Nerfstudio's
+    /// val_filenames and test_filenames; the rest are train_filenames.
+    #[arg(long, value_name = "K", requires = "transforms")]
+    split: Option<usize>,
+    /// Write a COLMAP text model (cameras.txt, images.txt, points3D.txt) into this folder.
+    /// Default DIR: sparse/0 in the frames' folder.
+    #[arg(long, value_name = "DIR")]
+    colmap: Option<Option<PathBuf>>,
+    /// Points on the mesh in points3D.txt, each with the frames that see it [default: 20000].
+    #[arg(long, value_name = "N", requires = "colmap")]
+    points: Option<usize>,
+    /// The frames' folder, as `flyby render -o` names it (default: the scene's
+    /// output.directory). The default file names go there too.
     #[arg(long, short)]
     output: Option<PathBuf>,
 }
@@ -58,8 +85,17 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         .file_stem()
         .map_or_else(|| "flyby".into(), |s| s.to_string_lossy().into_owned());
     let dir = args.output.clone().unwrap_or_else(|| scene.output.directory.clone());
+    let transforms = args
+        .transforms
+        .as_ref()
+        .map(|f| f.clone().unwrap_or_else(|| dir.join("transforms.json")));
+    let colmap_dir = args
+        .colmap
+        .as_ref()
+        .map(|d| d.clone().unwrap_or_else(|| dir.join("sparse").join("0")));
+    let dataset = transforms.is_some() || colmap_dir.is_some();
     let targets = match (&args.gltf, &args.usd) {
-        (None, None) => vec![
+        (None, None) if !dataset => vec![
             (dir.join(format!("{stem}.glb")), Format::Glb),
             (dir.join(format!("{stem}.usda")), Format::Usda),
         ],
@@ -74,21 +110,151 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
             t
         }
     };
+    if let Some(k) = args.split
+        && k < 2
+    {
+        bail!("--split {k}: hold out every K-th frame with K at least 2, so that some frames are left to train on");
+    }
+    if args.points == Some(0) {
+        bail!("--points 0: a COLMAP model needs at least one point");
+    }
     let (mesh, _) = load_mesh(&scene)?;
     let poses = frame_poses(&scene, &path);
     let r = &scene.render;
-    let shot = Shot::new(&stem, &poses, scene.intrinsics(), scene.camera.fps, &mesh, &r.lights);
-    for (target, format) in targets {
-        let bytes = match format {
-            Format::Glb => gltf::to_glb(&shot),
-            Format::GltfJson => gltf::to_gltf_json(&shot),
-            Format::Usda => usd::to_usda(&shot).into_bytes(),
-        };
-        ensure_parent(&target, "export folder")?;
+    // Everything is made before the first file is written, so that a
+    // refusal leaves nothing behind.
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    {
+        let shot = Shot::new(&stem, &poses, scene.intrinsics(), scene.camera.fps, &mesh, &r.lights);
+        for (target, format) in targets {
+            let bytes = match format {
+                Format::Glb => gltf::to_glb(&shot),
+                Format::GltfJson => gltf::to_gltf_json(&shot),
+                Format::Usda => usd::to_usda(&shot).into_bytes(),
+            };
+            files.push((target, bytes));
+        }
+    }
+    if let Some(file) = &transforms {
+        check_target(file, "--transforms")?;
+        let bytes = transforms_file(&scene, &path, &mesh, &poses, &dir, file, args.split)?;
+        files.push((file.clone(), bytes));
+    }
+    if let Some(target) = &colmap_dir {
+        files.extend(colmap_files(
+            &scene,
+            mesh,
+            &poses,
+            target,
+            args.points.unwrap_or(DEFAULT_POINTS),
+        )?);
+    }
+    // Every folder first: a target that cannot be made refuses the export
+    // before any file is written.
+    for (target, _) in &files {
+        ensure_parent(target, "export folder")?;
+    }
+    for (target, bytes) in files {
         write_named(&target, &bytes)?;
         if target.as_os_str() != "-" {
             eprintln!("wrote {}", target.display());
         }
     }
+    if let Some(file) = transforms.filter(|_| !scene.output.dataset_passes) {
+        eprintln!(
+            "note: {} names no depth or mask files: set output.dataset_passes = true in the scene, and render, to have them",
+            file.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Refuse a target that is a folder, before anything is made.
+fn check_target(file: &Path, flag: &str) -> anyhow::Result<()> {
+    if file.is_dir() {
+        bail!("{flag} {}: is a folder; name the file to write", file.display());
+    }
+    Ok(())
+}
+
+/// `transforms.json` for the frames in `frames_dir`, written as `file`.
+fn transforms_file(
+    scene: &Scene,
+    path: &CameraPath,
+    mesh: &Mesh,
+    poses: &[FramePose],
+    frames_dir: &Path,
+    file: &Path,
+    split: Option<usize>,
+) -> anyhow::Result<Vec<u8>> {
+    let absolute = |p: &Path| -> anyhow::Result<PathBuf> {
+        Ok(flyby::scene::lexically_clean(&std::path::absolute(p).with_context(
+            || format!("--transforms {}: cannot resolve the path", p.display()),
+        )?))
+    };
+    let base = absolute(file)?.parent().map(Path::to_path_buf).unwrap_or_default();
+    let frames = absolute(frames_dir)?;
+    let relative = |name: &str| -> String {
+        let target = frames.join(name);
+        let rel = pathdiff::diff_paths(&target, &base).unwrap_or(target);
+        rel.to_string_lossy().replace('\\', "/")
+    };
+    let out = &scene.output;
+    let entries: Vec<DatasetFrame> = poses
+        .iter()
+        .map(|p| DatasetFrame {
+            file_path: relative(&out.file_name(p.frame)),
+            passes: out.pass_names(p.frame).map(|[d, m]| (relative(&d), relative(&m))),
+        })
+        .collect();
+    let options = TransformsOptions {
+        holdout_every: split,
+        depth_scale: out
+            .dataset_passes
+            .then(|| super::dataset_depth_scale(scene, path, mesh)),
+        reach: f64::from(flyby::render::surface_reach(mesh, &scene.render)),
+        radius: f64::from(mesh.bounding_radius()),
+        provenance: serde_json::json!({
+            "version": env!("CARGO_PKG_VERSION"),
+            "scene": scene.file.display().to_string(),
+            "conventions": "transform_matrix: camera-to-world, OpenGL camera axes (+X right, +Y up, looking along -Z); \
+                world: +Y up, the object at the origin, scene units; intrinsics in pixels, the first pixel's centre at (0.5, 0.5); \
+                depth: distance along the view axis in scene units = level * depth_unit_scale_factor, 0 = none; \
+                mask: the mesh's coverage of the pixel, 0 = background",
+        }),
+    };
+    Ok(to_transforms_json(poses, &scene.intrinsics(), &entries, &options))
+}
+
+/// The three files of a COLMAP text model of the frames, in `dir`.
+fn colmap_files(
+    scene: &Scene,
+    mesh: Mesh,
+    poses: &[FramePose],
+    dir: &Path,
+    points: usize,
+) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "--colmap {}: is a file; name a folder for cameras.txt, images.txt and points3D.txt",
+            dir.display()
+        );
+    }
+    let names: Vec<String> = poses.iter().map(|p| scene.output.file_name(p.frame)).collect();
+    if let Some(n) = names.iter().find(|n| n.chars().any(char::is_whitespace)) {
+        bail!(
+            "--colmap: the frame file name {n:?} holds a space, which COLMAP's images.txt cannot: \
+             change output.pattern in {}",
+            scene.file.display()
+        );
+    }
+    let intrinsics = scene.intrinsics();
+    let renderer = Renderer::new(mesh, scene.render.clone());
+    let tracked = tracks::tracked_points(&renderer, poses, &intrinsics, points);
+    let (images, points3d) = colmap::images_and_points_txt(poses, &names, &tracked);
+    Ok(vec![
+        (dir.join("cameras.txt"), colmap::cameras_txt(&intrinsics).into_bytes()),
+        (dir.join("images.txt"), images.into_bytes()),
+        (dir.join("points3D.txt"), points3d.into_bytes()),
+    ])
 }

@@ -129,6 +129,18 @@ pub fn scene_fingerprints(scene: &Scene, format: ImageFormat) -> anyhow::Result<
     Ok(FingerprintBase::new(&scene.text, &mesh_bytes, format.extension()))
 }
 
+/// The depth scale of `scene`'s dataset passes: what the render writes and
+/// `export` states, from the farthest any frame's camera may see a surface
+/// (the mesh, placed, and the ground).
+pub fn dataset_depth_scale(scene: &Scene, path: &CameraPath, mesh: &Mesh) -> f64 {
+    let reach = f64::from(flyby::render::surface_reach(mesh, &scene.render));
+    let farthest = flyby::poses::frame_poses(scene, path)
+        .iter()
+        .map(|p| p.distance)
+        .fold(0.0, f64::max);
+    flyby::output::dataset::depth_scale(farthest + reach)
+}
+
 /// Create `dir` if needed and check that files can be created in it.
 pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
     if dir.exists() && !dir.is_dir() {

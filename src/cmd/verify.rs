@@ -2,7 +2,7 @@
 //! is there, decodes and carries the right fingerprint; merge the shards'
 //! manifests into one.
 
-use super::batch::{FrameState, check_frame};
+use super::batch::{FrameState, check_frame_files};
 use super::manifest::Manifest;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
@@ -82,8 +82,10 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let status: Vec<(usize, FrameState)> = (0..scene.camera.frames)
         .into_par_iter()
         .map(|frame| {
-            let file = args.dir.join(output.file_name(frame));
-            (frame, check_frame(&file, format, &fingerprints.frame(frame)))
+            (
+                frame,
+                check_frame_files(&args.dir, &output, frame, &fingerprints.frame(frame)),
+            )
         })
         .collect();
     let of = |s: FrameState| status.iter().filter(|x| x.1 == s).map(|x| x.0).collect::<Vec<_>>();

@@ -1,6 +1,9 @@
 //! Camera interchange: a scene's camera path, mesh and lights as glTF 2.0
 //! ([`gltf`]) and OpenUSD ([`usd`]) files, for Blender, Houdini, USD tools,
-//! three.js and compositors.
+//! three.js and compositors; and datasets with exact poses for NeRF and
+//! Gaussian-splatting work: Nerfstudio's `transforms.json` ([`transforms`])
+//! and a COLMAP text model ([`colmap`]) with points on the mesh and their
+//! tracks ([`tracks`]).
 //!
 //! Both formats share flyby's axes (right-handed, `+Y` up; a camera looks
 //! along its local `−Z` with `+Y` image up), so a frame's world-from-camera
@@ -12,7 +15,10 @@
 //! A light's node turns local `−Z`, the direction its light travels, onto
 //! `−direction` (flyby's `direction` points towards the light).
 
+pub mod colmap;
 pub mod gltf;
+pub mod tracks;
+pub mod transforms;
 pub mod usd;
 
 use crate::mesh::Mesh;

@@ -9,6 +9,7 @@
 //! leftovers that no live process will finish: those of a process of this
 //! host that has ended, and any older than [`STALE_TEMPORARY_AGE`].
 
+pub mod dataset;
 mod error;
 pub mod exr_frame;
 pub mod png_frame;
@@ -199,6 +200,9 @@ pub struct OutputSettings {
     pub exr_compression: ExrCompression,
     /// File stem with one run of `#` for the zero-padded frame number.
     pub pattern: String,
+    /// Whether each frame also gets its depth and object mask as 16-bit
+    /// PNGs ([`dataset`]).
+    pub dataset_passes: bool,
     /// What PNG frames are composited over (the scene's `render.background`).
     #[serde(skip)]
     pub background: Background,
@@ -217,6 +221,24 @@ impl OutputSettings {
             &self.pattern[start + width..],
             self.format.extension()
         )
+    }
+}
+
+impl OutputSettings {
+    /// Frame `index`'s depth and mask PNGs, as paths relative to the
+    /// frames' folder, when the scene writes them.
+    pub fn pass_names(&self, index: usize) -> Option<[String; 2]> {
+        let name = dataset::pass_file_name(&self.file_name(index));
+        self.dataset_passes
+            .then(|| [dataset::DEPTH_DIR, dataset::MASK_DIR].map(|d| format!("{d}/{name}")))
+    }
+
+    /// Every file of frame `index`, relative to the frames' folder: the
+    /// frame, then its passes when the scene writes them.
+    pub fn files_of(&self, index: usize) -> Vec<String> {
+        let mut files = vec![self.file_name(index)];
+        files.extend(self.pass_names(index).into_iter().flatten());
+        files
     }
 }
 

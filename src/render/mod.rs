@@ -63,6 +63,7 @@ use shade::Shading;
 use std::time::Duration;
 pub use throughput::RayRates;
 use world::World;
+pub use world::surface_reach;
 
 /// Set by [`use_baseline_simd`].
 static BASELINE_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -211,6 +212,18 @@ impl Renderer {
     /// The settings the frames are rendered with.
     pub fn settings(&self) -> &RenderSettings {
         &self.settings
+    }
+
+    /// The mesh as this renderer holds it.
+    pub fn mesh(&self) -> &Mesh {
+        &self.world.mesh
+    }
+
+    /// Whether an eye at `eye` sees point `p` of mesh triangle `triangle`:
+    /// the first surface along the ray towards it is that point (to 1e-4
+    /// of its distance), and no ground lies between.
+    pub fn sees(&self, eye: glam::Vec3A, p: glam::Vec3A, triangle: u32) -> bool {
+        self.world.sees(eye, p, triangle)
     }
 
     /// The mesh back, for a next renderer without a copy.

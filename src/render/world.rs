@@ -17,6 +17,11 @@ use glam::Vec3A;
 /// radius: well above f32 round-off (1e-7 relative) at the hit point, well
 /// below any feature of a scanned mesh.
 pub(super) const RAY_OFFSET_REL: f32 = 1e-4;
+/// How far short of a point, relative to its distance, the first hit may
+/// lie and still count as that point ([`World::sees`]): f32 ray–triangle
+/// distances are good to about 1e-6 relative, and no real occluder lies
+/// this close in front of a surface.
+pub(super) const SEEN_REL: f32 = 1e-4;
 /// The ground fades into the background with a Gaussian of this many
 /// bounding radii around the object.
 const GROUND_FADE_RADII: f32 = 3.0;
@@ -26,6 +31,24 @@ const GROUND_FADE_CUTOFF: f32 = 1.0 / 512.0;
 /// The ground sits this far (relative to the bounding radius) below the
 /// mesh's lowest point so that the bottom faces never coincide with it.
 const GROUND_GAP_REL: f32 = 1e-3;
+
+/// How far from the origin a surface the camera sees may lie: the mesh's
+/// bounding radius, or with the ground the farthest point of it that is
+/// still seen (where its fade reaches [`GROUND_FADE_CUTOFF`]).
+pub fn surface_reach(mesh: &Mesh, settings: &RenderSettings) -> f32 {
+    let radius = mesh.bounding_radius();
+    if !settings.ground {
+        return radius;
+    }
+    let y = mesh.bounds().0.y - GROUND_GAP_REL * radius;
+    radius.max(ground_reach(radius).hypot(y))
+}
+
+/// The radius about the vertical axis beyond which the ground of a mesh of
+/// bounding radius `radius` is not seen.
+fn ground_reach(radius: f32) -> f32 {
+    GROUND_FADE_RADII * radius * (1.0 / GROUND_FADE_CUTOFF).ln().sqrt()
+}
 
 /// The mesh, its BVH, the ground and the lights' grids.
 pub struct World {
@@ -82,6 +105,27 @@ impl World {
         }
     }
 
+    /// See [`super::Renderer::sees`].
+    pub fn sees(&self, eye: Vec3A, p: Vec3A, triangle: u32) -> bool {
+        let to = p - eye;
+        let dist = to.length();
+        if dist <= 0.0 || !dist.is_finite() {
+            return false;
+        }
+        if let Some(y) = self.ground_y {
+            // The mesh lies above the ground, so an eye below it looks through it.
+            if eye.y <= y {
+                return false;
+            }
+        }
+        let dir = to / dist;
+        match self.accel.closest(eye, dir, 0.0, dist * (1.0 + SEEN_REL)) {
+            Some(hit) => hit.triangle == triangle || hit.t >= dist * (1.0 - SEEN_REL),
+            // The point's own triangle missed by rounding at an edge: nothing is in front.
+            None => true,
+        }
+    }
+
     /// The mesh's bounding radius.
     pub fn bounding_radius(&self) -> f32 {
         self.radius
@@ -95,8 +139,7 @@ impl World {
     /// The ground's height and the radius about the vertical axis beyond
     /// which it is not seen, if there is a ground.
     pub(super) fn ground_extent(&self) -> Option<(f32, f32)> {
-        let reach = GROUND_FADE_RADII * self.radius * (1.0 / GROUND_FADE_CUTOFF).ln().sqrt();
-        self.ground_y.map(|y| (y, reach))
+        self.ground_y.map(|y| (y, ground_reach(self.radius)))
     }
 
     /// The surface at barycentric `uv` of mesh triangle `triangle`, on its

@@ -101,7 +101,7 @@ impl Ctx<'_> {
 
 /// `a/./b/../c` as `a/c`, without touching the file system (so a path that
 /// does not exist yet is fine). A leading `..` is kept.
-pub(super) fn lexically_clean(path: &Path) -> PathBuf {
+pub fn lexically_clean(path: &Path) -> PathBuf {
     use std::path::Component;
     let mut out = PathBuf::new();
     for c in path.components() {

@@ -162,6 +162,9 @@ pub struct OutputTable {
     pub exr_compression: ExrCompression,
     #[serde(default)]
     pub view_transform: ViewTransform,
+    /// Depth and object-mask PNGs beside each frame, for datasets.
+    #[serde(default)]
+    pub dataset_passes: bool,
 }
 
 impl Default for OutputTable {
@@ -173,6 +176,7 @@ impl Default for OutputTable {
             png_bits: default_png_bits(),
             exr_compression: ExrCompression::default(),
             view_transform: ViewTransform::default(),
+            dataset_passes: false,
         }
     }
 }

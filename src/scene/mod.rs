@@ -13,6 +13,7 @@ mod render;
 
 pub use camera::{DEFAULT_FIT, DEFAULT_ORBIT_ELEVATION_DEG, MAX_FIT};
 pub use error::{Place, SceneError};
+pub use fields::lexically_clean;
 pub use overrides::Override;
 
 use crate::mesh::{Mesh, UpAxis};

@@ -49,6 +49,7 @@ pub(super) fn output_settings(
         png_bits,
         view_transform: o.view_transform,
         exr_compression: o.exr_compression,
+        dataset_passes: o.dataset_passes,
         pattern: pattern.clone(),
         background,
     };

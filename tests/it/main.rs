@@ -15,6 +15,7 @@ mod camera_projection;
 mod chains;
 mod check_roll;
 mod cli;
+mod dataset;
 mod faults;
 mod golden;
 mod image_roll;

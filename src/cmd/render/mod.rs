@@ -11,7 +11,7 @@ use frames::{MAX_THREADS, selection, threads_of};
 use report::{CacheTally, Progress, Tally, json_line, report, start_line, total_rays};
 
 use super::batch::{
-    FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame, journal_append, shard_from_env,
+    FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame_files, journal_append, shard_from_env,
 };
 use super::manifest::{FrameRecord, Manifest, MeshRecord};
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
@@ -19,7 +19,8 @@ use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
 use flyby::output::exr_frame::{world_to_camera, world_to_ndc};
 use flyby::output::{
-    FrameEncoding, FrameFacts, OutputSettings, PngStyle, stale_temporary_files, write_bytes_atomically, write_frame,
+    FrameEncoding, FrameFacts, OutputSettings, PngStyle, WriteError, dataset, stale_temporary_files,
+    write_bytes_atomically, write_frame,
 };
 use flyby::path::{CameraPath, CameraPose};
 use flyby::poses::{FramePose, FrameSample, frame_samples_of, spread_poses};
@@ -140,7 +141,7 @@ fn plan(args: &RenderArgs) -> anyhow::Result<Plan> {
         output.format = f.into();
     }
     let r = &scene.render;
-    check_frame_memory(r.width, r.height, output.format.carries_passes(), available_memory()).map_err(|e| {
+    check_frame_memory(r.width, r.height, keeps_passes(&output), available_memory()).map_err(|e| {
         anyhow::anyhow!(
             "scene {}: render.width × render.height = {} × {} {e}",
             scene.file.display(),
@@ -204,18 +205,29 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let planning = Instant::now();
     let mut renderer = pool.install(|| Renderer::new(mesh, scene.render.clone()));
     super::release_free_memory();
-    // EXR frames carry the compositing passes; PNG frames need none.
-    renderer.keep_passes(output.format.carries_passes());
+    renderer.keep_passes(keeps_passes(&output));
     // A cache file baked for something else is refused here, before
     // anything is written.
     let loaded = plan_cache(&pool, &renderer, &scene, &path, cache_file.as_ref())?;
     let planned = planning.elapsed() - renderer.build_time;
 
     ensure_writable_dir(&output.directory, "output directory")?;
+    let pass_dirs: Vec<PathBuf> = if output.dataset_passes {
+        [dataset::DEPTH_DIR, dataset::MASK_DIR]
+            .map(|d| output.directory.join(d))
+            .into()
+    } else {
+        Vec::new()
+    };
+    for dir in &pass_dirs {
+        ensure_writable_dir(dir, "dataset pass folder")?;
+    }
     // Leftovers of killed runs: never complete, never under a final name.
     // Another render may be writing into this folder: keep what is its.
-    for f in stale_temporary_files(&output.directory) {
-        let _ = std::fs::remove_file(f);
+    for dir in std::iter::once(&output.directory).chain(&pass_dirs) {
+        for f in stale_temporary_files(dir) {
+            let _ = std::fs::remove_file(f);
+        }
     }
     if !args.json && !args.quiet {
         eprintln!("{line}");
@@ -238,7 +250,10 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         },
         exr_compression: output.exr_compression,
     };
-    let (send, writer) = spawn_writer(output.clone(), fingerprints.clone(), encoding, shard);
+    let depth_scale = output
+        .dataset_passes
+        .then(|| super::dataset_depth_scale(&scene, &path, renderer.mesh()));
+    let (send, writer) = spawn_writer(output.clone(), fingerprints.clone(), encoding, depth_scale, shard);
     let mut done = Vec::new();
     for &frame in &todo {
         if stop.load(Ordering::SeqCst) != 0 {
@@ -432,10 +447,7 @@ fn not_up_to_date(frames: &[usize], output: &OutputSettings, fingerprints: &Fing
     frames
         .par_iter()
         .copied()
-        .filter(|&f| {
-            let file = output.directory.join(output.file_name(f));
-            check_frame(&file, output.format, &fingerprints.frame(f)) != FrameState::Ok
-        })
+        .filter(|&f| check_frame_files(&output.directory, output, f, &fingerprints.frame(f)) != FrameState::Ok)
         .collect()
 }
 
@@ -464,6 +476,7 @@ fn spawn_writer(
     output: OutputSettings,
     fingerprints: FingerprintBase,
     encoding: FrameEncoding,
+    depth_scale: Option<f64>,
     shard: Shard,
 ) -> (mpsc::SyncSender<Finished>, std::thread::JoinHandle<anyhow::Result<()>>) {
     let (send, receive) = mpsc::sync_channel::<Finished>(1);
@@ -472,6 +485,21 @@ fn spawn_writer(
             let name = output.file_name(frame);
             let file = output.directory.join(&name);
             let fingerprint = fingerprints.frame(frame);
+            // The passes first: a frame under its name has its passes.
+            if let (Some([depth, mask]), Some(scale)) = (output.pass_names(frame), depth_scale) {
+                let encoded = |r: Result<Vec<u8>, png::EncodingError>, path: &std::path::Path| {
+                    r.map_err(|e| WriteError {
+                        path: path.to_path_buf(),
+                        cause: e.into(),
+                    })
+                };
+                let (depth, mask) = (output.directory.join(depth), output.directory.join(mask));
+                write_bytes_atomically(
+                    &depth,
+                    &encoded(dataset::depth_png(&image, scale, &fingerprint), &depth)?,
+                )?;
+                write_bytes_atomically(&mask, &encoded(dataset::mask_png(&image, &fingerprint), &mask)?)?;
+            }
             write_frame(&file, &encoding, &image, &facts, &fingerprint)?;
             let entry = JournalEntry {
                 frame,
@@ -512,6 +540,12 @@ fn shard_of(args: &RenderArgs) -> anyhow::Result<Shard> {
         })?,
         (None, false) => Shard::WHOLE,
     })
+}
+
+/// Whether the renderer keeps the compositing passes: EXR frames carry
+/// them, and the dataset passes' mask is one; plain PNG frames need none.
+fn keeps_passes(output: &OutputSettings) -> bool {
+    output.format.carries_passes() || output.dataset_passes
 }
 
 /// What an EXR frame's header records of frame `frame`, seen from `pose`.
