@@ -1,6 +1,7 @@
 //! `flyby export SCENE`: the camera path, mesh and lights as glTF and USD,
 //! and the frames as a dataset (`transforms.json`, a COLMAP text model).
 
+use super::manifest::Manifest;
 use super::write_named;
 use super::{ensure_parent, load_mesh, load_scene};
 use anyhow::{Context, bail};
@@ -79,12 +80,32 @@ fn format_of(flag: &str, file: &Path) -> anyhow::Result<Format> {
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
-    let (scene, path) = load_scene(&args.scene, &args.overrides.list()?)?;
+    let overrides = args.overrides.list()?;
+    let (mut scene, mut path) = load_scene(&args.scene, &overrides)?;
+    let dir = args.output.clone().unwrap_or_else(|| scene.output.directory.clone());
+    // A dataset describes the frames as rendered: without overrides of its
+    // own, the export takes those the render of this scene into `dir` used.
+    let dataset = args.transforms.is_some() || args.colmap.is_some();
+    if dataset
+        && overrides.is_empty()
+        && let Some(render) = render_manifest(&dir, &scene.file)?
+    {
+        eprintln!(
+            "note: as rendered into {}: {}",
+            dir.display(),
+            render
+                .overrides
+                .iter()
+                .map(|o| format!("--set {o}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        (scene, path) = load_scene(&args.scene, &render.parsed_overrides()?)?;
+    }
     let stem = scene
         .file
         .file_stem()
         .map_or_else(|| "flyby".into(), |s| s.to_string_lossy().into_owned());
-    let dir = args.output.clone().unwrap_or_else(|| scene.output.directory.clone());
     let transforms = args
         .transforms
         .as_ref()
@@ -93,7 +114,6 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         .colmap
         .as_ref()
         .map(|d| d.clone().unwrap_or_else(|| dir.join("sparse").join("0")));
-    let dataset = transforms.is_some() || colmap_dir.is_some();
     let targets = match (&args.gltf, &args.usd) {
         (None, None) if !dataset => vec![
             (dir.join(format!("{stem}.glb")), Format::Glb),
@@ -167,6 +187,22 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The manifest of a render of `scene` into `dir` that recorded overrides,
+/// if there is one.
+fn render_manifest(dir: &Path, scene: &Path) -> anyhow::Result<Option<Manifest>> {
+    let Ok(found) = Manifest::find(dir) else {
+        return Ok(None);
+    };
+    let same = |a: &Path, b: &Path| std::fs::canonicalize(a).ok() == std::fs::canonicalize(b).ok();
+    for file in found {
+        let m = Manifest::read(&file)?;
+        if same(Path::new(&m.scene_file), scene) && !m.overrides.is_empty() {
+            return Ok(Some(m));
+        }
+    }
+    Ok(None)
 }
 
 /// Refuse a target that is a folder, before anything is made.

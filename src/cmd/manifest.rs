@@ -10,6 +10,7 @@
 //! (an f32 as its shortest form) and their keys in order.
 
 use super::batch::Shard;
+use anyhow::Context;
 use flyby::mesh::Placement;
 use flyby::output::ImageFormat;
 use flyby::path::CameraPath;
@@ -128,6 +129,18 @@ impl Manifest {
             path: record(&summary(scene, path)),
             frames,
         }
+    }
+
+    /// The render's overrides, parsed: what `verify` and `export` apply
+    /// when their command line gives none.
+    pub fn parsed_overrides(&self) -> anyhow::Result<Vec<flyby::scene::Override>> {
+        self.overrides
+            .iter()
+            .map(|text| {
+                flyby::scene::Override::parse(text, format!("the manifest's override {text}"))
+                    .with_context(|| format!("the manifest's override {text:?} is not KEY=VALUE"))
+            })
+            .collect()
     }
 
     /// The camera's frames per second.

@@ -7,7 +7,6 @@ use super::manifest::Manifest;
 use super::{load_scene, scene_fingerprints};
 use anyhow::{Context, bail};
 use flyby::output::write_bytes_atomically;
-use flyby::scene::Override;
 use flyby::warnings::compress_ranges;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -66,12 +65,7 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     if overrides.is_empty()
         && let Some(m) = first
     {
-        for text in &m.overrides {
-            overrides.push(
-                Override::parse(text, format!("the manifest's override {text}"))
-                    .with_context(|| format!("the manifest's override {text:?} is not KEY=VALUE"))?,
-            );
-        }
+        overrides = m.parsed_overrides()?;
     }
     let (scene, _) = load_scene(&scene_file, &overrides)?;
     let format = first.map_or(scene.output.format, |m| m.format);

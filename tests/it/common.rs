@@ -100,6 +100,24 @@ pub fn skipped(test: &str, why: &str) {
     let _ = writeln!(std::io::stderr(), "SKIPPED in {test}: {why}");
 }
 
+/// The Python of `env_var` (else `python3`) when it can import every
+/// module of `imports` (comma-separated); else `None`, after saying so as
+/// [`skipped`] does, with `install` as the hint.
+pub fn python_with(env_var: &str, imports: &str, test: &str, what: &str, install: &str) -> Option<String> {
+    let python = std::env::var(env_var).unwrap_or_else(|_| "python3".into());
+    let found = Command::new(&python)
+        .args(["-c", &format!("import {imports}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        skipped(
+            test,
+            &format!("{what}: no {imports} for {python} ({install}, or set {env_var})"),
+        );
+    }
+    found.then_some(python)
+}
+
 /// `flyby render SCENE --json --threads 1 --output OUT EXTRA…` started with
 /// its output piped, for tests that watch or stop a run.
 pub fn spawn_render(scene: &Path, out: &Path, extra: &[&str]) -> std::process::Child {

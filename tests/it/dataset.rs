@@ -136,6 +136,32 @@ fn transforms_json_holds_the_poses_the_files_and_the_split() {
     );
     assert_eq!(names("test_filenames"), names("val_filenames"));
     assert_eq!(names("train_filenames").len(), 4);
+
+    // Nerfstudio's own data parser, where it is installed (a large install).
+    let Some(python) = python_with(
+        "FLYBY_NERFSTUDIO_PYTHON",
+        "nerfstudio",
+        "dataset::transforms_json_holds_the_poses_the_files_and_the_split",
+        "the check with Nerfstudio's data parser",
+        "pip install nerfstudio",
+    ) else {
+        return;
+    };
+    let o = Command::new(&python)
+        .arg(repo().join("tests/interchange/check_nerfstudio.py"))
+        .args([&file, &d.join("poses.json")])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", stderr(&o));
+    for line in [
+        "ok train: 4 frames",
+        "ok val: 2 frames",
+        "ok train passes",
+        "ok splits: 6 frames, each once",
+    ] {
+        assert!(out.contains(line), "{out}");
+    }
 }
 
 /// A parsed `images.txt` entry.
@@ -294,20 +320,15 @@ fn the_colmap_model_holds_the_poses_and_tracks_that_land_on_the_object() {
     );
 
     // COLMAP's own reader, where it is installed.
-    let python = std::env::var("FLYBY_COLMAP_PYTHON").unwrap_or_else(|_| "python3".into());
-    let has = Command::new(&python)
-        .args(["-c", "import pycolmap, PIL, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !has {
-        skipped(
-            "dataset::the_colmap_model_holds_the_poses_and_tracks_that_land_on_the_object",
-            &format!(
-                "the check with COLMAP's library: no pycolmap for {python} (pip install pycolmap pillow, or set FLYBY_COLMAP_PYTHON)"
-            ),
-        );
+    let Some(python) = python_with(
+        "FLYBY_COLMAP_PYTHON",
+        "pycolmap, PIL, numpy",
+        "dataset::the_colmap_model_holds_the_poses_and_tracks_that_land_on_the_object",
+        "the check with COLMAP's library",
+        "pip install pycolmap pillow numpy",
+    ) else {
         return;
-    }
+    };
     let o = Command::new(&python)
         .arg(repo().join("tests/interchange/check_colmap.py"))
         .args([&sparse, &d.join("data/images"), &transforms, &d.join("poses.json")])
@@ -361,4 +382,60 @@ fn a_missing_pass_is_a_missing_frame_that_resume_renders_again_bit_identically()
     assert_eq!(std::fs::read(&mask).unwrap(), before);
     let o = flyby(&["verify", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+#[test]
+fn export_describes_the_frames_as_rendered_with_the_renders_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = write(d, "s.toml", &tiny_scene(&bunny(), 2, "", "directory = \"out\""));
+    let s = scene.to_str().unwrap();
+    let frames = d.join("data/images");
+    let f = frames.to_str().unwrap();
+    let o = flyby(&[
+        "render",
+        s,
+        "-q",
+        "-o",
+        f,
+        "--set",
+        "output.dataset_passes=true",
+        "--set",
+        "output.pattern=\"shot_##\"",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = d.join("data/transforms.json");
+    let o = export(&scene, &["-o", f, "--transforms", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "note: as rendered into {f}: --set output.dataset_passes=true --set output.pattern=\"shot_##\"\nwrote {}\n",
+            file.display()
+        )
+    );
+    let doc: Value = serde_json::from_slice(&std::fs::read(&file).unwrap()).unwrap();
+    let first = &doc["frames"][0];
+    assert_eq!(first["file_path"], "images/shot_00.png");
+    assert_eq!(first["mask_path"], "images/masks/shot_00.png");
+    // Overrides on the export's own command line win, and say nothing.
+    let o = export(
+        &scene,
+        &[
+            "-o",
+            f,
+            "--transforms",
+            file.to_str().unwrap(),
+            "--set",
+            "render.samples=2",
+        ],
+    );
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "wrote {}\nnote: {} names no depth or mask files: set output.dataset_passes = true in the scene, and render, to have them\n",
+            file.display(),
+            file.display()
+        )
+    );
 }

@@ -305,20 +305,15 @@ fn usd_export_holds_every_pose_exactly() {
     assert!((2.0 * (aperture / 100.0).atan()).to_degrees() - 40.0 < 1e-5);
 
     // Pixar's library, where it is installed.
-    let python = std::env::var("FLYBY_USD_PYTHON").unwrap_or_else(|_| "python3".into());
-    let has_usd = Command::new(&python)
-        .args(["-c", "import pxr.Usd"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !has_usd {
-        skipped(
-            "interchange::usd_export_holds_every_pose_exactly",
-            &format!(
-                "the check with Pixar's library: no usd-core for {python} (pip install usd-core, or set FLYBY_USD_PYTHON)"
-            ),
-        );
+    let Some(python) = common::python_with(
+        "FLYBY_USD_PYTHON",
+        "pxr.Usd",
+        "interchange::usd_export_holds_every_pose_exactly",
+        "the check with Pixar's library",
+        "pip install usd-core",
+    ) else {
         return;
-    }
+    };
     let o = Command::new(&python)
         .arg(repo().join("tests/interchange/check_usd.py"))
         .arg(&usda)
