@@ -8,7 +8,7 @@ Usage: check_colmap.py SPARSE_DIR IMAGES_DIR TRANSFORMS_JSON POSES_JSON
 - The camera centres are flyby's positions (poses.json) to 1e-9.
 - transforms.json's matrices and intrinsics, used as Nerfstudio uses them
   (camera-to-world, OpenGL axes), project every point as COLMAP does, to
-  1e-6 px.
+  1e-6 px, and each frame's seen points onto its mask.
 Prints "ok ..." lines; exits 1 with the first failure.
 """
 
@@ -98,6 +98,14 @@ for frame in transforms["frames"]:
     uv = (cam[front] @ K.T)[:, :2] / cam[front][:, 2:3]
     colmap_uv = np.array([camera.img_from_cam(cam_from_world(image) * p) for p in xyz[front]])
     worst_tf = max(worst_tf, float(np.abs(uv - colmap_uv).max()))
+    # The points this frame sees, projected by transforms.json, on the mask.
+    seen = {rec.points3D[p.point3D_id].xyz.tobytes() for p in image.points2D if p.has_point3D()}
+    mask = masks.get(Path(image.name).stem + ".png")
+    if mask is None:
+        mask = np.asarray(Image.open(images_dir / "masks" / (Path(image.name).stem + ".png")))
+    for point, (u, v) in zip(xyz[front], uv):
+        if point.tobytes() in seen and mask[int(np.floor(v)), int(np.floor(u))] == 0:
+            fail(f"transforms.json puts a point {image.name} sees at ({u}, {v}), off its mask")
 if worst_tf > 1e-6:
     fail(f"transforms.json projects {worst_tf} px from COLMAP")
-print(f"ok transforms.json: {len(transforms['frames'])} frames project within {worst_tf:.1e} px of COLMAP")
+print(f"ok transforms.json: {len(transforms['frames'])} frames project within {worst_tf:.1e} px of COLMAP, seen points on the mask")
