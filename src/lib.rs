@@ -86,6 +86,7 @@ pub mod output;
 pub mod path;
 pub mod plot;
 pub mod poses;
+pub mod report;
 pub mod render;
 pub mod roll;
 pub mod scene;

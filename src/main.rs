@@ -32,6 +32,8 @@ enum Command {
     Export(cmd::export::ExportArgs),
     /// Check a render's output folder: every frame present, decodable, with the right fingerprint; merge shard manifests.
     Verify(cmd::verify::VerifyArgs),
+    /// Write one HTML page of a render (or of a scene, before it): the frame player, the camera path in 3D, the view through the camera, the roll checks and the render's facts.
+    Report(cmd::report::ReportArgs),
     /// Make an animated GIF and a contact sheet of a rendered PNG sequence.
     Preview(cmd::preview::PreviewArgs),
     /// Draw SVG plots of a scene's path: the spin of the Euler–Rodrigues frame against the camera's, the horizon tilt, and a three-view drawing with frames.
@@ -73,6 +75,7 @@ fn main() -> ExitCode {
         Command::Path(a) => cmd::path::run(a),
         Command::Export(a) => cmd::export::run(a),
         Command::Verify(a) => cmd::verify::run(a),
+        Command::Report(a) => cmd::report::run(a),
         Command::Preview(a) => cmd::preview::run(a),
         Command::Plot(a) => cmd::plot::run(a),
         Command::CheckRoll(a) => cmd::check_roll::run(a),

@@ -113,6 +113,40 @@ struct Report<'a> {
 }
 
 pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
+    assess(&args, |report| {
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(report)?);
+        } else {
+            print_table(report);
+        }
+        Ok(if report.ok {
+            ExitCode::SUCCESS
+        } else if report.inconclusive {
+            ExitCode::from(INCONCLUSIVE_EXIT)
+        } else {
+            ExitCode::from(1)
+        })
+    })
+}
+
+/// The JSON report `check-roll INPUT --json` prints, with the default
+/// thresholds, and `overrides` (`KEY=VALUE`) of a scene's keys.
+pub fn json_report(input: &Path, overrides: &[String]) -> anyhow::Result<serde_json::Value> {
+    #[derive(clap::Parser)]
+    struct Command {
+        #[command(flatten)]
+        args: CheckRollArgs,
+    }
+    let mut argv = vec!["check-roll".into(), input.as_os_str().to_owned()];
+    for o in overrides {
+        argv.extend(["--set".into(), o.into()]);
+    }
+    let command = <Command as clap::Parser>::try_parse_from(argv)?;
+    assess(&command.args, |report| Ok(serde_json::to_value(report)?))
+}
+
+/// Check `args.input` as `args` say and hand the report to `then`.
+fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<T>) -> anyhow::Result<T> {
     for (name, v) in [
         ("--max-spin-deg", args.max_spin_deg),
         ("--max-extra-spin-deg", Some(args.max_extra_spin_deg)),
@@ -151,7 +185,7 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
     let mut fov = None;
     let (source, frames, net) = if args.input.is_dir() {
         let files = frame_list(&args.input)?;
-        let (fov_y, from) = field_of_view(&args, &files[0])?;
+        let (fov_y, from) = field_of_view(args, &files[0])?;
         fov = Some((fov_y, from));
         let frames = from_images(&files, fov_y.to_radians())?;
         ("images", frames, None)
@@ -240,18 +274,7 @@ pub fn run(args: CheckRollArgs) -> anyhow::Result<ExitCode> {
         summary,
         frames: &frames,
     };
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        print_table(&report);
-    }
-    Ok(if report.ok {
-        ExitCode::SUCCESS
-    } else if report.inconclusive {
-        ExitCode::from(INCONCLUSIVE_EXIT)
-    } else {
-        ExitCode::from(1)
-    })
+    then(&report)
 }
 
 /// The exit code when no threshold is exceeded for certain but some

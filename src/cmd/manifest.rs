@@ -50,6 +50,47 @@ pub struct Manifest {
     pub path: Value,
     /// The frames on disk, in frame order.
     pub frames: Vec<FrameRecord>,
+    /// How the run (or, merged, each shard's run) went; none in manifests
+    /// of older versions.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub runs: Vec<RunRecord>,
+}
+
+/// One render run: where it ran and how long its frames took.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The host's name.
+    pub host: String,
+    /// The CPU's model name, where the system says it.
+    pub cpu: Option<String>,
+    /// Render threads.
+    pub threads: usize,
+    /// The shard, `I/N`, or `all`.
+    pub shard: String,
+    /// Wall time of the run, seconds, from the mesh's BVH to the last frame.
+    pub wall_s: f64,
+    /// The frames this run rendered (not those `--resume` kept).
+    pub frames: Vec<FrameTiming>,
+}
+
+/// How long one frame took.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameTiming {
+    /// The frame.
+    pub frame: usize,
+    /// Seconds to render it.
+    pub render_s: f64,
+    /// Its rays per second, millions.
+    pub mrays_per_s: f64,
+}
+
+impl RunRecord {
+    /// The CPU's model name from `/proc/cpuinfo`, where there is one.
+    pub fn cpu_model() -> Option<String> {
+        let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+        info.lines()
+            .find_map(|l| l.strip_prefix("model name")?.split_once(':').map(|(_, v)| v.trim().to_owned()))
+    }
 }
 
 /// One frame of a manifest.
@@ -110,6 +151,7 @@ impl Manifest {
         format: ImageFormat,
         mesh: MeshRecord,
         frames: Vec<FrameRecord>,
+        run: RunRecord,
     ) -> Manifest {
         Manifest {
             flyby_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -128,6 +170,7 @@ impl Manifest {
             format,
             path: record(&summary(scene, path)),
             frames,
+            runs: vec![run],
         }
     }
 
@@ -197,10 +240,18 @@ impl Manifest {
     /// order (the first listed wins).
     pub fn merged<'a>(&self, others: impl IntoIterator<Item = &'a Manifest>) -> Manifest {
         let mut frames: Vec<FrameRecord> = self.frames.clone();
-        frames.extend(others.into_iter().flat_map(|m| m.frames.iter().cloned()));
+        let mut runs = self.runs.clone();
+        for m in others {
+            frames.extend(m.frames.iter().cloned());
+            runs.extend(m.runs.iter().cloned());
+        }
         frames.sort_by_key(|f| f.pose.frame);
         frames.dedup_by_key(|f| f.pose.frame);
-        Manifest { frames, ..self.clone() }
+        Manifest {
+            frames,
+            runs,
+            ..self.clone()
+        }
     }
 }
 
@@ -285,6 +336,21 @@ mod tests {
             ImageFormat::Png,
             mesh,
             records,
+            RunRecord {
+                host: "h".into(),
+                cpu: None,
+                threads: 2,
+                shard: "all".into(),
+                wall_s: 1.5,
+                frames: frames
+                    .iter()
+                    .map(|&frame| FrameTiming {
+                        frame,
+                        render_s: 0.25,
+                        mrays_per_s: 10.0,
+                    })
+                    .collect(),
+            },
         )
     }
 

@@ -11,6 +11,7 @@ pub mod new;
 pub mod path;
 pub mod plot;
 pub mod preview;
+pub mod report;
 pub mod render;
 pub mod verify;
 

@@ -24,6 +24,7 @@ mod path_cases;
 mod path_properties;
 mod preview;
 mod readme;
+mod report;
 mod scene_file;
 mod shading;
 mod thesis_examples;

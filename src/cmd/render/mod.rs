@@ -13,7 +13,7 @@ use report::{CacheTally, Progress, Tally, json_line, report, start_line, total_r
 use super::batch::{
     FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame_files, journal_append, shard_from_env,
 };
-use super::manifest::{FrameRecord, Manifest, MeshRecord};
+use super::manifest::{FrameRecord, FrameTiming, Manifest, MeshRecord, RunRecord};
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
 use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
@@ -255,12 +255,20 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         .then(|| super::dataset_depth_scale(&scene, &path, renderer.mesh()));
     let (send, writer) = spawn_writer(output.clone(), fingerprints.clone(), encoding, depth_scale, shard);
     let mut done = Vec::new();
+    let mut timings = Vec::new();
     for &frame in &todo {
         if stop.load(Ordering::SeqCst) != 0 {
             break;
         }
         let pose = sample_of(frame).pose;
+        let frame_start = Instant::now();
         let (image, counts) = pool.install(|| renderer.render(frame, pose));
+        let render_s = frame_start.elapsed().as_secs_f64();
+        timings.push(FrameTiming {
+            frame,
+            render_s,
+            mrays_per_s: total_rays(&counts) / render_s.max(1e-9) / 1e6,
+        });
         rays += counts;
         if send.send((frame, image, frame_facts(&scene, frame, pose))).is_err() {
             break; // the writer failed; its error is reported below
@@ -305,6 +313,18 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         output.format,
         facts,
         rendered,
+        RunRecord {
+            host: gethostname::gethostname().to_string_lossy().into_owned(),
+            cpu: RunRecord::cpu_model(),
+            threads,
+            shard: if shard == Shard::WHOLE {
+                "all".into()
+            } else {
+                format!("{}/{}", shard.index, shard.count)
+            },
+            wall_s: wall.as_secs_f64(),
+            frames: timings,
+        },
     );
     write_bytes_atomically(&output.directory.join(Manifest::file_name(shard)), &manifest.to_json())?;
     report(
