@@ -88,8 +88,11 @@ impl RunRecord {
     /// The CPU's model name from `/proc/cpuinfo`, where there is one.
     pub fn cpu_model() -> Option<String> {
         let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
-        info.lines()
-            .find_map(|l| l.strip_prefix("model name")?.split_once(':').map(|(_, v)| v.trim().to_owned()))
+        info.lines().find_map(|l| {
+            l.strip_prefix("model name")?
+                .split_once(':')
+                .map(|(_, v)| v.trim().to_owned())
+        })
     }
 }
 

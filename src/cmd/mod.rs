@@ -11,8 +11,8 @@ pub mod new;
 pub mod path;
 pub mod plot;
 pub mod preview;
-pub mod report;
 pub mod render;
+pub mod report;
 pub mod verify;
 
 use anyhow::Context;

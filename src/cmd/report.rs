@@ -45,9 +45,18 @@ pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
     let is_scene = args.input.extension().is_some_and(|e| e == "toml") && !args.input.is_dir();
     let (scene_file, overrides, render_dir, manifests) = if is_scene {
         if let Some(s) = &args.scene {
-            bail!("--scene {}: names the scene of a render folder, but {} is a scene", s.display(), args.input.display());
+            bail!(
+                "--scene {}: names the scene of a render folder, but {} is a scene",
+                s.display(),
+                args.input.display()
+            );
         }
-        (args.input.clone(), override_texts(&args.overrides.list()?), None, Vec::new())
+        (
+            args.input.clone(),
+            override_texts(&args.overrides.list()?),
+            None,
+            Vec::new(),
+        )
     } else {
         if !args.input.is_dir() {
             bail!(
@@ -61,7 +70,8 @@ pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
                 o.label
             );
         }
-        let found = Manifest::find(&args.input).with_context(|| format!("{}: cannot list the folder", args.input.display()))?;
+        let found =
+            Manifest::find(&args.input).with_context(|| format!("{}: cannot list the folder", args.input.display()))?;
         let manifests: Vec<Manifest> = found.iter().map(|p| Manifest::read(p)).collect::<Result<_, _>>()?;
         let Some(first) = manifests.first() else {
             bail!(
@@ -198,7 +208,12 @@ fn render_data(scene: &Scene, dir: &Path, page_dir: &Path, manifests: &[Manifest
         .map(|(f, s)| json!({ "frame": f, "file": relative(&output.file_name(f)), "state": s }))
         .collect();
     let of = |want: FrameState| -> Vec<usize> {
-        states.iter().enumerate().filter(|(_, s)| **s == want).map(|(f, _)| f).collect()
+        states
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| **s == want)
+            .map(|(f, _)| f)
+            .collect()
     };
     let (missing, stale, corrupt) = (of(FrameState::Missing), of(FrameState::Stale), of(FrameState::Corrupt));
     let merged = manifests[0].merged(&manifests[1..]);

@@ -88,7 +88,9 @@ mod tests {
     fn the_data_cannot_close_its_script_element() {
         let html = page("a <b> & \"c\"", &json!({ "scene": "</script><!-- x" }));
         assert!(html.contains("<title>a &lt;b&gt; &amp; &quot;c&quot; · flyby report</title>"));
-        let start = html.find(r#"<script type="application/json" id="flyby-data">"#).unwrap();
+        let start = html
+            .find(r#"<script type="application/json" id="flyby-data">"#)
+            .unwrap();
         let body = &html[start..];
         let end = body.find("</script>").unwrap();
         let text = &body[body.find('>').unwrap() + 1..end];

@@ -47,10 +47,22 @@
       if (normals) geometry.setAttribute('normal', normals); else geometry.computeVertexNormals();
       const material = flat
         ? new THREE.MeshBasicMaterial({ color: 0xffffff, side: THREE.DoubleSide })
-        : new THREE.MeshLambertMaterial({ color: new THREE.Color().setRGB(g.albedo[0], g.albedo[1], g.albedo[2], THREE.LinearSRGBColorSpace), side: THREE.DoubleSide });
+        : facingViewer(new THREE.MeshLambertMaterial({ color: new THREE.Color().setRGB(g.albedo[0], g.albedo[1], g.albedo[2], THREE.LinearSRGBColorSpace), side: THREE.DoubleSide }));
       object.add(new THREE.Mesh(geometry, material));
     }
     return object;
+  }
+
+  // flyby shades both sides of a triangle with the normal turned towards
+  // the viewer; scanned meshes have triangles wound against their vertex
+  // normals, which three.js would shade from behind (dark specks).
+  function facingViewer(material) {
+    material.onBeforeCompile = (shader) => {
+      shader.fragmentShader = shader.fragmentShader.replace(
+        '#include <normal_fragment_begin>',
+        '#include <normal_fragment_begin>\n\tnormal = dot( normal, vViewPosition ) < 0.0 ? -normal : normal;');
+    };
+    return material;
   }
 
   function lit(scene) {
@@ -167,13 +179,18 @@
     let lo = 0, hi = 0;
     for (const s of series) for (const v of s.values) if (v !== null && Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
     if (limit !== null && limit !== undefined) { hi = Math.max(hi, limit); lo = Math.min(lo, series.some((s) => s.signed) ? -limit : 0); }
+    // Rounding noise about zero (1e-15) reads as zero.
+    const tiny = 1e-9 * Math.max(Math.abs(lo), Math.abs(hi));
+    if (Math.abs(lo) < tiny) lo = 0;
+    if (Math.abs(hi) < tiny) hi = 0;
     if (hi === lo) hi = lo + 1;
     const x = (k) => L + (W - L - R) * (count > 1 ? k / (count - 1) : 0.5);
     const y = (v) => T + (H - T - B) * (1 - (v - lo) / (hi - lo));
     svg.appendChild(el('line', { svg: 1, class: 'axis', x1: L, x2: W - R, y1: y(0), y2: y(0) }));
     svg.appendChild(el('line', { svg: 1, class: 'axis', x1: L, x2: L, y1: T, y2: H - B }));
-    svg.appendChild(el('text', { svg: 1, x: L - 4, y: T + 8, 'text-anchor': 'end' }, hi.toPrecision(2)));
-    svg.appendChild(el('text', { svg: 1, x: L - 4, y: H - B, 'text-anchor': 'end' }, lo.toPrecision(2)));
+    const tick = (v) => String(Number(v.toPrecision(2)));
+    svg.appendChild(el('text', { svg: 1, x: L - 4, y: T + 8, 'text-anchor': 'end' }, tick(hi)));
+    svg.appendChild(el('text', { svg: 1, x: L - 4, y: H - B, 'text-anchor': 'end' }, tick(lo)));
     svg.appendChild(el('text', { svg: 1, x: L, y: H - 6 }, '0'));
     svg.appendChild(el('text', { svg: 1, x: W - R, y: H - 6, 'text-anchor': 'end' }, `frame ${count - 1}`));
     svg.appendChild(el('text', { svg: 1, x: (L + W) / 2, y: H - 6, 'text-anchor': 'middle' }, unit));

@@ -173,7 +173,27 @@ fn the_turntable_recipe_runs() {
 fn the_flyby_recipe_runs() {
     let dir = run_recipe("flyby");
     let out = dir.path().join("out/flyby");
-    // Three frames, the GIF and the contact sheet.
+    // Three frames, the GIF and the contact sheet; the report page.
     assert_eq!(frames(&out), 4);
     assert!(out.join("preview.gif").is_file());
+    assert!(out.join("report.html").is_file());
+}
+
+#[test]
+fn the_dataset_recipe_runs() {
+    let dir = run_recipe("dataset");
+    let data = dir.path().join("data");
+    assert_eq!(frames(&data.join("images")), 3);
+    assert_eq!(frames(&data.join("images/depth")), 3);
+    assert_eq!(frames(&data.join("images/masks")), 3);
+    for file in [
+        "transforms.json",
+        "sparse/0/cameras.txt",
+        "sparse/0/images.txt",
+        "sparse/0/points3D.txt",
+    ] {
+        assert!(data.join(file).is_file(), "{file}");
+    }
+    let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(data.join("transforms.json")).unwrap()).unwrap();
+    assert_eq!(doc["frames"][0]["depth_file_path"], "images/depth/dragon_0000.png");
 }

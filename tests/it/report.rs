@@ -15,9 +15,14 @@ const MIN_SILHOUETTE_IOU: f64 = 0.98;
 /// A bunny fly-by with no ground over a transparent background, so that a
 /// PNG frame's alpha is the object's coverage.
 fn transparent_scene(dir: &Path, frames: usize) -> std::path::PathBuf {
-    let text = tiny_scene(&bunny(), frames, "ground = false\nbackground = \"transparent\"", "directory = \"out\"")
-        .replace("width = 64", "width = 320")
-        .replace("height = 36", "height = 180");
+    let text = tiny_scene(
+        &bunny(),
+        frames,
+        "ground = false\nbackground = \"transparent\"",
+        "directory = \"out\"",
+    )
+    .replace("width = 64", "width = 320")
+    .replace("height = 36", "height = 180");
     write(dir, "s.toml", &text)
 }
 
@@ -32,14 +37,23 @@ fn a_render_folder_gets_its_page_and_a_scene_one_without_frames() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), format!("wrote {}\n", d.join("out/report.html").display()));
     let page = std::fs::read_to_string(d.join("out/report.html")).unwrap();
-    assert!(page.contains("\"frame_files\":null") || !page.contains("\"frame_files\""), "no frames yet");
+    assert!(
+        page.contains("\"frame_files\":null") || !page.contains("\"frame_files\""),
+        "no frames yet"
+    );
     render_ok(&scene, &d.join("out"), &[]);
     let o = flyby(&["report", d.join("out").to_str().unwrap(), "--no-image-check"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let page = std::fs::read_to_string(d.join("out/report.html")).unwrap();
     // Frames by relative path, not copied; three.js and its licence inline.
-    assert!(page.contains("\"file\":\"frame_0003.png\""), "frames referenced beside the page");
-    assert!(page.contains("Copyright © 2010-2026 three.js authors"), "the licence travels with three.js");
+    assert!(
+        page.contains("\"file\":\"frame_0003.png\""),
+        "frames referenced beside the page"
+    );
+    assert!(
+        page.contains("Copyright © 2010-2026 three.js authors"),
+        "the licence travels with three.js"
+    );
     // Nothing from the network: no external script, style or image.
     for external in ["src=\"http", "href=\"http", "<link", "import("] {
         assert!(!page.contains(external), "{external}");
@@ -47,7 +61,13 @@ fn a_render_folder_gets_its_page_and_a_scene_one_without_frames() {
     assert_eq!(files(&d.join("out")).iter().filter(|f| f.ends_with(".html")).count(), 1);
 
     // A page in another folder names the frames relative to itself.
-    let o = flyby(&["report", d.join("out").to_str().unwrap(), "--no-image-check", "-o", d.join("pages/r.html").to_str().unwrap()]);
+    let o = flyby(&[
+        "report",
+        d.join("out").to_str().unwrap(),
+        "--no-image-check",
+        "-o",
+        d.join("pages/r.html").to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let page = std::fs::read_to_string(d.join("pages/r.html")).unwrap();
     assert!(page.contains("\"file\":\"../out/frame_0003.png\""));
@@ -95,7 +115,12 @@ fn the_page_in_chromium_plays_the_frames_and_looks_through_the_exact_camera() {
     assert_eq!(r["console"], serde_json::json!([]), "no console errors or warnings");
     assert_eq!(r["frames"], "8");
     assert_eq!(r["fps"], "24");
-    let verdicts: Vec<&str> = r["verdicts"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let verdicts: Vec<&str> = r["verdicts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
     assert!(verdicts[0].starts_with("check-roll on the poses: "), "{verdicts:?}");
     assert!(verdicts[1].starts_with("check-roll on the images: "), "{verdicts:?}");
     // The scrub bar (a click three quarters along) and the arrow key move the frame shown.
