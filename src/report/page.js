@@ -105,9 +105,12 @@
   $('look-box').appendChild(lookRenderer.domElement);
 
   // ---- The camera path in 3D ----
+  // Built when it first scrolls into view: a second WebGL context and its
+  // shaders cost as much as the first view, which the page shows at once.
   const pathScene = new THREE.Scene();
   let pathCamera = null, pathRenderer = null, controls = null, frustum = null, frustumCamera = null, marker = null;
-  if (!silhouette) {
+  function startPathView() {
+    if (pathRenderer) return;
     pathScene.background = new THREE.Color(0x101216);
     pathScene.add(meshObject(false));
     lit(pathScene);
@@ -127,13 +130,19 @@
     pathScene.add(marker);
     const reach = Math.max(...data.path.map((p) => Math.hypot(p[0], p[1], p[2])), radius);
     pathCamera = new THREE.PerspectiveCamera(45, 16 / 9, reach * 0.01, reach * 20);
-    pathCamera.position.set(reach * 1.4, reach * 1.1, reach * 1.6);
+    pathCamera.position.set(reach * 0.95, reach * 0.75, reach * 1.1);
     pathRenderer = new THREE.WebGLRenderer({ antialias: true });
     $('path-box').appendChild(pathRenderer.domElement);
     controls = new THREE.OrbitControls(pathCamera, pathRenderer.domElement);
     controls.target.set(0, 0, 0);
     controls.update();
     controls.addEventListener('change', () => pathRenderer.render(pathScene, pathCamera));
+    layout();
+  }
+  if (!silhouette) {
+    new IntersectionObserver((entries, observer) => {
+      if (entries.some((e) => e.isIntersecting)) { observer.disconnect(); startPathView(); }
+    }).observe($('path-box'));
   }
 
   function layout() {
@@ -151,10 +160,12 @@
       const pbox = $('path-box');
       const pw = pbox.clientWidth, ph = Math.max(240, Math.min(pw * 9 / 16, 560));
       pbox.style.height = ph + 'px';
-      pathRenderer.setPixelRatio(window.devicePixelRatio);
-      pathRenderer.setSize(pw, ph);
-      pathCamera.aspect = pw / ph;
-      pathCamera.updateProjectionMatrix();
+      if (pathRenderer) {
+        pathRenderer.setPixelRatio(window.devicePixelRatio);
+        pathRenderer.setSize(pw, ph);
+        pathCamera.aspect = pw / ph;
+        pathCamera.updateProjectionMatrix();
+      }
     }
     draw();
   }
