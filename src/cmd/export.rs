@@ -3,8 +3,8 @@
 
 use super::manifest::Manifest;
 use super::write_named;
-use super::{ensure_parent, load_mesh, load_scene};
-use anyhow::{Context, bail};
+use super::{load_mesh, load_scene};
+use anyhow::bail;
 use flyby::export::transforms::{DatasetFrame, TransformsOptions, to_transforms_json};
 use flyby::export::{Shot, colmap, gltf, tracks, usd};
 use flyby::mesh::Mesh;
@@ -19,6 +19,10 @@ use std::process::ExitCode;
 /// as many as a structure-from-motion run on such frames finds, enough to
 /// start a splatting model from.
 const DEFAULT_POINTS: usize = 20_000;
+
+/// Nerfstudio's default depth scale (`depth_unit_scale_factor`), which its
+/// parser takes from its own command line.
+const NERFSTUDIO_DEPTH_SCALE: f64 = 1e-3;
 
 #[derive(clap::Args)]
 pub struct ExportArgs {
@@ -83,24 +87,22 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let overrides = args.overrides.list()?;
     let (mut scene, mut path) = load_scene(&args.scene, &overrides)?;
     let dir = args.output.clone().unwrap_or_else(|| scene.output.directory.clone());
-    // A dataset describes the frames as rendered: without overrides of its
-    // own, the export takes those the render of this scene into `dir` used.
+    // A dataset describes the frames as rendered: where this scene was
+    // rendered into `dir`, the render's overrides and format apply, then
+    // the export's own.
     let dataset = args.transforms.is_some() || args.colmap.is_some();
-    if dataset
-        && overrides.is_empty()
-        && let Some(render) = render_manifest(&dir, &scene.file)?
-    {
-        eprintln!(
-            "note: as rendered into {}: {}",
-            dir.display(),
-            render
-                .overrides
-                .iter()
-                .map(|o| format!("--set {o}"))
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-        (scene, path) = load_scene(&args.scene, &render.parsed_overrides()?)?;
+    if dataset && let Some(render) = render_manifest(&dir, &scene.file)? {
+        let mut said: Vec<String> = render.overrides.iter().map(|o| format!("--set {o}")).collect();
+        if render.format != scene.output.format {
+            said.push(format!("--format {}", render.format.extension()));
+        }
+        if !said.is_empty() {
+            eprintln!("note: as rendered into {}: {}", dir.display(), said.join(" "));
+        }
+        let mut all = render.parsed_overrides()?;
+        all.extend(overrides.iter().cloned());
+        (scene, path) = load_scene(&args.scene, &all)?;
+        scene.output.format = render.format;
     }
     let stem = scene
         .file
@@ -135,6 +137,9 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     {
         bail!("--split {k}: hold out every K-th frame with K at least 2, so that some frames are left to train on");
     }
+    if args.split.is_some() && scene.camera.frames < 2 {
+        bail!("--split: the scene has one frame, which leaves none to train on once it is held out");
+    }
     if args.points == Some(0) {
         bail!("--points 0: a COLMAP model needs at least one point");
     }
@@ -155,9 +160,20 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
             files.push((target, bytes));
         }
     }
+    let mut depth_scale = None;
     if let Some(file) = &transforms {
         check_target(file, "--transforms")?;
-        let bytes = transforms_file(&scene, &path, &mesh, &poses, &dir, file, args.split)?;
+        if let Ok(old) = std::fs::read(file) {
+            let ours = serde_json::from_slice::<serde_json::Value>(&old).is_ok_and(|v| v.get("flyby").is_some());
+            if !ours {
+                bail!(
+                    "--transforms {}: a file that flyby did not write is there; not replacing it (remove it, or name another file)",
+                    file.display()
+                );
+            }
+        }
+        let (bytes, scale) = transforms_file(&scene, &path, &mesh, &poses, &dir, file, args.split)?;
+        depth_scale = scale;
         files.push((file.clone(), bytes));
     }
     if let Some(target) = &colmap_dir {
@@ -171,14 +187,21 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     }
     // Every folder first: a target that cannot be made refuses the export
     // before any file is written.
-    for (target, _) in &files {
-        ensure_parent(target, "export folder")?;
-    }
+    super::ensure_parents(
+        &files.iter().map(|(t, _)| t.as_path()).collect::<Vec<_>>(),
+        "export folder",
+    )?;
     for (target, bytes) in files {
         write_named(&target, &bytes)?;
         if target.as_os_str() != "-" {
             eprintln!("wrote {}", target.display());
         }
+    }
+    // Nerfstudio takes the depth scale from its command line, not the file.
+    if let Some(s) = depth_scale.filter(|&s| s != NERFSTUDIO_DEPTH_SCALE) {
+        eprintln!(
+            "note: depth levels are {s} scene units (the scene reaches beyond 65.5 units); pass it to Nerfstudio: nerfstudio-data --depth-unit-scale-factor {s}"
+        );
     }
     if let Some(file) = transforms.filter(|_| !scene.output.dataset_passes) {
         eprintln!(
@@ -189,16 +212,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The manifest of a render of `scene` into `dir` that recorded overrides,
-/// if there is one.
+/// The manifest of a render of `scene` into `dir`, if there is one.
 fn render_manifest(dir: &Path, scene: &Path) -> anyhow::Result<Option<Manifest>> {
     let Ok(found) = Manifest::find(dir) else {
         return Ok(None);
     };
-    let same = |a: &Path, b: &Path| std::fs::canonicalize(a).ok() == std::fs::canonicalize(b).ok();
     for file in found {
         let m = Manifest::read(&file)?;
-        if same(Path::new(&m.scene_file), scene) && !m.overrides.is_empty() {
+        if super::same_file(Path::new(&m.scene_file), scene) {
             return Ok(Some(m));
         }
     }
@@ -222,19 +243,13 @@ fn transforms_file(
     frames_dir: &Path,
     file: &Path,
     split: Option<usize>,
-) -> anyhow::Result<Vec<u8>> {
-    let absolute = |p: &Path| -> anyhow::Result<PathBuf> {
-        Ok(flyby::scene::lexically_clean(&std::path::absolute(p).with_context(
-            || format!("--transforms {}: cannot resolve the path", p.display()),
-        )?))
-    };
-    let base = absolute(file)?.parent().map(Path::to_path_buf).unwrap_or_default();
-    let frames = absolute(frames_dir)?;
-    let relative = |name: &str| -> String {
-        let target = frames.join(name);
-        let rel = pathdiff::diff_paths(&target, &base).unwrap_or(target);
-        rel.to_string_lossy().replace('\\', "/")
-    };
+) -> anyhow::Result<(Vec<u8>, Option<f64>)> {
+    let base = super::absolute_path(file)?
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let frames = super::absolute_path(frames_dir)?;
+    let relative = |name: &str| super::relative_path(&frames.join(name), &base);
     let out = &scene.output;
     let entries: Vec<DatasetFrame> = poses
         .iter()
@@ -259,7 +274,11 @@ fn transforms_file(
                 mask: the mesh's coverage of the pixel, 0 = background",
         }),
     };
-    Ok(to_transforms_json(poses, &scene.intrinsics(), &entries, &options))
+    let scale = options.depth_scale;
+    Ok((
+        to_transforms_json(poses, &scene.intrinsics(), &entries, &options),
+        scale,
+    ))
 }
 
 /// The three files of a COLMAP text model of the frames, in `dir`.
@@ -275,6 +294,27 @@ fn colmap_files(
             "--colmap {}: is a file; name a folder for cameras.txt, images.txt and points3D.txt",
             dir.display()
         );
+    }
+    // COLMAP reads a binary model before a text one; a model of another
+    // tool (a real reconstruction) is not flyby's to replace.
+    if let Some(bin) = ["cameras.bin", "images.bin", "points3D.bin"]
+        .iter()
+        .find(|b| dir.join(b).exists())
+    {
+        bail!(
+            "--colmap {}: holds a binary COLMAP model ({bin}), which COLMAP would read instead of the text one; remove it, or name another folder",
+            dir.display()
+        );
+    }
+    for name in ["cameras.txt", "images.txt", "points3D.txt"] {
+        if let Ok(old) = std::fs::read(dir.join(name))
+            && !colmap::written_by_flyby(&old)
+        {
+            bail!(
+                "--colmap {}: its {name} was not written by flyby; not replacing it (remove it, or name another folder)",
+                dir.display()
+            );
+        }
     }
     let names: Vec<String> = poses.iter().map(|p| scene.output.file_name(p.frame)).collect();
     if let Some(n) = names.iter().find(|n| n.chars().any(char::is_whitespace)) {

@@ -246,7 +246,12 @@ impl Manifest {
         let mut runs = self.runs.clone();
         for m in others {
             frames.extend(m.frames.iter().cloned());
-            runs.extend(m.runs.iter().cloned());
+            // A merged manifest already holds its shards' runs: keep each once.
+            for run in &m.runs {
+                if !runs.contains(run) {
+                    runs.push(run.clone());
+                }
+            }
         }
         frames.sort_by_key(|f| f.pose.frame);
         frames.dedup_by_key(|f| f.pose.frame);
@@ -397,12 +402,20 @@ mod tests {
         let merged = a.merged([&b]);
         let frames: Vec<usize> = merged.frames.iter().map(|f| f.pose.frame).collect();
         assert_eq!(frames, [0, 1, 3, 5]);
+        // Every shard's run once, also when a merged manifest is merged again.
+        assert_eq!(merged.runs, [a.runs[0].clone(), b.runs[0].clone()]);
+        assert_eq!(merged.merged([&a, &b]).runs, merged.runs);
         assert_eq!(
             Manifest {
                 frames: vec![],
+                runs: vec![],
                 ..merged
             },
-            Manifest { frames: vec![], ..a }
+            Manifest {
+                frames: vec![],
+                runs: vec![],
+                ..a
+            }
         );
         assert_eq!(Manifest::file_name(Shard::WHOLE), "manifest.json");
         let shard = Shard { index: 2, count: 4 };

@@ -142,6 +142,27 @@ pub fn dataset_depth_scale(scene: &Scene, path: &CameraPath, mesh: &Mesh) -> f64
     flyby::output::dataset::depth_scale(farthest + reach)
 }
 
+/// Whether two paths name one existing file.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((std::fs::canonicalize(a), std::fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
+}
+
+/// `path` made absolute and lexically clean (no `.` or `..`), so that one
+/// written file can name another relative to itself.
+pub fn absolute_path(path: &Path) -> anyhow::Result<std::path::PathBuf> {
+    let abs = std::path::absolute(path).with_context(|| format!("{}: cannot resolve the path", path.display()))?;
+    Ok(flyby::scene::lexically_clean(&abs))
+}
+
+/// `target` relative to the folder `base` (both from [`absolute_path`]),
+/// with `/` between its parts, as pages and dataset files name files.
+pub fn relative_path(target: &Path, base: &Path) -> String {
+    pathdiff::diff_paths(target, base)
+        .unwrap_or_else(|| target.to_path_buf())
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
 /// Create `dir` if needed and check that files can be created in it.
 pub fn ensure_writable_dir(dir: &Path, what: &str) -> anyhow::Result<()> {
     if dir.exists() && !dir.is_dir() {
@@ -165,6 +186,32 @@ pub fn ensure_parent(target: &Path, what: &str) -> anyhow::Result<()> {
             .with_context(|| format!("{what} {}: cannot create the directory", dir.display())),
         _ => Ok(()),
     }
+}
+
+/// [`ensure_parent`] for several files at once: when a folder cannot be
+/// made, those made so far are removed again, so that a refusal leaves
+/// nothing behind.
+pub fn ensure_parents(targets: &[&Path], what: &str) -> anyhow::Result<()> {
+    let mut made: Vec<std::path::PathBuf> = Vec::new();
+    for target in targets.iter().filter(|t| t.as_os_str() != "-") {
+        let Some(dir) = target.parent().filter(|p| !p.as_os_str().is_empty()) else {
+            continue;
+        };
+        // The folders this one adds, innermost first.
+        let missing: Vec<std::path::PathBuf> = dir
+            .ancestors()
+            .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+            .map(Path::to_path_buf)
+            .collect();
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            for d in missing.iter().chain(made.iter().rev()) {
+                let _ = std::fs::remove_dir(d);
+            }
+            return Err(anyhow::Error::new(e).context(format!("{what} {}: cannot create the directory", dir.display())));
+        }
+        made.extend(missing.into_iter().rev());
+    }
+    Ok(())
 }
 
 /// `--format`: the library's [`ImageFormat`] as the command line names it.

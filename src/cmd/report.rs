@@ -82,8 +82,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
         let rendered_from = PathBuf::from(&first.scene_file);
         let scene_file = match &args.scene {
             Some(s) => {
-                let same = std::fs::canonicalize(s).ok() == std::fs::canonicalize(&rendered_from).ok();
-                if !same {
+                if !super::same_file(s, &rendered_from) {
                     bail!(
                         "--scene {}: {} was rendered from {}, another scene",
                         s.display(),
@@ -113,22 +112,37 @@ pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
     if target.is_dir() {
         bail!("--output {}: is a folder; name the page's file", target.display());
     }
-    // Said before the checks (the images' takes seconds).
-    super::ensure_parent(&target, "report folder")?;
     let (mesh, _) = load_mesh(&scene)?;
     let mut data = scene_data(&scene, &path, &overrides)?;
     data["mesh"] = flyby::report::mesh_data(&mesh);
     data["checks"] = json!({ "poses": check_roll::json_report(&scene.file, &overrides)? });
+    data["frame_files"] = Value::Null;
+    data["render"] = Value::Null;
+    // The page's hints name the commands that act on what it shows.
+    data["texts"] = json!({
+        "no_render": format!("none yet: flyby render {}", scene.file.display()),
+        "not_verified": "frames missing or stale: flyby render --resume renders them, flyby verify lists them",
+    });
+    // Said before the images' check, which takes seconds.
+    super::ensure_parent(&target, "report folder")?;
     if let Some(dir) = &render_dir {
-        let page_dir = absolute_parent(&target)?;
+        let page_dir = super::absolute_path(&target)?
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
         let (files, render) = render_data(&scene, dir, &page_dir, &manifests)?;
         data["frame_files"] = files;
         data["render"] = render;
         let on_disk = data["render"]["verify"]["ok_frames"].as_u64().unwrap_or(0);
+        let complete = data["render"]["verify"]["ok"] == true;
         if args.no_image_check {
             data["checks"]["images_note"] = json!("not run (--no-image-check)");
         } else if on_disk < 2 {
             data["checks"]["images_note"] = json!("needs two frames on disk");
+        } else if !complete {
+            // The check reads the folder's files in order: across a gap it
+            // would measure two frames' turn as one.
+            data["checks"]["images_note"] = json!("not run: some frames are missing or stale");
         } else {
             eprintln!("checking roll on the images of {} …", dir.display());
             match check_roll::json_report(dir, &[]) {
@@ -190,18 +204,12 @@ fn render_data(scene: &Scene, dir: &Path, page_dir: &Path, manifests: &[Manifest
     let mut output = scene.output.clone();
     output.format = format;
     let fingerprints = scene_fingerprints(scene, format)?;
-    let frames_dir = flyby::scene::lexically_clean(&std::path::absolute(dir)?);
+    let frames_dir = super::absolute_path(dir)?;
     let states: Vec<FrameState> = (0..scene.camera.frames)
         .into_par_iter()
         .map(|f| check_frame_files(dir, &output, f, &fingerprints.frame(f)))
         .collect();
-    let relative = |name: &str| {
-        let target = frames_dir.join(name);
-        pathdiff::diff_paths(&target, page_dir)
-            .unwrap_or(target)
-            .to_string_lossy()
-            .replace('\\', "/")
-    };
+    let relative = |name: &str| super::relative_path(&frames_dir.join(name), page_dir);
     let files: Vec<Value> = states
         .iter()
         .enumerate()
@@ -217,10 +225,13 @@ fn render_data(scene: &Scene, dir: &Path, page_dir: &Path, manifests: &[Manifest
     };
     let (missing, stale, corrupt) = (of(FrameState::Missing), of(FrameState::Stale), of(FrameState::Corrupt));
     let merged = manifests[0].merged(&manifests[1..]);
-    let shards = if manifests.len() == 1 {
-        "one run".to_string()
-    } else {
-        format!("{} manifests (shards), merged", manifests.len())
+    let mut shard_names: Vec<&str> = merged.runs.iter().map(|r| r.shard.as_str()).collect();
+    shard_names.sort_unstable();
+    shard_names.dedup();
+    let shards = match shard_names.as_slice() {
+        [] => "not recorded".to_string(),
+        ["all"] => "one run of the whole sequence".to_string(),
+        names => format!("{} runs: shards {}", merged.runs.len(), names.join(", ")),
     };
     let verify = json!({
         "ok": missing.is_empty() && stale.is_empty() && corrupt.is_empty(),
@@ -238,12 +249,4 @@ fn render_data(scene: &Scene, dir: &Path, page_dir: &Path, manifests: &[Manifest
         "verify": verify,
     });
     Ok((Value::Array(files), render))
-}
-
-/// The absolute folder a file will be written in.
-fn absolute_parent(file: &Path) -> anyhow::Result<PathBuf> {
-    let abs = flyby::scene::lexically_clean(
-        &std::path::absolute(file).with_context(|| format!("{}: cannot resolve the path", file.display()))?,
-    );
-    Ok(abs.parent().map(Path::to_path_buf).unwrap_or_default())
 }

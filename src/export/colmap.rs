@@ -61,10 +61,19 @@ impl ColmapPose {
     }
 }
 
+/// The first line of every file of the model: a comment (COLMAP skips
+/// it) by which a later export knows the file as its own to replace.
+pub const HEADER: &str = concat!("# Written by flyby ", env!("CARGO_PKG_VERSION"), "\n");
+
+/// Whether `bytes` are a model file that flyby wrote (any version).
+pub fn written_by_flyby(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"# Written by flyby ")
+}
+
 /// `cameras.txt`: the one pinhole camera, id 1.
 pub fn cameras_txt(i: &Intrinsics) -> String {
     format!(
-        "# Camera list with one line of data per camera:\n\
+        "{HEADER}# Camera list with one line of data per camera:\n\
          #   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n\
          # Number of cameras: 1\n\
          1 PINHOLE {} {} {} {} {} {}\n",
@@ -95,7 +104,7 @@ pub fn images_and_points_txt(poses: &[FramePose], names: &[String], points: &[Tr
     let observations: usize = seen.iter().map(Vec::len).sum();
     let mean = |n: usize, of: usize| if of == 0 { 0.0 } else { n as f64 / of as f64 };
     let mut images = format!(
-        "# Image list with two lines of data per image:\n\
+        "{HEADER}# Image list with two lines of data per image:\n\
          #   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n\
          #   POINTS2D[] as (X, Y, POINT3D_ID)\n\
          # Number of images: {}, mean observations per image: {}\n",
@@ -112,7 +121,7 @@ pub fn images_and_points_txt(poses: &[FramePose], names: &[String], points: &[Tr
         images.push('\n');
     }
     let mut text = format!(
-        "# 3D point list with one line of data per point:\n\
+        "{HEADER}# 3D point list with one line of data per point:\n\
          #   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n\
          # Number of points: {}, mean track length: {}\n",
         points.len(),

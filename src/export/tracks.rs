@@ -128,6 +128,63 @@ mod tests {
         }
     }
 
+    /// A renderer of two unit squares facing +Z, at z = 0 and z = 1, and a
+    /// ground under them when asked.
+    fn two_sheets(ground: bool) -> Renderer {
+        let p = |x: f32, y: f32, z: f32| Vec3A::new(x, y, z);
+        let mesh = Mesh {
+            positions: vec![
+                p(-0.5, -0.5, 0.0),
+                p(0.5, -0.5, 0.0),
+                p(0.5, 0.5, 0.0),
+                p(-0.5, 0.5, 0.0),
+                p(-0.5, -0.5, 1.0),
+                p(0.5, -0.5, 1.0),
+                p(0.5, 0.5, 1.0),
+                p(-0.5, 0.5, 1.0),
+            ],
+            normals: vec![Vec3A::Z; 8],
+            indices: vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]],
+            palette: vec![[0.5; 3]],
+            material: vec![0; 4],
+            file_normals: true,
+            source_triangle: Vec::new(),
+        };
+        let settings = crate::render::RenderSettings {
+            width: 8,
+            height: 8,
+            fov_y: 0.5,
+            samples: 1,
+            seed: 0,
+            sky: [0.3; 3],
+            ambient_occlusion: false,
+            ground,
+            ground_color: [0.8; 3],
+            lights: Vec::new(),
+            estimator: crate::render::Estimator::BruteForce,
+        };
+        Renderer::new(mesh, settings)
+    }
+
+    #[test]
+    fn a_point_is_seen_only_where_nothing_stands_before_it() {
+        let r = two_sheets(false);
+        let back = Vec3A::new(0.1, 0.2, 0.0);
+        let front = Vec3A::new(0.1, 0.2, 1.0);
+        // From +Z the front sheet hides the back one; from −Z it is the other way.
+        assert!(r.sees(Vec3A::new(0.0, 0.0, 5.0), front, 2));
+        assert!(!r.sees(Vec3A::new(0.0, 0.0, 5.0), back, 0));
+        assert!(r.sees(Vec3A::new(0.0, 0.0, -5.0), back, 0));
+        assert!(!r.sees(Vec3A::new(0.0, 0.0, -5.0), front, 2));
+        // From between the sheets, both.
+        let between = Vec3A::new(0.3, -0.1, 0.5);
+        assert!(r.sees(between, back, 0) && r.sees(between, front, 2));
+        // An eye below the ground sees nothing above it.
+        let g = two_sheets(true);
+        assert!(g.sees(Vec3A::new(0.0, 0.0, 5.0), front, 2));
+        assert!(!g.sees(Vec3A::new(0.0, -3.0, 5.0), front, 2));
+    }
+
     #[test]
     fn points_spread_evenly_by_area_and_skip_empty_triangles() {
         let points = surface_points(&square(), 4000);

@@ -40,8 +40,12 @@ pub fn surface_reach(mesh: &Mesh, settings: &RenderSettings) -> f32 {
     if !settings.ground {
         return radius;
     }
-    let y = mesh.bounds().0.y - GROUND_GAP_REL * radius;
-    radius.max(ground_reach(radius).hypot(y))
+    radius.max(ground_reach(radius).hypot(ground_height(mesh, radius)))
+}
+
+/// The ground's height under a mesh of bounding radius `radius`.
+fn ground_height(mesh: &Mesh, radius: f32) -> f32 {
+    mesh.bounds().0.y - GROUND_GAP_REL * radius
 }
 
 /// The radius about the vertical axis beyond which the ground of a mesh of
@@ -89,7 +93,7 @@ impl World {
     /// lights `settings` give.
     pub fn new(mesh: Mesh, accel: Accel, settings: &RenderSettings) -> World {
         let radius = mesh.bounding_radius();
-        let ground_y = settings.ground.then(|| mesh.bounds().0.y - GROUND_GAP_REL * radius);
+        let ground_y = settings.ground.then(|| ground_height(&mesh, radius));
         let light_grids = settings
             .lights
             .iter()

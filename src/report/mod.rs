@@ -22,8 +22,8 @@ const JS: &str = include_str!("page.js");
 const THREE: &str = include_str!("vendor/three.bundle.min.js");
 const THREE_LICENSE: &str = include_str!("vendor/LICENSE-three.txt");
 
-/// The mesh as `flyby export` writes it (placed, its used vertices, normals
-/// and albedo groups), as the page reads it: little-endian f32 positions and
+/// The mesh as the glTF and USD exports hold it ([`crate::export`]: placed,
+/// its used vertices, normals and albedo groups), as the page reads it: little-endian f32 positions and
 /// normals, u32 indices per albedo, in base64.
 pub fn mesh_data(mesh: &Mesh) -> Value {
     let m = CompactMesh::new(mesh);

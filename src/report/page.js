@@ -172,12 +172,17 @@
 
   // ---- Frames on disk ----
   const files = data.frame_files; // null for a scene with no render
+  // A frame's address relative to the page: each part percent-encoded, so
+  // that '#', '?' or '%' in a folder's name stay part of the path.
+  const url = (file) => file.split('/').map(encodeURIComponent).join('/');
+  // Browsers decode PNG, not EXR.
+  const shows = (f) => f.state === 'ok' && !/\.exr$/i.test(f.file);
   const images = [];
   if (!files) {
     $('rendered-view').hidden = true;
   } else if (!silhouette) {
     // Preload after the first paint, so that playback does not wait on the disk.
-    setTimeout(() => files.forEach((f, k) => { if (f.state === 'ok') { images[k] = new Image(); images[k].src = f.file; } }), 0);
+    setTimeout(() => files.forEach((f, k) => { if (shows(f)) { images[k] = new Image(); images[k].src = url(f.file); } }), 0);
   }
 
   // ---- Plots ----
@@ -274,7 +279,7 @@
   const r = data.render;
   if (r) {
     add('frames on disk', `${r.verify.ok_frames} of ${count}` + (r.verify.missing.length ? `; missing ${r.verify.missing_text}` : '') + (r.verify.stale.length ? `; stale ${r.verify.stale_text}` : '') + (r.verify.corrupt.length ? `; corrupt ${r.verify.corrupt_text}` : ''));
-    add('verify', r.verify.ok ? 'every frame is there and carries the scene\'s fingerprint' : 'frames missing or stale: flyby render --resume renders them');
+    add('verify', r.verify.ok ? 'every frame is there and carries the scene\'s fingerprint' : data.texts.not_verified);
     add('resolution', `${r.settings.width}×${r.settings.height}, ${r.settings.samples} samples per pixel, estimator ${r.settings.estimator}`);
     add('format', r.format);
     const runs = r.runs;
@@ -292,7 +297,7 @@
     add('fingerprint', r.fingerprint_frame0 || '—');
     add('shards', r.shards);
   } else {
-    add('render', 'none yet: flyby render ' + data.scene.file);
+    add('render', data.texts.no_render);
   }
   add('camera path', `${fmt(data.path_facts.length, 3)} scene units long, closest approach ${fmt(data.path_facts.closest, 3)}` + (data.path_facts.closed ? ', closed' : ''));
   const table = $('facts');
@@ -340,8 +345,8 @@
       const f = files[frame];
       const img = $('frame-img');
       const gap = $('frame-gap');
-      if (f.state === 'ok') {
-        img.src = f.file;
+      if (shows(f)) {
+        img.src = url(f.file);
         img.alt = `frame ${frame}`;
         img.dataset.frame = frame;
         img.hidden = false;
@@ -351,7 +356,9 @@
         img.removeAttribute('src');
         img.dataset.frame = '';
         gap.hidden = false;
-        gap.textContent = `frame ${frame}: ${f.state} (${f.file})`;
+        gap.textContent = f.state === 'ok'
+          ? `frame ${frame}: ${f.file} is EXR, which a browser does not show; the view beside it plays the move`
+          : `frame ${frame}: ${f.state} (${f.file})`;
       }
     }
     for (const pl of plots) {

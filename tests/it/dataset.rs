@@ -418,7 +418,7 @@ fn export_describes_the_frames_as_rendered_with_the_renders_overrides() {
     let first = &doc["frames"][0];
     assert_eq!(first["file_path"], "images/shot_00.png");
     assert_eq!(first["mask_path"], "images/masks/shot_00.png");
-    // Overrides on the export's own command line win, and say nothing.
+    // The export's own overrides apply after the render's.
     let o = export(
         &scene,
         &[
@@ -427,15 +427,73 @@ fn export_describes_the_frames_as_rendered_with_the_renders_overrides() {
             "--transforms",
             file.to_str().unwrap(),
             "--set",
-            "render.samples=2",
+            "output.pattern=\"take_##\"",
         ],
     );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: Value = serde_json::from_slice(&std::fs::read(&file).unwrap()).unwrap();
+    assert_eq!(doc["frames"][0]["file_path"], "images/take_00.png");
+    assert_eq!(doc["frames"][0]["mask_path"], "images/masks/take_00.png");
+    // The render's format too: EXR frames are named as such.
+    let exr = d.join("exr");
+    let e = exr.to_str().unwrap();
+    let o = flyby(&["render", s, "-q", "-o", e, "--format", "exr"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = export(&scene, &["-o", e, "--transforms"]);
     assert_eq!(
         stderr(&o),
         format!(
-            "wrote {}\nnote: {} names no depth or mask files: set output.dataset_passes = true in the scene, and render, to have them\n",
-            file.display(),
-            file.display()
+            "note: as rendered into {e}: --format exr\nwrote {e}/transforms.json\nnote: {e}/transforms.json names no depth or mask files: set output.dataset_passes = true in the scene, and render, to have them\n"
         )
+    );
+    let doc: Value = serde_json::from_slice(&std::fs::read(exr.join("transforms.json")).unwrap()).unwrap();
+    assert_eq!(doc["frames"][1]["file_path"], "frame_0001.exr");
+}
+
+#[test]
+fn a_far_scene_gets_a_coarser_depth_scale_in_its_pngs_and_its_transforms() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // 80 units away: millimetres would not fit in 16 bits.
+    let text = tiny_scene(
+        &bunny(),
+        2,
+        "ground = false",
+        "directory = \"out\"\ndataset_passes = true",
+    )
+    .replace("[-3.0176, 0.6946, 2.5321]", "[-60.0, 14.0, 50.0]")
+    .replace("[3.0176, 0.6946, 2.5321]", "[60.0, 14.0, 50.0]")
+    .replace("fov_y_deg = 40", "fov_y_deg = 3");
+    let scene = write(d, "far.toml", &text);
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = std::fs::File::open(d.join("out/depth/frame_0000.png")).unwrap();
+    let png = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+    let stated = png
+        .info()
+        .uncompressed_latin1_text
+        .iter()
+        .find(|t| t.keyword == "flyby-depth-scale")
+        .map(|t| t.text.clone());
+    assert_eq!(stated.as_deref(), Some("0.01"));
+    let o = export(&scene, &["--transforms"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(
+            "note: depth levels are 0.01 scene units (the scene reaches beyond 65.5 units); pass it to Nerfstudio: nerfstudio-data --depth-unit-scale-factor 0.01\n"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    let doc: Value = serde_json::from_slice(&std::fs::read(d.join("out/transforms.json")).unwrap()).unwrap();
+    assert_eq!(doc["depth_unit_scale_factor"].as_f64(), Some(0.01));
+    // The object's depth, about 78 units, in centimetres.
+    let (_, depth) = grey16(&d.join("out/depth/frame_0000.png"));
+    let seen: Vec<u16> = depth.into_iter().filter(|&l| l > 0).collect();
+    assert!(!seen.is_empty());
+    assert!(
+        seen.iter().all(|&l| (7500..8200).contains(&l)),
+        "{:?}",
+        &seen[..5.min(seen.len())]
     );
 }

@@ -37,10 +37,7 @@ fn a_render_folder_gets_its_page_and_a_scene_one_without_frames() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), format!("wrote {}\n", d.join("out/report.html").display()));
     let page = std::fs::read_to_string(d.join("out/report.html")).unwrap();
-    assert!(
-        page.contains("\"frame_files\":null") || !page.contains("\"frame_files\""),
-        "no frames yet"
-    );
+    assert!(page.contains("\"frame_files\":null"), "no frames yet");
     render_ok(&scene, &d.join("out"), &[]);
     let o = flyby(&["report", d.join("out").to_str().unwrap(), "--no-image-check"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -121,8 +118,19 @@ fn the_page_in_chromium_plays_the_frames_and_looks_through_the_exact_camera() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    assert!(verdicts[0].starts_with("check-roll on the poses: "), "{verdicts:?}");
-    assert!(verdicts[1].starts_with("check-roll on the images: "), "{verdicts:?}");
+    // The page's verdict on the poses is the command's.
+    let cli = flyby(&["check-roll", scene.to_str().unwrap()]);
+    let want = match cli.status.code() {
+        Some(0) => "PASS",
+        Some(1) => "FAIL",
+        other => panic!("check-roll exit {other:?}"),
+    };
+    assert_eq!(verdicts[0], format!("check-roll on the poses: {want}"));
+    // With a frame missing the images' check would measure across the gap.
+    assert_eq!(
+        verdicts[1],
+        "check-roll on the images: not run: some frames are missing or stale"
+    );
     // The scrub bar (a click three quarters along) and the arrow key move the frame shown.
     assert_eq!(r["before"]["img"], "0");
     assert_eq!(r["after_click"]["label"], "5");

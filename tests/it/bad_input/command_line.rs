@@ -579,4 +579,13 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         code: 2,
         stderr: "error: m.obj: neither a render folder nor a scene file (.toml); give the folder `flyby render` wrote, or the scene\n",
     },
+    Case {
+        name: "export a split of a one-frame scene",
+        files: &[],
+        remove: &[],
+        args: &["export", "s.toml", "--transforms", "t.json", "--split", "2", "--set", "camera.frames=1"],
+        env: &[],
+        code: 2,
+        stderr: "error: --split: the scene has one frame, which leaves none to train on once it is held out\n",
+    },
 ];
