@@ -328,6 +328,25 @@ fn colmap_files(
     let renderer = Renderer::new(mesh, scene.render.clone());
     let tracked = tracks::tracked_points(&renderer, poses, &intrinsics, points);
     let (images, points3d) = colmap::images_and_points_txt(poses, &names, &tracked);
+    let mut blind = vec![true; poses.len()];
+    for p in &tracked {
+        for &(k, _) in &p.track {
+            blind[k] = false;
+        }
+    }
+    let blind: Vec<usize> = poses
+        .iter()
+        .zip(&blind)
+        .filter(|(_, b)| **b)
+        .map(|(p, _)| p.frame)
+        .collect();
+    if !blind.is_empty() {
+        // COLMAP reads an empty observation line; gsplat's reader stops there.
+        eprintln!(
+            "warning: --colmap: frames {} see none of the {points} points; more --points give them some",
+            flyby::warnings::compress_ranges(&blind)
+        );
+    }
     Ok(vec![
         (dir.join("cameras.txt"), colmap::cameras_txt(&intrinsics).into_bytes()),
         (dir.join("images.txt"), images.into_bytes()),

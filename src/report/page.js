@@ -249,6 +249,12 @@
   plot('Horizon tilt', [{ name: 'from the poses', values: perFrame(poseCheck, 'tilt_deg'), color: '#1e8449', signed: true }], poseCheck.thresholds.max_tilt_deg, 'degrees');
   plot('Aim error (view axis to the object)', [{ name: 'from the poses', values: perFrame(poseCheck, 'aim_error_deg'), color: '#8e44ad' }], poseCheck.thresholds.max_aim_deg, 'degrees');
 
+  if (data.render && data.render.runs.length) {
+    const seconds = new Array(count).fill(null);
+    for (const run of data.render.runs) for (const t of run.frames) if (t.frame < count) seconds[t.frame] = t.render_s;
+    plot('Render time per frame', [{ name: 'seconds', values: seconds, color: '#7f8c8d' }], null, 'seconds', 'frames this folder\'s runs rendered');
+  }
+
   // ---- Header, verdicts and facts ----
   function verdict(name, check) {
     const li = el('li', {});

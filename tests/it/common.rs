@@ -100,6 +100,18 @@ pub fn skipped(test: &str, why: &str) {
     let _ = writeln!(std::io::stderr(), "SKIPPED in {test}: {why}");
 }
 
+/// `flyby path SCENE --json FILE`, which must succeed; the document it wrote.
+pub fn poses_json(scene: &Path, file: &Path) -> serde_json::Value {
+    let o = flyby(&["path", scene.to_str().unwrap(), "--json", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&std::fs::read(file).unwrap()).unwrap()
+}
+
+/// A JSON array of numbers.
+pub fn f64s(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
 /// The Python of `env_var` (else `python3`) when it can import every
 /// module of `imports` (comma-separated); else `None`, after saying so as
 /// [`skipped`] does, with `install` as the hint.

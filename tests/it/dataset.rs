@@ -21,13 +21,7 @@ fn rendered_dataset(dir: &Path) -> PathBuf {
     let scene = write(dir, "shot.toml", &text);
     let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = flyby(&[
-        "path",
-        scene.to_str().unwrap(),
-        "--json",
-        dir.join("poses.json").to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    poses_json(&scene, &dir.join("poses.json"));
     scene
 }
 
@@ -35,10 +29,6 @@ fn export(scene: &Path, args: &[&str]) -> std::process::Output {
     let mut all = vec!["export", scene.to_str().unwrap()];
     all.extend_from_slice(args);
     flyby(&all)
-}
-
-fn f64s(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
 
 fn poses(dir: &Path) -> Vec<Value> {

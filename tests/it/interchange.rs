@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{bunny, files, flyby, repo, skipped, stderr, tiny_scene, write};
+use common::{bunny, f64s, files, flyby, poses_json, repo, skipped, stderr, tiny_scene, write};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,14 +23,7 @@ fn scene_and_poses(dir: &Path) -> (PathBuf, Value) {
     );
     let text = text.replace("frames = 12", "frames = 12\nfps = 30");
     let scene = write(dir, "s.toml", &text);
-    let o = flyby(&[
-        "path",
-        scene.to_str().unwrap(),
-        "--json",
-        dir.join("poses.json").to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let poses = serde_json::from_slice(&std::fs::read(dir.join("poses.json")).unwrap()).unwrap();
+    let poses = poses_json(&scene, &dir.join("poses.json"));
     (scene, poses)
 }
 
@@ -38,10 +31,6 @@ fn export(scene: &Path, flag: &str, file: &Path) {
     let o = flyby(&["export", scene.to_str().unwrap(), flag, file.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(stderr(&o), format!("wrote {}\n", file.display()));
-}
-
-fn f64s(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
 
 fn close(a: &[f64], b: &[f64], tolerance: f64) -> bool {
