@@ -274,7 +274,11 @@
   $('summary').dataset.frames = count;
   $('summary').dataset.fps = fps;
   verdict('on the poses', poseCheck);
-  if (imageCheck) verdict('on the images', imageCheck);
+  if (imageCheck) {
+    verdict('on the images', imageCheck);
+    // Said where the verdict is read: a fly-by's parallax turns the picture too.
+    $('verdicts').appendChild(el('li', { class: 'note' }, 'the images\' spin includes the parallax of a moving camera, so it can exceed the poses\''));
+  }
   else if (data.checks.images_note) $('verdicts').appendChild(el('li', {}, `check-roll on the images: ${data.checks.images_note}`));
 
   const facts = [];
