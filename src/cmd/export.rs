@@ -91,7 +91,9 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     // rendered into `dir`, the render's overrides and format apply, then
     // the export's own.
     let dataset = args.transforms.is_some() || args.colmap.is_some();
+    let mut rendered_here = false;
     if dataset && let Some(render) = render_manifest(&dir, &scene.file)? {
+        rendered_here = true;
         let mut said: Vec<String> = render.overrides.iter().map(|o| format!("--set {o}")).collect();
         if render.format != scene.output.format {
             said.push(format!("--format {}", render.format.extension()));
@@ -202,6 +204,21 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         eprintln!(
             "note: depth levels are {s} scene units (the scene reaches beyond 65.5 units); pass it to Nerfstudio: nerfstudio-data --depth-unit-scale-factor {s}"
         );
+    }
+    // After a render, frames it has not made are named all the same.
+    if rendered_here {
+        let absent: Vec<usize> = (0..scene.camera.frames)
+            .filter(|&f| !dir.join(scene.output.file_name(f)).is_file())
+            .collect();
+        if !absent.is_empty() {
+            eprintln!(
+                "warning: {} of the {} frames named are not in {} (frames {}): render them (flyby render --resume), then export again",
+                absent.len(),
+                scene.camera.frames,
+                dir.display(),
+                flyby::warnings::compress_ranges(&absent)
+            );
+        }
     }
     if let Some(file) = transforms.filter(|_| !scene.output.dataset_passes) {
         eprintln!(

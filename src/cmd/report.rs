@@ -41,8 +41,31 @@ pub struct ReportArgs {
     overrides: super::SceneOverrides,
 }
 
-pub fn run(args: ReportArgs) -> anyhow::Result<ExitCode> {
-    let is_scene = args.input.extension().is_some_and(|e| e == "toml") && !args.input.is_dir();
+pub fn run(mut args: ReportArgs) -> anyhow::Result<ExitCode> {
+    if !args.input.exists() {
+        bail!("{}: no such file or folder", args.input.display());
+    }
+    let mut is_scene = args.input.extension().is_some_and(|e| e == "toml") && !args.input.is_dir();
+    // A scene rendered into its own output folder: its page is the render's,
+    // which the scene's page would otherwise replace there.
+    if is_scene && args.output.is_none() && args.overrides.list()?.is_empty() {
+        let (scene, _) = load_scene(&args.input, &[])?;
+        let dir = scene.output.directory.clone();
+        let rendered = Manifest::find(&dir)
+            .unwrap_or_default()
+            .iter()
+            .any(|m| Manifest::read(m).is_ok_and(|m| super::same_file(Path::new(&m.scene_file), &scene.file)));
+        if rendered {
+            eprintln!(
+                "note: {} holds a render of {}: the page shows its frames",
+                dir.display(),
+                args.input.display()
+            );
+            args.scene = Some(args.input.clone());
+            args.input = dir;
+            is_scene = false;
+        }
+    }
     let (scene_file, overrides, render_dir, manifests) = if is_scene {
         if let Some(s) = &args.scene {
             bail!(

@@ -39,6 +39,17 @@ fn a_render_folder_gets_its_page_and_a_scene_one_without_frames() {
     let page = std::fs::read_to_string(d.join("out/report.html")).unwrap();
     assert!(page.contains("\"frame_files\":null"), "no frames yet");
     render_ok(&scene, &d.join("out"), &[]);
+    // The scene's page once it is rendered there is the render's, not a
+    // frameless page over it.
+    let o = flyby(&["report", s, "--no-image-check"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).starts_with(&format!("note: {} holds a render of {s}", d.join("out").display())),
+        "{}",
+        stderr(&o)
+    );
+    let page = std::fs::read_to_string(d.join("out/report.html")).unwrap();
+    assert!(page.contains("\"file\":\"frame_0003.png\""));
     let o = flyby(&["report", d.join("out").to_str().unwrap(), "--no-image-check"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let page = std::fs::read_to_string(d.join("out/report.html")).unwrap();

@@ -588,4 +588,13 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         code: 2,
         stderr: "error: --split: the scene has one frame, which leaves none to train on once it is held out\n",
     },
+    Case {
+        name: "report of a path that does not exist",
+        files: &[],
+        remove: &[],
+        args: &["report", "nosuch"],
+        env: &[],
+        code: 2,
+        stderr: "error: nosuch: no such file or folder\n",
+    },
 ];
