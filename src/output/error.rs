@@ -18,7 +18,7 @@ pub struct WriteError {
 #[derive(Debug, thiserror::Error)]
 pub enum WriteCause {
     /// The path names a folder.
-    #[error("it is a directory")]
+    #[error("it is a folder, not a file")]
     IsDirectory,
     /// The file system refused.
     #[error("{0}")]

@@ -110,9 +110,11 @@ fn set(doc: &mut DocumentMut, o: &Override, marker: &str) -> Result<(), String> 
                 ));
             };
             let Some(t) = array.get_mut(index) else {
-                return Err(format!(
-                    "{name} has {n} tables, numbered 0..{n}; there is no {name}.{index}"
-                ));
+                let numbered = match n {
+                    1 => "1 table, numbered 0".to_string(),
+                    n => format!("{n} tables, numbered 0 to {}", n - 1),
+                };
+                return Err(format!("{name} has {numbered}; there is no {name}.{index}"));
             };
             walked = format!("{name}.{index}");
             table = t;
@@ -246,7 +248,7 @@ mod tests {
         assert_eq!(edit(text, &[o("k.1.x=5")]).unwrap(), "[[k]]\nx = 1\n\n[[k]]\nx = 5\n");
         assert_eq!(
             edit(text, &[o("k.2.x=5")]).unwrap_err(),
-            "--set k.2.x=5: k has 2 tables, numbered 0..2; there is no k.2"
+            "--set k.2.x=5: k has 2 tables, numbered 0 to 1; there is no k.2"
         );
         assert_eq!(
             edit(text, &[o("k.x=5")]).unwrap_err(),

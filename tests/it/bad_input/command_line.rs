@@ -172,7 +172,7 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         args: &["preview", "d", "--gif", "g"],
         env: &[],
         code: 2,
-        stderr: "error: writing g: it is a directory\n",
+        stderr: "error: writing g: it is a folder, not a file\n",
     },
     Case {
         name: "preview of frames of two sizes",
@@ -190,7 +190,7 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         args: &["path", "s.toml", "--csv", "d"],
         env: &[],
         code: 2,
-        stderr: "error: writing d: it is a directory\n",
+        stderr: "error: writing d: it is a folder, not a file\n",
     },
     Case {
         name: "pose CSV without position columns",

@@ -119,7 +119,7 @@ fn bad_overrides_are_refused_like_bad_files_naming_the_flag() {
         ),
         (
             &["--set", "camera.keyframe.5.roll_deg=3"],
-            "--set camera.keyframe.5.roll_deg=3: camera.keyframe has 2 tables, numbered 0..2; there is no camera.keyframe.5",
+            "--set camera.keyframe.5.roll_deg=3: camera.keyframe has 2 tables, numbered 0 to 1; there is no camera.keyframe.5",
         ),
         (
             &["--set", "output.format=tiff"],
