@@ -24,6 +24,10 @@ const DEFAULT_POINTS: usize = 20_000;
 /// parser takes from its own command line.
 const NERFSTUDIO_DEPTH_SCALE: f64 = 1e-3;
 
+/// The point cloud written beside transforms.json with `--colmap`: the
+/// name Nerfstudio's own `ns-process-data` gives it.
+const PLY_NAME: &str = "sparse_pc.ply";
+
 #[derive(clap::Args)]
 pub struct ExportArgs {
     /// The scene file (TOML).
@@ -162,6 +166,32 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
             files.push((target, bytes));
         }
     }
+    // The COLMAP model first: its points also go beside transforms.json.
+    let mut ply = None;
+    let mesh = match &colmap_dir {
+        Some(target) => {
+            let ColmapModel {
+                files: model,
+                points: tracked,
+                mesh,
+            } = colmap_files(&scene, mesh, &poses, target, args.points.unwrap_or(DEFAULT_POINTS))?;
+            files.extend(model);
+            if let Some(file) = &transforms {
+                let target = file.with_file_name(PLY_NAME);
+                if let Ok(old) = std::fs::read(&target)
+                    && !tracks::ply_written_by_flyby(&old)
+                {
+                    bail!(
+                        "--transforms {}: a {PLY_NAME} that flyby did not write is beside it; not replacing it (remove it, or name another file)",
+                        file.display()
+                    );
+                }
+                ply = Some((target, tracks::points_ply(&tracked).into_bytes()));
+            }
+            mesh
+        }
+        None => mesh,
+    };
     let mut depth_scale = None;
     if let Some(file) = &transforms {
         check_target(file, "--transforms")?;
@@ -174,19 +204,18 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
                 );
             }
         }
-        let (bytes, scale) = transforms_file(&scene, &path, &mesh, &poses, &dir, file, args.split)?;
+        let ply_file = ply.as_ref().map(|_| PLY_NAME);
+        let target = TransformsTarget {
+            frames_dir: &dir,
+            file,
+            split: args.split,
+            ply_file,
+        };
+        let (bytes, scale) = transforms_file(&scene, &path, &mesh, &poses, target)?;
         depth_scale = scale;
         files.push((file.clone(), bytes));
     }
-    if let Some(target) = &colmap_dir {
-        files.extend(colmap_files(
-            &scene,
-            mesh,
-            &poses,
-            target,
-            args.points.unwrap_or(DEFAULT_POINTS),
-        )?);
-    }
+    files.extend(ply);
     // Every folder first: a target that cannot be made refuses the export
     // before any file is written.
     super::ensure_parents(
@@ -251,16 +280,33 @@ fn check_target(file: &Path, flag: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `transforms.json` for the frames in `frames_dir`, written as `file`.
+/// Where a `transforms.json` goes and what it names besides the frames.
+struct TransformsTarget<'a> {
+    /// The frames' folder.
+    frames_dir: &'a Path,
+    /// The file to write.
+    file: &'a Path,
+    /// `--split K`.
+    split: Option<usize>,
+    /// The point cloud beside it, by name.
+    ply_file: Option<&'a str>,
+}
+
+/// `transforms.json` for the frames in `frames_dir`, written as `file`,
+/// and its depth scale.
 fn transforms_file(
     scene: &Scene,
     path: &CameraPath,
     mesh: &Mesh,
     poses: &[FramePose],
-    frames_dir: &Path,
-    file: &Path,
-    split: Option<usize>,
+    target: TransformsTarget,
 ) -> anyhow::Result<(Vec<u8>, Option<f64>)> {
+    let TransformsTarget {
+        frames_dir,
+        file,
+        split,
+        ply_file,
+    } = target;
     let base = super::absolute_path(file)?
         .parent()
         .map(Path::to_path_buf)
@@ -282,6 +328,7 @@ fn transforms_file(
             .then(|| super::dataset_depth_scale(scene, path, mesh)),
         reach: f64::from(flyby::render::surface_reach(mesh, &scene.render)),
         radius: f64::from(mesh.bounding_radius()),
+        ply_file: ply_file.map(str::to_owned),
         provenance: serde_json::json!({
             "version": env!("CARGO_PKG_VERSION"),
             "scene": scene.file.display().to_string(),
@@ -298,6 +345,13 @@ fn transforms_file(
     ))
 }
 
+/// A COLMAP text model's files, its points, and the mesh back.
+struct ColmapModel {
+    files: Vec<(PathBuf, Vec<u8>)>,
+    points: Vec<tracks::TrackedPoint>,
+    mesh: Mesh,
+}
+
 /// The three files of a COLMAP text model of the frames, in `dir`.
 fn colmap_files(
     scene: &Scene,
@@ -305,7 +359,7 @@ fn colmap_files(
     poses: &[FramePose],
     dir: &Path,
     points: usize,
-) -> anyhow::Result<Vec<(PathBuf, Vec<u8>)>> {
+) -> anyhow::Result<ColmapModel> {
     if dir.exists() && !dir.is_dir() {
         bail!(
             "--colmap {}: is a file; name a folder for cameras.txt, images.txt and points3D.txt",
@@ -364,9 +418,14 @@ fn colmap_files(
             flyby::warnings::compress_ranges(&blind)
         );
     }
-    Ok(vec![
+    let files = vec![
         (dir.join("cameras.txt"), colmap::cameras_txt(&intrinsics).into_bytes()),
         (dir.join("images.txt"), images.into_bytes()),
         (dir.join("points3D.txt"), points3d.into_bytes()),
-    ])
+    ];
+    Ok(ColmapModel {
+        files,
+        points: tracked,
+        mesh: renderer.into_mesh(),
+    })
 }

@@ -38,6 +38,31 @@ pub struct TrackedPoint {
     pub track: Vec<(usize, [f64; 2])>,
 }
 
+/// The first line after `ply` of [`points_ply`]'s files: how a later
+/// export knows the file as its own to replace.
+pub const PLY_MARK: &str = concat!("comment Written by flyby ", env!("CARGO_PKG_VERSION"));
+
+/// The points as an ASCII PLY point cloud (`x y z` float, `red green blue`
+/// uchar), as Nerfstudio's `ply_file_path` and splatting tools read them.
+pub fn points_ply(points: &[TrackedPoint]) -> String {
+    let mut out = format!(
+        "ply\nformat ascii 1.0\n{PLY_MARK}\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+         property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
+        points.len()
+    );
+    for p in points {
+        let [x, y, z] = p.position;
+        let [r, g, b] = p.color;
+        out.push_str(&format!("{x} {y} {z} {r} {g} {b}\n"));
+    }
+    out
+}
+
+/// Whether `bytes` are a PLY file [`points_ply`] wrote (any version).
+pub fn ply_written_by_flyby(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"ply\nformat ascii 1.0\ncomment Written by flyby ")
+}
+
 /// `n` points spread over `mesh`'s surface by area (see the module
 /// documentation), with their triangles.
 pub fn surface_points(mesh: &Mesh, n: usize) -> Vec<(Vec3A, u32)> {

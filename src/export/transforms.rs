@@ -41,6 +41,9 @@ pub struct TransformsOptions {
     pub reach: f64,
     /// The object's bounding radius.
     pub radius: f64,
+    /// A point cloud on the mesh (PLY, relative to the file), for
+    /// Nerfstudio's splatting to start from (`ply_file_path`).
+    pub ply_file: Option<String>,
     /// Provenance: written under the key `flyby`.
     pub provenance: Value,
 }
@@ -110,6 +113,9 @@ pub fn to_transforms_json(
         doc["depth_unit_scale_factor"] = json!(s);
         doc["integer_depth_scale"] = json!(s);
         doc["enable_depth_loading"] = json!(true);
+    }
+    if let Some(ply) = &options.ply_file {
+        doc["ply_file_path"] = json!(ply);
     }
     doc["frames"] = Value::Array(frame_entries);
     if let Some(k) = options.holdout_every {

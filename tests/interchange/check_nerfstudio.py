@@ -37,7 +37,8 @@ def fail(why):
     sys.exit(1)
 
 
-config = NerfstudioDataParserConfig(data=transforms_file, downscale_factor=1)
+# Splatfacto sets load_3D_points; the points come from the file's ply_file_path.
+config = NerfstudioDataParserConfig(data=transforms_file, downscale_factor=1, load_3D_points="ply_file_path" in meta)
 parser = config.setup()
 seen = []
 for split in ("train", "val"):
@@ -78,6 +79,18 @@ for split in ("train", "val"):
         f"ok {split} passes: mask covers {float(mask.float().mean()):.3f} of {Path(out.mask_filenames[0]).name}, "
         f"depth there {float(inside.min()):.3f}..{float(inside.max()):.3f} scene units"
     )
+    if "ply_file_path" in meta:
+        # The points splatfacto starts from, in the parser's frame: undone, flyby's world.
+        xyz = out.metadata.get("points3D_xyz")
+        if xyz is None:
+            fail(f"{split}: the parser loaded no points from {meta['ply_file_path']}")
+        xyz = xyz.numpy().astype(np.float64) / scale
+        world = (xyz[:, :3] - transform[:, 3]) @ transform[:, :3]
+        lines = (transforms_file.parent / meta["ply_file_path"]).read_text().splitlines()
+        ply = np.loadtxt(lines[lines.index("end_header") + 1 :], ndmin=2)
+        if ply.shape[0] != xyz.shape[0] or np.abs(world - ply[:, :3]).max() > 1e-5:
+            fail(f"{split}: the loaded points differ from the PLY's")
+        print(f"ok {split} points: {xyz.shape[0]} from {meta['ply_file_path']}, at the PLY's positions in flyby's world")
 if sorted(seen) != sorted(poses):
     fail(f"train + val hold {len(seen)} frames, not each of {len(poses)} once")
 print(f"ok splits: {len(seen)} frames, each once")

@@ -217,9 +217,24 @@ fn the_colmap_model_holds_the_poses_and_tracks_that_land_on_the_object() {
             "3000",
             "--transforms",
             transforms.to_str().unwrap(),
+            "--split",
+            "3",
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
+    // The points also beside transforms.json, for Nerfstudio's splatting.
+    let doc: Value = serde_json::from_slice(&std::fs::read(&transforms).unwrap()).unwrap();
+    assert_eq!(doc["ply_file_path"], "sparse_pc.ply");
+    let ply = std::fs::read_to_string(d.join("data/sparse_pc.ply")).unwrap();
+    let vertices: usize = ply
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let body: Vec<&str> = ply.lines().skip_while(|l| *l != "end_header").skip(1).collect();
+    assert_eq!(vertices, body.len());
+    assert_eq!(vertices, data_lines(&sparse.join("points3D.txt")).len());
 
     let camera = numbers(&data_lines(&sparse.join("cameras.txt"))[0].replace("PINHOLE", "0"));
     let f = 45.0 / (20f64).to_radians().tan();
@@ -334,6 +349,27 @@ fn the_colmap_model_holds_the_poses_and_tracks_that_land_on_the_object() {
     ] {
         assert!(out.contains(line), "{out}");
     }
+    // Nerfstudio's parser loads the points for splatfacto, where it is installed.
+    let Some(python) = python_with(
+        "FLYBY_NERFSTUDIO_PYTHON",
+        "nerfstudio",
+        "dataset::the_colmap_model_holds_the_poses_and_tracks_that_land_on_the_object",
+        "the point cloud with Nerfstudio's data parser",
+        "pip install nerfstudio",
+    ) else {
+        return;
+    };
+    let o = Command::new(&python)
+        .arg(repo().join("tests/interchange/check_nerfstudio.py"))
+        .args([&transforms, &d.join("poses.json")])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}{}", stderr(&o));
+    assert!(
+        out.contains(&format!("ok train points: {vertices} from sparse_pc.ply")),
+        "{out}"
+    );
 }
 
 #[test]

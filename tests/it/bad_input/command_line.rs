@@ -597,4 +597,13 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         code: 2,
         stderr: "error: nosuch: no such file or folder\n",
     },
+    Case {
+        name: "export a point cloud over one flyby did not write",
+        files: &[("sparse_pc.ply", b"ply\nformat binary_little_endian 1.0\n")],
+        remove: &[],
+        args: &["export", "s.toml", "--transforms", "t.json", "--colmap", "sparse"],
+        env: &[],
+        code: 2,
+        stderr: "error: --transforms t.json: a sparse_pc.ply that flyby did not write is beside it; not replacing it (remove it, or name another file)\n",
+    },
 ];
