@@ -12,8 +12,9 @@
 //!   that hit the mesh, not the ground), `round(coverage · 65535)`; 0 is
 //!   background, as Nerfstudio reads a mask.
 
-use super::FINGERPRINT_KEY;
+use super::{FINGERPRINT_KEY, WriteError, write_bytes_atomically};
 use crate::render::FrameImage;
+use std::path::Path;
 
 /// The folder of the depth PNGs, beside the colour frames.
 pub const DEPTH_DIR: &str = "depth";
@@ -78,6 +79,24 @@ pub fn mask_png(image: &FrameImage, fingerprint: &str) -> Result<Vec<u8>, png::E
     assert_eq!(image.passes.len(), image.depth.len(), "a mask needs the frame's passes");
     let levels: Vec<u16> = image.passes.iter().map(|p| mask_level(p.object[3])).collect();
     grey16(image, &levels, fingerprint, None)
+}
+
+/// Write `image`'s depth PNG (at `scale`) as `depth` and its mask PNG as
+/// `mask`, each atomically and carrying `fingerprint`.
+pub fn write_passes(
+    image: &FrameImage,
+    scale: f64,
+    fingerprint: &str,
+    [depth, mask]: [&Path; 2],
+) -> Result<(), WriteError> {
+    let encoded = |r: Result<Vec<u8>, png::EncodingError>, path: &Path| {
+        r.map_err(|e| WriteError {
+            path: path.to_path_buf(),
+            cause: e.into(),
+        })
+    };
+    write_bytes_atomically(depth, &encoded(depth_png(image, scale, fingerprint), depth)?)?;
+    write_bytes_atomically(mask, &encoded(mask_png(image, fingerprint), mask)?)
 }
 
 /// A 16-bit grey PNG of `levels` (linear data, so no colour chunks).

@@ -19,8 +19,8 @@ use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
 use flyby::output::exr_frame::{world_to_camera, world_to_ndc};
 use flyby::output::{
-    FrameEncoding, FrameFacts, OutputSettings, PngStyle, WriteError, dataset, stale_temporary_files,
-    write_bytes_atomically, write_frame,
+    FrameEncoding, FrameFacts, OutputSettings, PngStyle, dataset, stale_temporary_files, write_bytes_atomically,
+    write_frame,
 };
 use flyby::path::{CameraPath, CameraPose};
 use flyby::poses::{FramePose, FrameSample, frame_samples_of, spread_poses};
@@ -506,19 +506,9 @@ fn spawn_writer(
             let file = output.directory.join(&name);
             let fingerprint = fingerprints.frame(frame);
             // The passes first: a frame under its name has its passes.
-            if let (Some([depth, mask]), Some(scale)) = (output.pass_names(frame), depth_scale) {
-                let encoded = |r: Result<Vec<u8>, png::EncodingError>, path: &std::path::Path| {
-                    r.map_err(|e| WriteError {
-                        path: path.to_path_buf(),
-                        cause: e.into(),
-                    })
-                };
-                let (depth, mask) = (output.directory.join(depth), output.directory.join(mask));
-                write_bytes_atomically(
-                    &depth,
-                    &encoded(dataset::depth_png(&image, scale, &fingerprint), &depth)?,
-                )?;
-                write_bytes_atomically(&mask, &encoded(dataset::mask_png(&image, &fingerprint), &mask)?)?;
+            if let (Some(names), Some(scale)) = (output.pass_names(frame), depth_scale) {
+                let [depth, mask] = names.map(|n| output.directory.join(n));
+                dataset::write_passes(&image, scale, &fingerprint, [&depth, &mask])?;
             }
             write_frame(&file, &encoding, &image, &facts, &fingerprint)?;
             let entry = JournalEntry {
