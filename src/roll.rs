@@ -49,8 +49,10 @@ pub struct FrameRoll {
     /// estimate (from images).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spin_uncertainty_deg: Option<f64>,
-    /// How an estimated spin was measured ("camera": two-view geometry of
-    /// point tracks; "picture": the whole frames' alignment;
+    /// How an estimated spin was measured ("depth": a rigid camera motion
+    /// aligned through the frames' depth; "camera": the geometry of point
+    /// tracks over two or three frames; "picture": the whole frames'
+    /// alignment, where depth or tracks showed no parallax;
     /// "picture-unchecked": the same where parallax could not be ruled out).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spin_method: Option<&'static str>,
@@ -61,7 +63,8 @@ pub struct FrameRoll {
     /// The analytic `ω₁` where the source has it, radians per unit t.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub omega1: Option<f64>,
-    /// Horizon tilt: image right's angle to the horizontal plane (poses only).
+    /// Horizon tilt: image right's angle to the horizontal plane (poses, and
+    /// frames whose depth shows the ground).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tilt_deg: Option<f64>,
     /// Angle between the view direction and the direction to the object (poses only).

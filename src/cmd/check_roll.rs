@@ -4,7 +4,7 @@
 use super::frame_files;
 use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
-use flyby::image_roll::{GrayFrame, Prepared, SpinMethod, TurnEstimate};
+use flyby::image_roll::{Beside, GrayFrame, Prepared, SpinMethod, TurnEstimate};
 use flyby::path::OrientationMode;
 use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;
@@ -188,6 +188,16 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
         let (fov_y, from) = field_of_view(args, &files[0])?;
         fov = Some((fov_y, from));
         let frames = from_images(&files, fov_y.to_radians())?;
+        // A level check that cannot be made must not read as passed.
+        if let Some(limit) = args.max_tilt_deg
+            && frames.iter().all(|f| f.tilt_deg.is_none())
+        {
+            bail!(
+                "--max-tilt-deg {limit}: no frame in {} shows its horizon; the tilt is read off the ground in the frames' \
+                 depth (EXR frames, or output.dataset_passes = true), with render.ground = true",
+                args.input.display()
+            );
+        }
         ("images", frames, None)
     } else {
         let (source, poses, intended) = match args.input.extension().and_then(|e| e.to_str()) {
@@ -351,7 +361,10 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
         Prepared::new(&frame).with_context(|| f.display().to_string())
     };
     let mut turns: Vec<Option<TurnEstimate>> = vec![None];
-    let mut previous: Option<(usize, Prepared)> = None;
+    let mut tilts: Vec<Option<f64>> = Vec::new();
+    // The last two frames of the previous window: a pair's first frame and
+    // the one before it, which the three-frame measure uses.
+    let mut previous: Vec<(usize, Prepared)> = Vec::new();
     for start in (0..files.len()).step_by(WINDOW) {
         let end = (start + WINDOW).min(files.len());
         // Collected whole, then the first error in file order: the same
@@ -362,7 +375,7 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             .collect::<Vec<_>>()
             .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let (w, h) = previous.as_ref().map_or(window[0].size(), |(_, p)| p.size());
+        let (w, h) = previous.first().map_or(window[0].size(), |(_, p)| p.size());
         if let Some((k, p)) = window.iter().enumerate().find(|(_, p)| p.size() != (w, h)) {
             let (pw, ph) = p.size();
             bail!(
@@ -370,15 +383,28 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
                 files[start + k].display()
             );
         }
-        let pairs: Vec<(usize, &Prepared, &Prepared)> = previous
+        tilts.extend(window.par_iter().map(|p| p.horizon_tilt(fov_y)).collect::<Vec<_>>());
+        let frames: Vec<(usize, &Prepared)> = previous
             .iter()
-            .map(|(i, p)| (*i, p, &window[0]))
-            .chain(window.windows(2).enumerate().map(|(k, w)| (start + k, &w[0], &w[1])))
+            .map(|(i, p)| (*i, p))
+            .chain(window.iter().enumerate().map(|(k, p)| (start + k, p)))
+            .collect();
+        // Each new pair, with the frame before it (or, for the first, after it).
+        let pairs: Vec<(usize, &Prepared, &Prepared, Option<Beside>)> = (0..frames.len().saturating_sub(1))
+            .filter(|&j| frames[j + 1].0 >= start)
+            .map(|j| {
+                let beside = match (j.checked_sub(1), frames.get(j + 2)) {
+                    (Some(b), _) => Some(Beside::Before(frames[b].1)),
+                    (None, Some((_, a))) => Some(Beside::After(a)),
+                    _ => None,
+                };
+                (frames[j].0, frames[j].1, frames[j + 1].1, beside)
+            })
             .collect();
         let measured = pairs
             .par_iter()
-            .map(|(i, a, b)| {
-                a.camera_turn_to(b, fov_y).map(Some).with_context(|| {
+            .map(|(i, a, b, beside)| {
+                a.camera_turn_to(b, *beside, fov_y).map(Some).with_context(|| {
                     format!(
                         "{} → {}: too little detail in common to measure the camera's turn",
                         files[*i].display(),
@@ -390,23 +416,37 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
         turns.extend(measured);
-        previous = window.into_iter().next_back().map(|p| (end - 1, p));
+        let keep = window.len().min(2);
+        let mut kept: Vec<(usize, Prepared)> = window
+            .into_iter()
+            .enumerate()
+            .skip(end - start - keep)
+            .map(|(k, p)| (start + k, p))
+            .collect();
+        if kept.len() < 2 {
+            previous.drain(..previous.len().saturating_sub(2 - kept.len()));
+            previous.append(&mut kept);
+        } else {
+            previous = kept;
+        }
     }
     Ok(turns
         .into_iter()
+        .zip(tilts)
         .enumerate()
-        .map(|(i, t)| FrameRoll {
+        .map(|(i, (t, tilt))| FrameRoll {
             frame: i,
             spin_deg: t.map_or(0.0, |t| t.spin_deg),
             spin_uncertainty_deg: t.map(|t| t.uncertainty_deg),
             spin_method: t.map(|t| match t.method {
+                SpinMethod::Depth => "depth",
                 SpinMethod::Camera => "camera",
                 SpinMethod::Picture => "picture",
                 SpinMethod::PictureUnchecked => "picture-unchecked",
             }),
             spin_may_include_parallax: t.is_some_and(|t| t.method == SpinMethod::PictureUnchecked),
             omega1: None,
-            tilt_deg: None,
+            tilt_deg: tilt.map(f64::to_degrees),
             aim_error_deg: None,
             intended_spin_deg: None,
         })
@@ -422,7 +462,8 @@ fn print_table(r: &Report) {
     if let (Some(fov), Some(from)) = (r.fov_y_deg, &r.fov_source) {
         println!(
             "camera: vertical field of view {fov}° ({from}); spin = the camera's turn about its view axis, \
-             from point tracks (\"camera\") or, where they show no parallax, the whole frames (\"picture\")"
+             from the frames and their depth (\"depth\"), point tracks (\"camera\") or, where they show \
+             no parallax, the whole frames (\"picture\"); tilt from the ground the depth shows"
         );
     }
     println!(
@@ -476,7 +517,14 @@ fn print_table(r: &Report) {
     if unchecked > 0 {
         println!(
             "note: {unchecked} frames are \"picture-unchecked\": too few point tracks to tell the camera's turn from parallax; \
-             their spin is the whole picture's turn and decides no failure (more detail in the frames, larger frames, or closer frames help)"
+             their spin is the whole picture's turn and decides no failure (frames with depth, more detail, larger or closer frames help)"
+        );
+    }
+    let tracked = r.frames.iter().filter(|f| f.spin_method == Some("camera")).count();
+    if tracked > 0 {
+        println!(
+            "note: {tracked} frames are from point tracks, which on a moving camera read to tenths of a degree; \
+             frames with depth (EXR, or output.dataset_passes) read to about 0.01°"
         );
     }
     for i in r.inconclusive_frames {
@@ -487,7 +535,10 @@ fn print_table(r: &Report) {
         {
             ("reaches past", "but may include parallax")
         } else {
-            ("straddles", "render more samples or larger frames to narrow it")
+            (
+                "straddles",
+                "render more samples, larger frames or frames with depth to narrow it",
+            )
         };
         println!(
             "INCONCLUSIVE: frame {} {} {:.4}° ± {:.4}° {verb} {:.4}° ({why})",

@@ -17,10 +17,13 @@
 //! residual `r`, with
 //!
 //! ```text
-//! ∂r/∂θ = ∇J(W)·R′(θ)(x − c),   ∂r/∂t = ∇J(W),   ∂r/∂a = −I(x),   ∂r/∂b = −1,
+//! ∂r/∂θ = g·R′(θ)(x − c),   ∂r/∂t = g,   ∂r/∂a = −I(x),   ∂r/∂b = −1,   g = ½ (∇J(W) + a R(θ) ∇I(x))
 //! ```
 //!
-//! over the pixels whose `W(x)` lies inside `J`. The shift and the
+//! `g` the mean of both frames' gradients (Benhimane & Malis 2004, ESM):
+//! `∇J` alone correlates with `J`'s noise in `r` wherever the noise changes
+//! from place to place, which biases the turn. The sums run over the
+//! pixels whose `W(x)` lies inside `J`. The shift and the
 //! brightness gain and offset are fitted with the turn, so a fly-by's
 //! moving content and changing shading do not pull the turn. It runs coarse
 //! to fine over a pyramid of halved frames, so shifts of many pixels are
@@ -40,7 +43,7 @@ const BLUR_SIGMA: f64 = 1.0;
 /// Pixels this close to a level's border are not used: the blur there
 /// repeats the border instead of seeing the true neighbours, which would
 /// differ between a frame and its turned copy.
-const MARGIN: usize = (3.0 * BLUR_SIGMA) as usize + 1;
+pub(super) const MARGIN: usize = (3.0 * BLUR_SIGMA) as usize + 1;
 /// The pyramid stops before a level's shorter side falls below this.
 const COARSEST_SIDE: usize = 20;
 /// Most Gauss–Newton steps per level.
@@ -82,9 +85,9 @@ pub struct Motion {
 
 /// How many pixels share one pixel's noise after the blur: the area of the
 /// Gaussian, `4πσ²`.
-const BLUR_AREA: f64 = 4.0 * std::f64::consts::PI * BLUR_SIGMA * BLUR_SIGMA;
+pub(super) const BLUR_AREA: f64 = 4.0 * std::f64::consts::PI * BLUR_SIGMA * BLUR_SIGMA;
 
-fn blur(width: usize, height: usize, pixels: &[f32]) -> Vec<f32> {
+pub(super) fn blur(width: usize, height: usize, pixels: &[f32]) -> Vec<f32> {
     let radius = (3.0 * BLUR_SIGMA).ceil() as isize;
     let kernel: Vec<f32> = (-radius..=radius)
         .map(|i| (-(i * i) as f64 / (2.0 * BLUR_SIGMA * BLUR_SIGMA)).exp())
@@ -158,8 +161,19 @@ impl Pyramid {
     /// The finest level's size and blurred grey values (frames larger than
     /// `MAX_SIDE` are reduced by a whole factor first).
     pub fn finest(&self) -> (usize, usize, &[f32]) {
-        let l = &self.levels[0];
+        self.level(0)
+    }
+
+    /// Level `k`'s size and blurred grey values (0 the finest; each halves
+    /// the one before, its pixel `i` covering pixels `2i` and `2i + 1`).
+    pub(super) fn level(&self, k: usize) -> (usize, usize, &[f32]) {
+        let l = &self.levels[k];
         (l.width, l.height, &l.pixels)
+    }
+
+    /// The number of levels.
+    pub(super) fn levels(&self) -> usize {
+        self.levels.len()
     }
 }
 
@@ -181,6 +195,36 @@ pub(super) fn catmull_rom(t: f32) -> ([f32; 4], [f32; 4]) {
             0.5 * (3.0 * t2 - 2.0 * t),
         ],
     )
+}
+
+/// A blurred level's grey and its gradient at `(u, v)` (pixels) by
+/// Catmull–Rom, `None` unless all four taps are inside, clear of its border.
+pub(super) fn sample(pixels: &[f32], width: usize, height: usize, u: f64, v: f64) -> Option<(f64, f64, f64)> {
+    let (lo, hi_u, hi_v) = (
+        (MARGIN + 1) as f64,
+        width.saturating_sub(MARGIN + 2) as f64,
+        height.saturating_sub(MARGIN + 2) as f64,
+    );
+    if !(u >= lo && v >= lo && u < hi_u && v < hi_v) {
+        return None;
+    }
+    let (u0, v0) = (u.floor(), v.floor());
+    let (wx, dwx) = catmull_rom((u - u0) as f32);
+    let (wy, dwy) = catmull_rom((v - v0) as f32);
+    let (u0, v0) = (u0 as usize - 1, v0 as usize - 1);
+    let (mut val, mut gx, mut gy) = (0.0f32, 0.0f32, 0.0f32);
+    for r in 0..4 {
+        let row = &pixels[(v0 + r) * width + u0..][..4];
+        let (mut a, mut b) = (0.0f32, 0.0f32);
+        for k in 0..4 {
+            a += wx[k] * row[k];
+            b += dwx[k] * row[k];
+        }
+        val += wy[r] * a;
+        gx += wy[r] * b;
+        gy += dwy[r] * a;
+    }
+    Some((f64::from(val), f64::from(gx), f64::from(gy)))
 }
 
 /// The normal equations `H Δ = −g` summed over some pixels (upper triangle of H).
@@ -258,34 +302,23 @@ fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal {
                     let dx = x as f64 - cx;
                     let u = cx + c * dx - s * dy + p[1];
                     let v = cy + s * dx + c * dy + p[2];
-                    // All four taps inside J, clear of its border.
-                    let (lo, hi_u, hi_v) = (
-                        (MARGIN + 1) as f64,
-                        j.width.saturating_sub(MARGIN + 2) as f64,
-                        j.height.saturating_sub(MARGIN + 2) as f64,
-                    );
-                    if !(u >= lo && v >= lo && u < hi_u && v < hi_v) {
+                    let Some((val, gx, gy)) = sample(&j.pixels, j.width, j.height, u, v) else {
                         continue;
-                    }
-                    let (u0, v0) = (u.floor(), v.floor());
-                    let (wx, dwx) = catmull_rom((u - u0) as f32);
-                    let (wy, dwy) = catmull_rom((v - v0) as f32);
-                    let (u0, v0) = (u0 as usize - 1, v0 as usize - 1);
-                    let (mut val, mut gx, mut gy) = (0.0f32, 0.0f32, 0.0f32);
-                    for r in 0..4 {
-                        let row = &j.pixels[(v0 + r) * j.width + u0..][..4];
-                        let (mut a, mut b) = (0.0f32, 0.0f32);
-                        for k in 0..4 {
-                            a += wx[k] * row[k];
-                            b += dwx[k] * row[k];
-                        }
-                        val += wy[r] * a;
-                        gx += wy[r] * b;
-                        gy += dwy[r] * a;
-                    }
+                    };
                     let ix = i.pixels[y * w + x] as f64;
-                    let (gx, gy) = (gx as f64, gy as f64);
-                    let r = val as f64 - p[3] * ix - p[4];
+                    // The mean of J's gradient and I's carried over by the
+                    // warp, `J(W(x)) ≈ a·I(x) + b` giving `∇J = a R ∇I`
+                    // (Benhimane & Malis 2004): J's alone correlates with
+                    // J's noise in `r` where the noise changes from place
+                    // to place (a render's object against its clean
+                    // background), which pulls the turn.
+                    let (ix_x, ix_y) = (
+                        0.5 * f64::from(i.pixels[y * w + x + 1] - i.pixels[y * w + x - 1]),
+                        0.5 * f64::from(i.pixels[(y + 1) * w + x] - i.pixels[(y - 1) * w + x]),
+                    );
+                    let gx = 0.5 * (gx + p[3] * (c * ix_x - s * ix_y));
+                    let gy = 0.5 * (gy + p[3] * (s * ix_x + c * ix_y));
+                    let r = val - p[3] * ix - p[4];
                     let jac = [gx * (-s * dx - c * dy) + gy * (c * dx - s * dy), gx, gy, -ix, -1.0];
                     for a in 0..5 {
                         for b in a..5 {
@@ -362,6 +395,7 @@ mod tests {
                 width: w,
                 height: h,
                 pixels: vec![0.5; w * h],
+                depth: None,
             };
             let p = Pyramid::new(&frame);
             assert_eq!(refine(&p, &p, 0.0), None, "{w}×{h}");

@@ -1,5 +1,9 @@
 //! The camera's turn between two frames, from the images alone.
 //!
+//! - [`direct`] aligns two frames that carry depth through a rigid camera
+//!   motion, pixel by pixel: parallax is motion, not turn; and
+//!   [`horizon`] finds the ground in a frame's depth, whose normal gives
+//!   the horizon's tilt.
 //! - [`spectrum`] and [`align`] find the whole picture's turn about the
 //!   image centre (log-polar correlation of magnitude spectra, Reddy &
 //!   Chatterji 1996; then Gauss–Newton over turn, shift, gain and offset,
@@ -9,14 +13,21 @@
 //!   fits a moving camera to them (five-point essential matrix in RANSAC,
 //!   then Gauss–Newton on the Sampson distances), in which parallax is not
 //!   turn.
-//! - [`Prepared::camera_turn_to`] picks by whether the tracks show
-//!   parallax, and gives each turn a 95 % interval from its fit.
+//!   With a third frame beside the pair, [`bundle`] adjusts the three
+//!   cameras at once, where each point's depth is fixed and its whole
+//!   track counts.
+//! - [`Prepared::camera_turn_to`] takes the depth's answer where both
+//!   frames have depth, else picks by whether the tracks show parallax,
+//!   and gives each turn a 95 % interval from its fit.
 //!
 //! The sign follows [`crate::roll`]: positive when the image content turns
 //! clockwise on screen, as it does when the camera rolls right-handed about
 //! its +Z.
 
 pub mod align;
+pub mod bundle;
+pub mod direct;
+pub mod horizon;
 pub mod motion;
 pub mod spectrum;
 pub mod track;
@@ -55,6 +66,9 @@ pub struct GrayFrame {
     pub height: usize,
     /// `width × height` values.
     pub pixels: Vec<f32>,
+    /// The frame's depth, where it carries one (an EXR frame's `depth.Z`,
+    /// or a depth PNG beside it).
+    pub depth: Option<direct::DepthMap>,
 }
 
 impl GrayFrame {
@@ -75,13 +89,31 @@ impl GrayFrame {
                 .pixels()
                 .map(|p| 0.2126 * encode(p[0]) + 0.7152 * encode(p[1]) + 0.0722 * encode(p[2]))
                 .collect(),
+            depth: None,
         }
     }
 
     /// Read a PNG or EXR frame (any format the `image` crate decodes).
+    ///
+    /// A PNG frame's depth is read from the depth PNG that flyby's dataset
+    /// passes write beside it ([`crate::output::dataset`]), where there is
+    /// one of the frame's size.
     pub fn load(file: &Path) -> Result<GrayFrame, ImageRollError> {
         let bytes = std::fs::read(file).map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
-        GrayFrame::decode(&bytes, image::ImageFormat::from_path(file).ok())
+        let mut frame = GrayFrame::decode(&bytes, image::ImageFormat::from_path(file).ok())?;
+        if frame.depth.is_none()
+            && let (Some(dir), Some(name)) = (file.parent(), file.file_name().and_then(|n| n.to_str()))
+        {
+            let beside = dir
+                .join(crate::output::dataset::DEPTH_DIR)
+                .join(crate::output::dataset::pass_file_name(name));
+            frame.depth = std::fs::File::open(beside)
+                .ok()
+                .and_then(|f| crate::output::dataset::read_depth_png(std::io::BufReader::new(f)))
+                .filter(|(w, h, _)| (*w, *h) == (frame.width, frame.height))
+                .map(|(width, height, depth)| direct::DepthMap { width, height, depth });
+        }
+        Ok(frame)
     }
 
     /// Decode a frame's bytes, in `format` (else the one its first bytes
@@ -102,19 +134,56 @@ impl GrayFrame {
             crate::output::exr_frame::check_header(std::io::Cursor::new(bytes))
                 .map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
         }
+        let exr = reader.format() == Some(image::ImageFormat::OpenExr);
         let img = reader.decode().map_err(|e| ImageRollError::Unreadable(e.to_string()))?;
-        Ok(GrayFrame::from_image(&img))
+        let mut frame = GrayFrame::from_image(&img);
+        if exr {
+            frame.depth = exr_depth(bytes).filter(|d| (d.width, d.height) == (frame.width, frame.height));
+        }
+        Ok(frame)
     }
 }
 
+/// The name of the depth channel of flyby's EXR frames.
+const EXR_DEPTH_CHANNEL: &str = "depth.Z";
+
+/// An EXR frame's depth channel, `None` where it has none. Read after the
+/// `image` crate decoded the file, so its blocks are known to be sound.
+fn exr_depth(bytes: &[u8]) -> Option<direct::DepthMap> {
+    use exr::prelude::*;
+    // That one channel only: a frame's 19 would take 76 bytes a pixel.
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .specific_channels()
+        .required(EXR_DEPTH_CHANNEL)
+        .collect_pixels(
+            |size: Vec2<usize>, _| (size.x(), vec![f32::INFINITY; size.area()]),
+            |(width, depth): &mut (usize, Vec<f32>), at: Vec2<usize>, (z,): (f32,)| depth[at.y() * *width + at.x()] = z,
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .ok()?;
+    let size = image.layer_data.size;
+    Some(direct::DepthMap {
+        width: size.x(),
+        height: size.y(),
+        depth: image.layer_data.channel_data.pixels.1,
+    })
+}
+
 /// A frame made ready for comparison: its spectrum signature, its
-/// alignment pyramid and its tracker image.
+/// alignment pyramid, its tracker image and its depth where it has one.
 pub struct Prepared {
     /// The frame's own size (the alignment may work on a reduced copy).
     size: (usize, usize),
     coarse: spectrum::Signature,
     fine: align::Pyramid,
     tracker: track::TrackImage,
+    /// The frame's depth, where it carries one.
+    depth: Option<direct::FrameDepth>,
 }
 
 /// The camera's turn between two frames as the images tell it.
@@ -129,7 +198,8 @@ pub struct TurnEstimate {
     pub rotation: glam::DQuat,
     /// How it was measured.
     pub method: SpinMethod,
-    /// The point tracks followed (for [`SpinMethod::Camera`], those the fit kept).
+    /// The point tracks followed (for [`SpinMethod::Camera`], those the fit
+    /// kept; with depth, the pixels that took part).
     pub points: usize,
 }
 
@@ -137,6 +207,9 @@ pub struct TurnEstimate {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SpinMethod {
+    /// From the frames and their depth by direct alignment of a rigid
+    /// camera motion ([`direct`]): every pixel counts, parallax is not turn.
+    Depth,
     /// From point tracks by the two-view geometry of a moving camera
     /// ([`motion`]): parallax is not counted as turn.
     Camera,
@@ -158,6 +231,41 @@ const PARALLAX_TOL_PX: f64 = 0.1;
 /// Without parallax the two fits differ by the noise's share along the
 /// epipolar lines: a median distance in 2D is about 1.8 times one in 1D.
 const PARALLAX_RATIO: f64 = 3.0;
+
+/// A third frame beside a pair of frames, with which the camera's turn
+/// between them is measured over three frames ([`bundle`]).
+#[derive(Clone, Copy)]
+pub enum Beside<'a> {
+    /// The frame before the pair's first.
+    Before(&'a Prepared),
+    /// The frame after the pair's second.
+    After(&'a Prepared),
+}
+
+/// A point takes part in the three frames' adjustment where tracking it
+/// back lands within this of its start (pixels): tighter than the pairs'
+/// test, since the adjustment weighs every track's whole error.
+const BUNDLE_ROUND_TRIP_PX: f64 = 0.1;
+
+/// Corners for the three frames' adjustment must have at least this share
+/// of the strongest corner's response: weak corners on a render's noisy
+/// shading track to a few tenths of a pixel, which the adjustment would
+/// have to weigh against the strong ones.
+const BUNDLE_CORNER_QUALITY: f32 = 0.005;
+
+/// The 95 % interval's half-width in standard deviations of the fit, for
+/// spins from frames with depth: the normal quantile 1.96 times a factor
+/// for what the fit's noise estimate misses. Calibrated on fly-bys of the
+/// bundled scenes and of a mesh of the tests' own, as EXR at 640×360
+/// against their poses (`cargo test --release
+/// image_spins_against_poses -- --ignored`): 95 % of 342 frames' errors
+/// are within it.
+pub const DEPTH_INTERVAL_SIGMAS: f64 = 1.96 * 2.0;
+
+/// The 95 % interval's half-width in standard deviations of the fit, for
+/// spins from point tracks over three frames: calibrated on the same
+/// fly-bys as PNG (154 frames from tracks).
+pub const BUNDLE_INTERVAL_SIGMAS: f64 = 1.96 * 5.1;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
 /// spins from point tracks: the normal quantile 1.96 times a factor for
@@ -191,17 +299,28 @@ impl Prepared {
             width: frame.width as u32,
             height: frame.height as u32,
         })?;
+        let depth = frame.depth.clone().and_then(|d| direct::FrameDepth::new(&fine, d));
         Ok(Prepared {
             size: (frame.width, frame.height),
             coarse: spectrum::Signature::new(frame),
             fine,
             tracker,
+            depth,
         })
     }
 
     /// The frame's size in pixels.
     pub fn size(&self) -> (usize, usize) {
         self.size
+    }
+
+    /// The horizon's tilt (radians, as [`crate::roll::tilt`]) of a frame
+    /// with depth from the ground plane it shows ([`horizon`]), for a camera
+    /// of vertical field of view `fov_y` (radians); `None` without depth or
+    /// without a ground.
+    pub fn horizon_tilt(&self, fov_y: f64) -> Option<f64> {
+        let d = &self.depth.as_ref()?.map;
+        horizon::ground_up(d, &motion::Pinhole::from_fov_y(fov_y, d.width, d.height)).and_then(horizon::tilt)
     }
 
     /// The turn of the picture from this frame to `next` about the image
@@ -226,15 +345,66 @@ impl Prepared {
     /// field of view `fov_y` (radians) with its principal point at the
     /// frame's centre. Both frames must have the same size.
     ///
-    /// Point tracks decide how: when they move as a turning camera's do
+    /// Where both frames carry depth, the rigid motion aligned through it
+    /// ([`SpinMethod::Depth`]), or the whole-frame alignment's turn where
+    /// that motion shows no parallax. Otherwise point tracks decide how:
+    /// when they move as a turning camera's do
     /// (no parallax), the whole-frame alignment's turn is the camera's
     /// ([`SpinMethod::Picture`]: every pixel counts, so it is the more
     /// precise); with parallax the tracks' two-view geometry gives it
     /// ([`SpinMethod::Camera`]); too few to tell, the picture's turn is
     /// reported as [`SpinMethod::PictureUnchecked`].
-    pub fn camera_turn_to(&self, next: &Prepared, fov_y: f64) -> Result<TurnEstimate, motion::MotionError> {
+    ///
+    /// With a frame `beside` the pair, a moving camera's turn is measured
+    /// over the three frames ([`bundle`]), which is the more precise.
+    pub fn camera_turn_to(
+        &self,
+        next: &Prepared,
+        beside: Option<Beside>,
+        fov_y: f64,
+    ) -> Result<TurnEstimate, motion::MotionError> {
         let start = self.picture_start(next);
         let picture = align::refine(&self.fine, &next.fine, start);
+        let (w, h, _) = self.fine.finest();
+        // A frame the alignment reduced keeps its own field of view.
+        let camera = motion::Pinhole::from_fov_y(fov_y, w, h);
+        // The picture's turn as the answer, measured as `method` says.
+        let from_picture = |method, points| {
+            picture.filter(|m| m.turn_sigma.is_finite()).map(|m| TurnEstimate {
+                spin_deg: m.turn.to_degrees(),
+                uncertainty_deg: (PICTURE_INTERVAL_SIGMAS * m.turn_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+                rotation: glam::DQuat::from_rotation_z(m.turn),
+                method,
+                points,
+            })
+        };
+        if let (Some(da), Some(db), Some(m)) = (&self.depth, &next.depth, picture) {
+            // The picture's turn and shift as a turn of the camera: a point
+            // on the view axis moves by (f ω_y, −f ω_x), one beside it turns by ω_z.
+            let f = camera.focal_px;
+            let w = glam::DVec3::new(-m.shift[1] / f, m.shift[0] / f, m.turn);
+            let start = motion::RigidMotion {
+                r: glam::DMat3::from_axis_angle(w.normalize_or(glam::DVec3::Z), w.length()),
+                t: glam::DVec3::ZERO,
+            };
+            if let Some(fit) = direct::align((&self.fine, da), (&next.fine, db), &camera, start) {
+                // Without parallax the picture's turn is the camera's, and it
+                // counts the outline's pixels, which the depth's edges leave out.
+                if !fit.parallax
+                    && let Some(e) = from_picture(SpinMethod::Picture, fit.pixels)
+                {
+                    return Ok(e);
+                }
+                let (spin, sigma) = spin_with_sigma(&fit.motion, &fit.rotation_cov, true);
+                return Ok(TurnEstimate {
+                    spin_deg: spin.to_degrees(),
+                    uncertainty_deg: (DEPTH_INTERVAL_SIGMAS * sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+                    rotation: fit.motion.orientation(),
+                    method: SpinMethod::Depth,
+                    points: fit.pixels,
+                });
+            }
+        }
         // The whole picture's turn and shift put each track's start near its end.
         let guess = picture.unwrap_or(align::Motion {
             turn: start,
@@ -243,10 +413,7 @@ impl Prepared {
             offset: 0.0,
             turn_sigma: f64::INFINITY,
         });
-        let (w, h, _) = self.fine.finest();
         let pairs = track::track(&self.tracker, &next.tracker, &guess);
-        // A frame the alignment reduced keeps its own field of view.
-        let camera = motion::Pinhole::from_fov_y(fov_y, w, h);
         let moving = motion::camera_turn(&pairs, &camera, motion::MIN_POINTS_FOR_PARALLAX);
         // Parallax shows as tracks that a pure turn of the camera cannot
         // explain but a moving camera can (a model choice in the manner of
@@ -256,36 +423,31 @@ impl Prepared {
                 .map(|turning| turning > PARALLAX_TOL_PX && turning > PARALLAX_RATIO * t.median_residual_px),
             Err(_) => None,
         };
-        // The picture's turn as the answer, measured as `method` says.
-        let from_picture = |method| {
-            picture.filter(|m| m.turn_sigma.is_finite()).map(|m| TurnEstimate {
-                spin_deg: m.turn.to_degrees(),
-                uncertainty_deg: (PICTURE_INTERVAL_SIGMAS * m.turn_sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
-                rotation: glam::DQuat::from_rotation_z(m.turn),
-                method,
-                points: pairs.len(),
-            })
-        };
         let method = if parallax.is_some() {
             SpinMethod::Picture
         } else {
             SpinMethod::PictureUnchecked
         };
         if parallax != Some(true)
-            && let Some(e) = from_picture(method)
+            && let Some(e) = from_picture(method, pairs.len())
         {
             return Ok(e);
         }
         let turn = moving?;
         if turn.inliers < motion::MIN_POINTS {
             // Parallax shown, but too few tracks to measure the turn apart from it.
-            if let Some(e) = from_picture(SpinMethod::PictureUnchecked) {
+            if let Some(e) = from_picture(SpinMethod::PictureUnchecked, pairs.len()) {
                 return Ok(e);
             }
             return Err(motion::MotionError::TooFewPoints {
                 found: turn.inliers,
                 needed: motion::MIN_POINTS,
             });
+        }
+        if let Some(b) = beside
+            && let Some(e) = self.three_frame_turn(next, b, &camera)
+        {
+            return Ok(e);
         }
         Ok(TurnEstimate {
             spin_deg: turn.spin.to_degrees(),
@@ -295,4 +457,94 @@ impl Prepared {
             points: turn.inliers,
         })
     }
+
+    /// The whole picture's motion from this frame to `other`, as a start
+    /// for the tracker.
+    fn tracking_guess(&self, other: &Prepared) -> align::Motion {
+        let start = self.picture_start(other);
+        align::refine(&self.fine, &other.fine, start).unwrap_or(align::Motion {
+            turn: start,
+            shift: [0.0, 0.0],
+            gain: 1.0,
+            offset: 0.0,
+            turn_sigma: f64::INFINITY,
+        })
+    }
+
+    /// The camera's turn from this frame to `next` by adjusting three
+    /// frames: the middle one's corners followed into the other two.
+    /// `None` where too few points are followed or the fit fails.
+    fn three_frame_turn(&self, next: &Prepared, beside: Beside, camera: &motion::Pinhole) -> Option<TurnEstimate> {
+        // The middle frame is the reference; the other two in time order.
+        let (middle, views) = match beside {
+            Beside::Before(p) => (self, [p, next]),
+            Beside::After(q) => (next, [self, q]),
+        };
+        let corners = middle.tracker.corners_above(BUNDLE_CORNER_QUALITY);
+        let mut starts = Vec::new();
+        let mut obs = Vec::new();
+        for v in views {
+            let ends = track::follow(&middle.tracker, &corners, &v.tracker, &middle.tracking_guess(v));
+            let pairs: Vec<([f64; 2], [f64; 2])> = ends
+                .iter()
+                .zip(&corners)
+                .filter_map(|(e, a)| {
+                    e.filter(|(_, rt)| *rt < track::ROUND_TRIP_TOL_PX)
+                        .map(|(b, _)| ([f64::from(a[0]), f64::from(a[1])], b))
+                })
+                .collect();
+            starts.push(motion::camera_turn(&pairs, camera, motion::MIN_POINTS).ok()?.motion);
+            obs.push(
+                ends.iter()
+                    .map(|e| e.filter(|(_, rt)| *rt < BUNDLE_ROUND_TRIP_PX).map(|(b, _)| b))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        let rays: Vec<[f64; 2]> = corners.iter().map(|a| [f64::from(a[0]), f64::from(a[1])]).collect();
+        let fit = bundle::adjust(&rays, &obs, &starts, camera, motion::MIN_POINTS).ok()?;
+        // The pair's orientations in the middle frame's axes; one of them
+        // is the middle frame's own.
+        let (moving, later) = match beside {
+            Beside::Before(_) => (1, true),
+            Beside::After(_) => (0, false),
+        };
+        let view = fit.views[moving];
+        let cov = glam::DMat3::from_cols_array(&std::array::from_fn(|k| {
+            fit.rotation_cov[(3 * moving + k % 3, 3 * moving + k / 3)]
+        }));
+        let (spin, sigma) = spin_with_sigma(&view, &cov, later);
+        let o = view.orientation();
+        Some(TurnEstimate {
+            spin_deg: spin.to_degrees(),
+            uncertainty_deg: (BUNDLE_INTERVAL_SIGMAS * sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+            rotation: if later { o } else { o.inverse() },
+            method: SpinMethod::Camera,
+            points: fit.inliers,
+        })
+    }
+}
+
+/// Finite-difference step of the spin's gradient, radians.
+const JACOBIAN_STEP: f64 = 1e-6;
+
+/// The spin about the view axis between a frame and the one `m` moves to
+/// (`later`: `m` takes the first frame to the second; else the second to
+/// the first), radians, and its standard deviation given the covariance
+/// `cov` of `m`'s rotation update `R ← exp([δω]ₓ) R`.
+fn spin_with_sigma(m: &motion::RigidMotion, cov: &glam::DMat3, later: bool) -> (f64, f64) {
+    let spin_of = |r: glam::DMat3| {
+        let o = motion::RigidMotion { r, t: m.t }.orientation();
+        if later {
+            crate::roll::twist(glam::DQuat::IDENTITY, o)
+        } else {
+            crate::roll::twist(o, glam::DQuat::IDENTITY)
+        }
+    };
+    let grad = glam::DVec3::from_array(std::array::from_fn(|i| {
+        let mut w = glam::DVec3::ZERO;
+        w[i] = JACOBIAN_STEP;
+        let turned = |w: glam::DVec3| glam::DMat3::from_axis_angle(w.normalize(), w.length()) * m.r;
+        (spin_of(turned(w)) - spin_of(turned(-w))) / (2.0 * JACOBIAN_STEP)
+    }));
+    (spin_of(m.r), grad.dot(*cov * grad).max(0.0).sqrt())
 }

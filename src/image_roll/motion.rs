@@ -57,14 +57,35 @@ impl Pinhole {
         }
     }
 
-    fn normalized(&self, p: [f64; 2]) -> DVec3 {
+    pub(super) fn normalized(&self, p: [f64; 2]) -> DVec3 {
         DVec3::new((p[0] - self.cx) / self.focal_px, (p[1] - self.cy) / self.focal_px, 1.0)
+    }
+}
+
+/// A rigid motion of the camera, `X₂ = R X₁ + t` from the first camera's
+/// axes to the second's (OpenCV axes: x right, y down, z forward).
+#[derive(Clone, Copy, Debug)]
+pub struct RigidMotion {
+    /// Its rotation.
+    pub r: DMat3,
+    /// Its translation (of any length where the scale is unknown).
+    pub t: DVec3,
+}
+
+impl RigidMotion {
+    /// The second camera's orientation in the first camera's axes, in
+    /// flyby's camera axes: `X₁ = Rᵀ X₂ − Rᵀt`, so `Rᵀ`, conjugated by the
+    /// axis change.
+    pub fn orientation(&self) -> DQuat {
+        DQuat::from_mat3(&(CV_TO_GL * self.r.transpose() * CV_TO_GL)).normalize()
     }
 }
 
 /// The camera motion between two frames.
 #[derive(Clone, Copy, Debug)]
 pub struct CameraTurn {
+    /// The motion, its translation of unit length.
+    pub motion: RigidMotion,
     /// The second camera's orientation in the first camera's axes, flyby's
     /// camera axes (+X right, +Y up, looking along −Z).
     pub rotation: DQuat,
@@ -225,6 +246,7 @@ pub fn camera_turn(
     let var = (grad.transpose() * cov * grad)[(0, 0)];
     let median_residual_px = median(points.iter().map(|p| model.sampson(p, camera.focal_px).abs()).collect());
     Ok(CameraTurn {
+        motion: RigidMotion { r: model.r, t: model.t },
         rotation: model.orientation(),
         spin: model.spin(),
         spin_sigma: var.max(0.0).sqrt(),
@@ -321,11 +343,8 @@ impl Model {
         if den > 0.0 { focal * b.dot(ea) / den } else { 0.0 }
     }
 
-    /// The second camera's orientation in the first camera's axes, in
-    /// flyby's camera axes: `X₁ = Rᵀ X₂ − Rᵀt`, so `Rᵀ`, conjugated by the
-    /// axis change.
     fn orientation(&self) -> DQuat {
-        DQuat::from_mat3(&(CV_TO_GL * self.r.transpose() * CV_TO_GL)).normalize()
+        RigidMotion { r: self.r, t: self.t }.orientation()
     }
 
     fn spin(&self) -> f64 {
@@ -364,6 +383,10 @@ fn normal_equations(model: &Model, points: &[(DVec3, DVec3)], focal: f64) -> (Ma
 
 /// `H⁺`, leaving out the directions the data leave flat.
 fn pseudo_inverse(h: &Mat5) -> Mat5 {
+    // The eigensolver has no iteration cap: a NaN would keep it turning.
+    if !h.iter().all(|v| v.is_finite()) {
+        return Mat5::zeros();
+    }
     let eig = SymmetricEigen::new(*h);
     let top = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
     let mut inv = Mat5::zeros();

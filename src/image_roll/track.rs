@@ -31,7 +31,7 @@ const BORDER: usize = 12;
 /// Pyramid levels above the frame's own for the tracker (each halves it).
 const LEVELS: usize = 3;
 /// A track is kept when following it back lands this close to its start, pixels.
-const ROUND_TRIP_TOL_PX: f64 = 0.5;
+pub const ROUND_TRIP_TOL_PX: f64 = 0.5;
 
 /// Half the tracker's window (21 px), pixels.
 const HALF_WINDOW: usize = 10;
@@ -102,6 +102,11 @@ impl TrackImage {
     /// The frame's corners, strongest per cell, in pixel coordinates
     /// (`x` right, `y` down, the first pixel's centre at (0, 0)).
     pub fn corners(&self) -> Vec<[f32; 2]> {
+        self.corners_above(QUALITY)
+    }
+
+    /// The corners whose response is at least `quality` times the strongest's.
+    pub fn corners_above(&self, quality: f32) -> Vec<[f32; 2]> {
         let (w, h) = (self.width(), self.height());
         let Ok(mut response) = Image::from_size_val(self.image.size(), 0.0f32) else {
             return Vec::new();
@@ -114,7 +119,7 @@ impl TrackImage {
         if strongest <= 0.0 || w <= 2 * BORDER || h <= 2 * BORDER {
             return Vec::new();
         }
-        let floor = QUALITY * strongest;
+        let floor = quality * strongest;
         let mut corners = Vec::new();
         for cy in (BORDER..h - BORDER).step_by(CELL) {
             for cx in (BORDER..w - BORDER).step_by(CELL) {
@@ -188,11 +193,32 @@ fn unwarped(second: &TrackImage, m: &Motion) -> Option<Image<f32, 1>> {
 /// and back, starting from the whole picture's motion `guess`.
 pub fn track(first: &TrackImage, second: &TrackImage, guess: &Motion) -> Vec<([f64; 2], [f64; 2])> {
     let starts = first.corners();
+    follow(first, &starts, second, guess)
+        .into_iter()
+        .zip(&starts)
+        .filter_map(|(end, a)| {
+            end.filter(|(_, round_trip)| *round_trip < ROUND_TRIP_TOL_PX)
+                .map(|(b, _)| ([f64::from(a[0]), f64::from(a[1])], b))
+        })
+        .collect()
+}
+
+/// Where each of `starts` (pixels of the first frame) went in the second,
+/// and how far from its start tracking it back lands (pixels); `None` where
+/// the tracker lost it or it left the frame. The second frame is first
+/// brought back onto the first by the whole picture's motion `guess`.
+pub fn follow(
+    first: &TrackImage,
+    starts: &[[f32; 2]],
+    second: &TrackImage,
+    guess: &Motion,
+) -> Vec<Option<([f64; 2], f64)>> {
+    let lost = vec![None; starts.len()];
     if starts.is_empty() || first.image.size() != second.image.size() {
-        return Vec::new();
+        return lost;
     }
     let Some(second_image) = unwarped(second, guess) else {
-        return Vec::new();
+        return lost;
     };
     let params = PyrLKParams {
         max_level: LEVELS,
@@ -207,13 +233,13 @@ pub fn track(first: &TrackImage, second: &TrackImage, guess: &Motion) -> Vec<([f
         build_lk_precomputed(&first.image, &second_image, LEVELS),
         build_lk_precomputed(&second_image, &first.image, LEVELS),
     ) else {
-        return Vec::new();
+        return lost;
     };
-    let Ok(there) = calc_optical_flow_pyr_lk_with_precomputed(&forward, &starts, None, &params) else {
-        return Vec::new();
+    let Ok(there) = calc_optical_flow_pyr_lk_with_precomputed(&forward, starts, None, &params) else {
+        return lost;
     };
     let Ok(back) = calc_optical_flow_pyr_lk_with_precomputed(&backward, &there.next_pts, None, &params) else {
-        return Vec::new();
+        return lost;
     };
     let (w, h) = (first.width(), first.height());
     let centre = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
@@ -225,7 +251,7 @@ pub fn track(first: &TrackImage, second: &TrackImage, guess: &Motion) -> Vec<([f
         .zip(&there.next_pts)
         .zip(&back.next_pts)
         .enumerate()
-        .filter_map(|(k, ((a, b), r))| {
+        .map(|(k, ((a, b), r))| {
             let a = [f64::from(a[0]), f64::from(a[1])];
             let b = [f64::from(b[0]), f64::from(b[1])];
             // Where the point is in the second frame itself.
@@ -236,8 +262,8 @@ pub fn track(first: &TrackImage, second: &TrackImage, guess: &Motion) -> Vec<([f
                 && inside(b)
                 && inside(end)
                 && end.iter().all(|v| v.is_finite())
-                && round_trip < ROUND_TRIP_TOL_PX)
-                .then_some((a, end))
+                && round_trip.is_finite())
+            .then_some((end, round_trip))
         })
         .collect()
 }

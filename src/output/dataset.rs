@@ -29,6 +29,10 @@ pub const DEPTH_SCALE_KEY: &str = "flyby-depth-scale";
 /// its loader needs no flag for ordinary scenes.
 const FINEST_DEPTH_SCALE: f64 = 1e-3;
 
+/// A depth PNG larger than this when decoded is not read: the `image`
+/// crate's default memory limit, which the colour frames are read within.
+const MAX_DEPTH_BYTES: usize = 512 << 20;
+
 /// The largest depth level; 0 means "no depth".
 const MAX_LEVEL: f64 = 65535.0;
 
@@ -119,6 +123,40 @@ fn grey16(
     writer.write_image_data(&bytes)?;
     writer.finish()?;
     Ok(out)
+}
+
+/// A depth PNG's depths (scene units, row-major; infinite where it has
+/// none) and its size, at the scale its [`DEPTH_SCALE_KEY`] chunk states.
+/// `None` where it is not a 16-bit grey PNG with that chunk.
+pub fn read_depth_png(input: impl std::io::BufRead + std::io::Seek) -> Option<(usize, usize, Vec<f32>)> {
+    let mut reader = png::Decoder::new(input).read_info().ok()?;
+    let (w, h) = (reader.info().width as usize, reader.info().height as usize);
+    if reader.info().color_type != png::ColorType::Grayscale
+        || reader.info().bit_depth != png::BitDepth::Sixteen
+        || w.checked_mul(h)?.checked_mul(2)? > MAX_DEPTH_BYTES
+    {
+        return None;
+    }
+    let mut bytes = vec![0u8; reader.output_buffer_size()?];
+    reader.next_frame(&mut bytes).ok()?;
+    let scale: f64 = reader
+        .info()
+        .uncompressed_latin1_text
+        .iter()
+        .find(|t| t.keyword == DEPTH_SCALE_KEY)?
+        .text
+        .parse()
+        .ok()
+        .filter(|s: &f64| s.is_finite() && *s > 0.0)?;
+    let depth = bytes
+        .chunks_exact(2)
+        .take(w * h)
+        .map(|b| match u16::from_be_bytes([b[0], b[1]]) {
+            0 => f32::INFINITY,
+            l => (f64::from(l) * scale) as f32,
+        })
+        .collect();
+    Some((w, h, depth))
 }
 
 /// The file name of a pass of the colour frame named `frame_file`: its

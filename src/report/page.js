@@ -239,14 +239,18 @@
   };
   const spinSeries = [{ name: 'from the poses', values: perFrame(poseCheck, 'spin_deg'), color: '#2e6fd8', signed: true }];
   if (imageCheck) spinSeries.push({ name: 'from the images', values: perFrame(imageCheck, 'spin_deg'), color: '#d35400', signed: true });
+  // Frames of a moving camera measured without depth: the tracks' figure, or the picture's unchecked.
+  const withoutDepth = imageCheck ? imageCheck.frames.filter((f) => f.spin_method === 'camera' || f.spin_method === 'picture-unchecked').length : 0;
   plot('Spin about the view axis, per frame', spinSeries, poseCheck.thresholds.max_spin_deg ?? (imageCheck ? imageCheck.thresholds.max_spin_deg : null), 'degrees per frame',
-    imageCheck ? 'the images\' figure includes parallax on a moving camera' : '');
+    withoutDepth ? 'frames without depth read to tenths of a degree on a moving camera' : '');
   if (poseCheck.thresholds.max_extra_spin_deg !== undefined) {
     // What check-roll holds a least-spin path to: its spin beyond the roll the path means to add.
     const extra = poseCheck.frames.map((f) => (f.intended_spin_deg === undefined ? null : f.spin_deg - f.intended_spin_deg));
     plot('Spin beyond what the path means to turn', [{ name: 'from the poses', values: extra, color: '#2e6fd8', signed: true }], poseCheck.thresholds.max_extra_spin_deg, 'degrees per frame');
   }
-  plot('Horizon tilt', [{ name: 'from the poses', values: perFrame(poseCheck, 'tilt_deg'), color: '#1e8449', signed: true }], poseCheck.thresholds.max_tilt_deg, 'degrees');
+  const tiltSeries = [{ name: 'from the poses', values: perFrame(poseCheck, 'tilt_deg'), color: '#1e8449', signed: true }];
+  if (imageCheck && imageCheck.frames.some((f) => f.tilt_deg !== undefined)) tiltSeries.push({ name: 'from the images', values: perFrame(imageCheck, 'tilt_deg'), color: '#d35400', signed: true });
+  plot('Horizon tilt', tiltSeries, poseCheck.thresholds.max_tilt_deg, 'degrees');
   plot('Aim error (view axis to the object)', [{ name: 'from the poses', values: perFrame(poseCheck, 'aim_error_deg'), color: '#8e44ad' }], poseCheck.thresholds.max_aim_deg, 'degrees');
 
   if (data.render && data.render.runs.length) {
@@ -276,8 +280,8 @@
   verdict('on the poses', poseCheck);
   if (imageCheck) {
     verdict('on the images', imageCheck);
-    // Said where the verdict is read: a fly-by's parallax turns the picture too.
-    $('verdicts').appendChild(el('li', { class: 'note' }, 'the images\' spin includes the parallax of a moving camera, so it can exceed the poses\''));
+    // Said where the verdict is read: without depth, a moving camera's spin is rough.
+    if (withoutDepth) $('verdicts').appendChild(el('li', { class: 'note' }, `${withoutDepth} frames were measured without depth, from point tracks or the whole picture, which on a moving camera read to tenths of a degree: render EXR or dataset passes for the camera's own turn`));
   }
   else if (data.checks.images_note) $('verdicts').appendChild(el('li', {}, `check-roll on the images: ${data.checks.images_note}`));
 

@@ -1,22 +1,25 @@
 //! Moving cameras: the spins the images give against the poses'.
 
-use super::spins;
 use crate::common;
 use common::{flyby, repo, stderr};
 use std::path::Path;
 /// Renders of one orbit in `rmdf` and in `level` mode differ only in how
-/// the camera turns about its view axis: the images tell them apart, each
-/// within 0.5° of its poses (the precision of spins of a moving camera
-/// from images is far from the planted turns'; docs/roll.md's fly-by table).
+/// the camera turns about its view axis. Rendered as EXR (with depth) the
+/// images tell them apart as the poses do: each spin within 0.06° of the
+/// poses' and all but one within its 95 % interval (16 samples, 320×320),
+/// the tilt from the ground
+/// within 0.01°; so a level check passes the level orbit and fails the
+/// other, naming the tilt. As PNG with the dataset passes' depth PNGs the
+/// spins come from the depth too.
 #[test]
 fn rendered_rmdf_and_level_frames_read_as_their_poses() {
-    use std::process::Command;
     let dir = tempfile::tempdir().unwrap();
-    let mesh = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/meshes/bunny.obj");
-    let flyby = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_flyby")).args(args).output().unwrap();
-    let mut pairs = Vec::new();
-    for mode in ["rmdf", "level"] {
-        let scene = dir.path().join(format!("{mode}.toml"));
+    let mesh = repo().join("scenes/meshes/bunny.obj");
+    let mut runs = Vec::new();
+    // Spins outside their 95 % interval, of the 9 measured.
+    let mut outside = 0;
+    for (mode, format) in [("rmdf", "exr"), ("level", "exr"), ("level", "png")] {
+        let scene = dir.path().join(format!("{mode}-{format}.toml"));
         std::fs::write(
             &scene,
             format!(
@@ -35,122 +38,276 @@ keyframes = 6
 [render]
 width = 320
 height = 320
-samples = 4
-ground = false
+samples = 16
 estimator = "brute-force"
 [output]
-directory = "{mode}"
+directory = "{mode}-{format}"
+format = "{format}"
+dataset_passes = {}
 "#,
-                mesh.display()
+                mesh.display(),
+                format == "png"
             ),
         )
         .unwrap();
         let out = flyby(&["render", scene.to_str().unwrap(), "-q", "--frames", "0..4"]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        pairs.push((spins(&dir.path().join(mode)), spins(&scene)));
-    }
-    let ((rmdf_images, rmdf_poses), (level_images, level_poses)) = (&pairs[0], &pairs[1]);
-    assert_eq!(rmdf_images.len(), 4);
-    for i in 1..4 {
-        eprintln!(
-            "frame {i}: rmdf images {:.4}°, poses {:.4}°; level images {:.4}°, poses {:.4}°",
-            rmdf_images[i], rmdf_poses[i], level_images[i], level_poses[i]
-        );
-        // Level spins by Δλ·sin 30° = 1.5° a frame here, the RMDF not at all.
-        assert!(level_poses[i] > 1.0 && rmdf_poses[i].abs() < 1e-3);
-        // The images tell the two apart, each near its poses.
-        assert!(level_images[i] - rmdf_images[i] > 1.0);
-        for (images, poses) in [(rmdf_images, rmdf_poses), (level_images, level_poses)] {
+        assert!(out.status.success(), "{}", stderr(&out));
+        let frames = dir.path().join(format!("{mode}-{format}"));
+        let report = |input: &Path| {
+            // The orbit's seam is not what this test is about.
+            let o = flyby(&[
+                "check-roll",
+                input.to_str().unwrap(),
+                "--json",
+                "--max-spin-deg",
+                "90",
+                "--max-net-roll-deg",
+                "360",
+            ]);
+            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["frames"].clone()
+        };
+        let (images, poses) = (report(&frames), report(&scene));
+        for i in 0..4 {
+            let (im, po) = (&images[i], &poses[i]);
+            let (tilt_i, tilt_p) = (im["tilt_deg"].as_f64().unwrap(), po["tilt_deg"].as_f64().unwrap());
             assert!(
-                (images[i] - poses[i]).abs() < 0.5,
-                "frame {i}: images {}°, poses {}°",
-                images[i],
-                poses[i]
+                (tilt_i - tilt_p).abs() < 0.01,
+                "{mode} {format} frame {i}: tilt {tilt_i}°, poses {tilt_p}°"
             );
+            if i == 0 {
+                continue;
+            }
+            let (s_i, s_p, u) = (
+                im["spin_deg"].as_f64().unwrap(),
+                po["spin_deg"].as_f64().unwrap(),
+                im["spin_uncertainty_deg"].as_f64().unwrap(),
+            );
+            eprintln!(
+                "{mode} {format} frame {i}: images {s_i:.4}° ± {u:.4}°, poses {s_p:.4}°, tilt {tilt_i:.4}° / {tilt_p:.4}°"
+            );
+            assert_eq!(im["spin_method"], "depth", "{mode} {format} frame {i}");
+            assert!(
+                (s_i - s_p).abs() < 0.06,
+                "{mode} {format} frame {i}: {s_i}° ± {u}°, poses {s_p}°"
+            );
+            outside += usize::from((s_i - s_p).abs() > u);
         }
+        runs.push((mode, format, frames, poses));
     }
+    assert!(outside <= 1, "{outside} of 9 spins outside their interval");
+    // Level spins by Δλ·sin 30° = 1.5° a frame here, the RMDF not at all,
+    // while its horizon tilts by as much.
+    assert!(
+        runs[1].3[1]["spin_deg"].as_f64().unwrap() > 1.0 && runs[0].3[1]["spin_deg"].as_f64().unwrap().abs() < 1e-3
+    );
+    // A level check of the images: the level orbit passes, the other fails on its tilt.
+    let level_check = |frames: &Path| {
+        flyby(&[
+            "check-roll",
+            frames.to_str().unwrap(),
+            "--max-spin-deg",
+            "90",
+            "--max-tilt-deg",
+            "0.1",
+        ])
+    };
+    let pass = level_check(&runs[1].2);
+    assert_eq!(pass.status.code(), Some(0), "{}", String::from_utf8_lossy(&pass.stdout));
+    let fail = level_check(&runs[0].2);
+    assert_eq!(fail.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&fail.stdout);
+    assert!(
+        text.contains("FAIL: tilt") && text.contains("exceeds 0.100000°"),
+        "{text}"
+    );
 }
 
-/// A verdict respects the interval: a frame fails `--max-spin-deg` only
-/// when its whole interval is beyond it, a frame whose interval straddles
-/// it is inconclusive (exit 3, named with a hint), and the JSON carries
-/// each frame's interval and method.
-/// The bundled scenes rendered at 640×360 and 16 samples, as a user
-/// renders them: the spin per frame from the images against the poses'
-/// (docs/roll.md's fly-by table, and the calibration set of the interval of
-/// spins from point tracks).
+/// A bumpy torus (not a bundled mesh): shading detail all over, as a
+/// user's own mesh has.
+fn bumpy_torus(dir: &Path) -> std::path::PathBuf {
+    let (n, m) = (160, 64);
+    let mut obj = String::new();
+    for i in 0..n {
+        for j in 0..m {
+            let (u, v) = (
+                i as f64 / n as f64 * std::f64::consts::TAU,
+                j as f64 / m as f64 * std::f64::consts::TAU,
+            );
+            let r = 0.35 + 0.03 * (7.0 * u).sin() * (5.0 * v).cos() + 0.015 * (23.0 * u + 11.0 * v).sin();
+            let (x, y, z) = (
+                (1.0 + r * v.cos()) * u.cos(),
+                r * v.sin(),
+                (1.0 + r * v.cos()) * u.sin(),
+            );
+            obj.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    for i in 0..n {
+        for j in 0..m {
+            let k = |a: usize, b: usize| (a % n) * m + (b % m) + 1;
+            obj.push_str(&format!("f {} {} {}\n", k(i, j), k(i + 1, j), k(i + 1, j + 1)));
+            obj.push_str(&format!("f {} {} {}\n", k(i, j), k(i + 1, j + 1), k(i, j + 1)));
+        }
+    }
+    let file = dir.join("torus.obj");
+    std::fs::write(&file, obj).unwrap();
+    file
+}
+
+/// Fly-bys of a mesh that is not bundled: a keyframe chain with a roll
+/// planted on one keyframe, and orbits low and high, level and not.
+fn own_flybys(dir: &Path) -> Vec<(String, std::path::PathBuf)> {
+    let mesh = bumpy_torus(dir);
+    let head = |frames: usize, orientation: &str| {
+        format!(
+            "[mesh]\npath = \"{}\"\nradius = 1.0\ncolor = [0.6, 0.55, 0.5]\n[camera]\nfov_y_deg = 36\nframes = {frames}\norientation = \"{orientation}\"\n",
+            mesh.display()
+        )
+    };
+    let tail = "[render]\nwidth = 640\nheight = 360\nsamples = 16\n[[render.light]]\ndirection = [-0.5, 1.0, 0.6]\nintensity = 2.2\nangle_deg = 5\n";
+    let scenes = [
+        (
+            "torus chain, roll 6° at key 2",
+            format!(
+                "{}{}{tail}",
+                head(48, "rmdf"),
+                "[[camera.keyframe]]\nposition = [-3.2, 0.8, 2.0]\n[[camera.keyframe]]\nposition = [0.5, 2.2, 3.4]\n\
+                 [[camera.keyframe]]\nposition = [3.4, 1.2, 0.8]\nroll_deg = 6\n[[camera.keyframe]]\nposition = [2.0, 0.6, -3.0]\n"
+            ),
+        ),
+        (
+            "torus orbit 10°, level",
+            format!(
+                "{}[camera.orbit]\nradius = 4.2\nelevation_deg = 10\nkeyframes = 6\n{tail}",
+                head(48, "level")
+            ),
+        ),
+        (
+            "torus orbit 55°, rmdf",
+            format!(
+                "{}[camera.orbit]\nradius = 4.2\nelevation_deg = 55\nkeyframes = 6\n{tail}",
+                head(48, "rmdf")
+            ),
+        ),
+    ];
+    scenes
+        .iter()
+        .enumerate()
+        .map(|(k, (name, text))| {
+            let file = dir.join(format!("own_{k}.toml"));
+            std::fs::write(&file, text).unwrap();
+            (name.to_string(), file)
+        })
+        .collect()
+}
+
+/// The bundled scenes and fly-bys of a mesh of our own, rendered at
+/// 640×360 and 16 samples as a user renders them, as EXR (whose depth the
+/// images are aligned with) and as PNG (point tracks): the spin per frame
+/// and the horizon's tilt from the images against the poses'
+/// (docs/roll.md's fly-by table; the calibration set of the intervals of
+/// spins of a moving camera).
 #[test]
 #[ignore = "long: run with --release --ignored --nocapture"]
 fn image_spins_against_poses_on_the_bundled_scenes() {
     eprintln!(
-        "{:<18} {:>6} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} from camera / picture / unchecked",
-        "scene", "frames", "worst °", "rms °", "total °", "poses °", "mean ± °", "covered"
+        "{:<30} {:>4} {:>6} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>9}  methods",
+        "scene", "as", "frames", "worst °", "rms °", "total °", "poses °", "mean ± °", "covered", "tilt err°"
     );
-    let mut ratios = Vec::new();
-    for scene in ["bunny.toml", "dragon.toml", "bunny_orbit.toml"] {
-        let dir = tempfile::tempdir().unwrap();
-        let file = repo().join("scenes").join(scene);
-        let out = dir.path().join("frames");
-        let o = flyby(&[
-            "render",
-            file.to_str().unwrap(),
-            "-q",
-            "--width",
-            "640",
-            "--height",
-            "360",
-            "--samples",
-            "16",
-            "--set",
-            "render.estimator=\"brute-force\"",
-            "--output",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let report = |input: &Path| {
-            let o = flyby(&["check-roll", input.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
-            assert!(o.status.code().is_some_and(|c| c != 2), "{}", stderr(&o));
-            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
-        };
-        let (images, poses) = (report(&out), report(&file));
-        let (fi, fp) = (
-            images["frames"].as_array().unwrap(),
-            poses["frames"].as_array().unwrap(),
-        );
-        assert_eq!(fi.len(), fp.len());
-        let (mut worst, mut sq, mut covered, mut camera, mut width) = (0.0f64, 0.0, 0, 0, 0.0);
-        let mut unchecked = 0;
-        for (i, p) in fi.iter().zip(fp).skip(1) {
-            let e = i["spin_deg"].as_f64().unwrap() - p["spin_deg"].as_f64().unwrap();
-            let u = i["spin_uncertainty_deg"].as_f64().unwrap();
-            worst = worst.max(e.abs());
-            sq += e * e;
-            width += u;
-            covered += usize::from(e.abs() <= u);
-            unchecked += usize::from(i["spin_method"] == "picture-unchecked");
-            if i["spin_method"] == "camera" {
-                camera += 1;
-                ratios.push(e.abs() / u);
+    let dir = tempfile::tempdir().unwrap();
+    let mut scenes: Vec<(String, std::path::PathBuf)> = ["bunny.toml", "dragon.toml", "bunny_orbit.toml"]
+        .iter()
+        .map(|s| (s.to_string(), repo().join("scenes").join(s)))
+        .collect();
+    scenes.extend(own_flybys(dir.path()));
+    let mut ratios: Vec<(String, f64)> = Vec::new();
+    // FLYBY_TABLE_FORMATS=exr (or png) makes only those rows.
+    let formats = std::env::var("FLYBY_TABLE_FORMATS").unwrap_or_else(|_| "exr,png".into());
+    for (name, file) in &scenes {
+        for format in formats.split(',') {
+            let out = dir
+                .path()
+                .join(format!("frames-{}-{format}", name.replace([' ', '°', ',', '.'], "_")));
+            let o = flyby(&[
+                "render",
+                file.to_str().unwrap(),
+                "-q",
+                "--width",
+                "640",
+                "--height",
+                "360",
+                "--samples",
+                "16",
+                "--set",
+                "render.estimator=\"brute-force\"",
+                "--set",
+                &format!("output.format=\"{format}\""),
+                "--output",
+                out.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let report = |input: &Path| {
+                let o = flyby(&["check-roll", input.to_str().unwrap(), "--json", "--max-spin-deg", "90"]);
+                assert!(o.status.code().is_some_and(|c| c != 2), "{}", stderr(&o));
+                serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+            };
+            let (images, poses) = (report(&out), report(file));
+            let (fi, fp) = (
+                images["frames"].as_array().unwrap(),
+                poses["frames"].as_array().unwrap(),
+            );
+            assert_eq!(fi.len(), fp.len());
+            let (mut worst, mut sq, mut covered, mut width) = (0.0f64, 0.0, 0, 0.0);
+            let mut tilt_err: Option<f64> = None;
+            let mut methods: Vec<(String, usize)> = Vec::new();
+            for (k, (i, p)) in fi.iter().zip(fp).enumerate() {
+                if let (Some(a), Some(b)) = (i["tilt_deg"].as_f64(), p["tilt_deg"].as_f64()) {
+                    tilt_err = Some(tilt_err.unwrap_or(0.0).max((a - b).abs()));
+                }
+                if k == 0 {
+                    continue;
+                }
+                let e = i["spin_deg"].as_f64().unwrap() - p["spin_deg"].as_f64().unwrap();
+                let u = i["spin_uncertainty_deg"].as_f64().unwrap();
+                worst = worst.max(e.abs());
+                sq += e * e;
+                width += u;
+                covered += usize::from(e.abs() <= u);
+                let method = i["spin_method"].as_str().unwrap().to_string();
+                ratios.push((method.clone(), e.abs() / u));
+                match methods.iter_mut().find(|(m, _)| *m == method) {
+                    Some((_, c)) => *c += 1,
+                    None => methods.push((method, 1)),
+                }
             }
+            let n = (fi.len() - 1) as f64;
+            eprintln!(
+                "{name:<30} {format:>4} {:>6} {worst:>8.4} {:>8.4} {:>9.3} {:>9.3} {:>8.4} {:>7.0}% {:>9}  {}",
+                fi.len(),
+                (sq / n).sqrt(),
+                images["summary"]["total_spin_deg"].as_f64().unwrap(),
+                poses["summary"]["total_spin_deg"].as_f64().unwrap(),
+                width / n,
+                100.0 * covered as f64 / n,
+                tilt_err.map_or("-".to_string(), |t| format!("{t:.4}")),
+                methods
+                    .iter()
+                    .map(|(m, c)| format!("{m} {c}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
         }
-        let n = (fi.len() - 1) as f64;
-        eprintln!(
-            "{scene:<18} {:>6} {worst:>9.4} {:>9.4} {:>9.3} {:>9.3} {:>9.4} {:>7.0}% {camera} / {} / {unchecked}",
-            fi.len(),
-            (sq / n).sqrt(),
-            images["summary"]["total_spin_deg"].as_f64().unwrap(),
-            poses["summary"]["total_spin_deg"].as_f64().unwrap(),
-            width / n,
-            100.0 * covered as f64 / n,
-            fi.len() - 1 - camera - unchecked,
-        );
     }
-    ratios.sort_by(f64::total_cmp);
-    if !ratios.is_empty() {
-        eprintln!(
-            "spins from point tracks: {} frames; their intervals scaled by {:.3} would cover 95 %",
-            ratios.len(),
-            ratios[(0.95 * (ratios.len() - 1) as f64).round() as usize]
-        );
+    for method in ["depth", "camera"] {
+        let mut r: Vec<f64> = ratios.iter().filter(|(m, _)| m == method).map(|(_, r)| *r).collect();
+        r.sort_by(f64::total_cmp);
+        if !r.is_empty() {
+            eprintln!(
+                "{method}: {} frames; their intervals scaled by {:.3} would cover 95 %",
+                r.len(),
+                r[(0.95 * (r.len() - 1) as f64).round() as usize]
+            );
+        }
     }
 }

@@ -37,6 +37,21 @@ pub(super) fn render(scene: &str, width: u32, height: u32, samples: u32, frame: 
 }
 
 fn render_once(scene: &str, width: u32, height: u32, samples: u32, frame: usize, sets: &[String]) -> RgbImage {
+    let (_dir, file) = render_file(scene, width, height, samples, frame, sets);
+    image::open(file).unwrap().to_rgb8()
+}
+
+/// Render frame `frame` as [`render`] does, into a folder that lives as
+/// long as the returned guard; the frame's path (PNG, or EXR with
+/// `output.format="exr"` among `sets`).
+pub(super) fn render_file(
+    scene: &str,
+    width: u32,
+    height: u32,
+    samples: u32,
+    frame: usize,
+    sets: &[String],
+) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(repo().join("scenes").join(scene)).unwrap();
     let mut out = String::new();
@@ -67,9 +82,13 @@ fn render_once(scene: &str, width: u32, height: u32, samples: u32, frame: usize,
     }
     let o = flyby(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    image::open(dir.path().join(format!("frames/f_{frame:04}.png")))
-        .unwrap()
-        .to_rgb8()
+    let ext = if sets.iter().any(|s| s.contains("exr")) {
+        "exr"
+    } else {
+        "png"
+    };
+    let file = dir.path().join(format!("frames/f_{frame:04}.{ext}"));
+    (dir, file)
 }
 
 /// Frames turned by known angles in a folder, through `flyby check-roll`
@@ -266,7 +285,8 @@ fn verdicts_respect_the_interval() {
     assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stdout));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("INCONCLUSIVE: frame 1 spin") && text.contains("render more samples or larger frames"),
+        text.contains("INCONCLUSIVE: frame 1 spin")
+            && text.contains("render more samples, larger frames or frames with depth"),
         "{text}"
     );
     assert!(!text.contains("FAIL"), "{text}");

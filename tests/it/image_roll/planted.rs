@@ -1,7 +1,7 @@
 //! Turns planted between two frames: resampled by an image editor's kernels
 //! (with shifts, exposure and JPEG) and rolled by the camera itself.
 
-use super::render;
+use super::{render, render_file};
 use flyby::image_roll::{GrayFrame, Prepared, SpinMethod};
 use image::{Rgb, RgbImage};
 /// The turns planted between two frames, degrees.
@@ -100,7 +100,7 @@ struct Case {
 
 fn measure(source: &str, a: &RgbImage, b: &RgbImage, planted: f64) -> Case {
     let t = prepared(a)
-        .camera_turn_to(&prepared(b), FOV_Y_DEG.to_radians())
+        .camera_turn_to(&prepared(b), None, FOV_Y_DEG.to_radians())
         .expect("a measurable turn");
     Case {
         source: source.to_string(),
@@ -139,6 +139,41 @@ fn rolled_renders(scene: &str, base_roll: f64, size: (u32, u32), samples: u32, t
                 &rolled,
                 turn,
             )
+        })
+        .collect()
+}
+
+/// The same as EXR frames, read from their files as check-roll reads
+/// them: their depth shows that the camera only turned (no parallax).
+fn rolled_exr_renders(scene: &str, base_roll: f64, size: (u32, u32), samples: u32, turns: &[f64]) -> Vec<Case> {
+    let exr = "output.format=\"exr\"".to_string();
+    let load = |sets: &[String]| {
+        let (_dir, file) = render_file(scene, size.0, size.1, samples, 0, sets);
+        let frame = GrayFrame::load(&file).unwrap();
+        assert!(frame.depth.is_some(), "{} has its depth", file.display());
+        Prepared::new(&frame).unwrap()
+    };
+    let reference = load(&["render.seed=1".into(), exr.clone()]);
+    turns
+        .iter()
+        .enumerate()
+        .map(|(k, &turn)| {
+            let rolled = load(&[
+                format!("render.seed={}", k + 2),
+                format!("camera.keyframe.0.roll_deg={}", base_roll + turn),
+                exr.clone(),
+            ]);
+            let t = reference
+                .camera_turn_to(&rolled, None, FOV_Y_DEG.to_radians())
+                .expect("a measurable turn");
+            Case {
+                source: format!("flyby roll_deg {scene} {samples} spp, EXR"),
+                size,
+                planted: turn,
+                measured: t.spin_deg,
+                uncertainty: t.uncertainty_deg,
+                method: t.method,
+            }
         })
         .collect()
 }
@@ -238,6 +273,9 @@ fn planted_turns_are_measured_within_tolerance_and_interval() {
     cases.extend(rolled_renders("bunny.toml", 0.0, (640, 360), 16, &[1.0]));
     cases.extend(resampled("bunny.toml", (640, 360), 16, &[0.25], &KERNELS[1..2]));
     cases.extend(rolled_renders("bunny.toml", 0.0, (455, 256), 16, &[0.1]));
+    // With depth a pure turn shows no parallax, so the whole picture's turn is the answer.
+    cases.extend(rolled_exr_renders("dragon.toml", 8.0, (455, 256), 16, &[0.5]));
+    assert_eq!(cases.last().map(|c| c.method), Some(SpinMethod::Picture));
     report(&cases);
     for c in &cases {
         let error = c.measured - c.planted;
@@ -264,6 +302,8 @@ fn planted_turns_full_table() {
         for samples in [16, 64] {
             cases.extend(rolled_renders("bunny.toml", 0.0, size, samples, &TURNS));
             cases.extend(rolled_renders("dragon.toml", 8.0, size, samples, &TURNS));
+            cases.extend(rolled_exr_renders("bunny.toml", 0.0, size, samples, &TURNS));
+            cases.extend(rolled_exr_renders("dragon.toml", 8.0, size, samples, &TURNS));
         }
         cases.extend(resampled("bunny.toml", size, 16, &TURNS, &KERNELS));
         cases.extend(resampled("dragon.toml", size, 16, &TURNS, &KERNELS));
