@@ -227,20 +227,43 @@ pub(super) fn sample(pixels: &[f32], width: usize, height: usize, u: f64, v: f64
     Some((f64::from(val), f64::from(gx), f64::from(gy)))
 }
 
-/// The normal equations `H Δ = −g` summed over some pixels (upper triangle of H).
-#[derive(Clone, Copy, Default)]
-struct Normal {
-    h: [[f64; 5]; 5],
-    g: [f64; 5],
-    /// The residuals' sum of squares.
-    rss: f64,
-    pixels: usize,
+/// The normal equations `H Δ = −g` of `N` parameters summed over some
+/// pixels (upper triangle of H), and the residuals' sum of squares.
+#[derive(Clone, Copy)]
+pub(super) struct Normal<const N: usize> {
+    pub(super) h: [[f64; N]; N],
+    pub(super) g: [f64; N],
+    pub(super) rss: f64,
+    pub(super) pixels: usize,
 }
 
-impl Normal {
-    fn add(&mut self, other: &Normal) {
-        for i in 0..5 {
-            for j in i..5 {
+impl<const N: usize> Default for Normal<N> {
+    fn default() -> Self {
+        Normal {
+            h: [[0.0; N]; N],
+            g: [0.0; N],
+            rss: 0.0,
+            pixels: 0,
+        }
+    }
+}
+
+impl<const N: usize> Normal<N> {
+    /// Adds one residual `r` with gradient `jac` and weight `w`.
+    pub(super) fn push(&mut self, w: f64, jac: &[f64; N], r: f64) {
+        for a in 0..N {
+            for b in a..N {
+                self.h[a][b] += w * jac[a] * jac[b];
+            }
+            self.g[a] += w * jac[a] * r;
+        }
+        self.rss += w * r * r;
+        self.pixels += 1;
+    }
+
+    pub(super) fn add(&mut self, other: &Normal<N>) {
+        for i in 0..N {
+            for j in i..N {
                 self.h[i][j] += other.h[i][j];
             }
             self.g[i] += other.g[i];
@@ -249,6 +272,13 @@ impl Normal {
         self.pixels += other.pixels;
     }
 
+    /// The whole symmetric `H`.
+    pub(super) fn matrix(&self) -> nalgebra::SMatrix<f64, N, N> {
+        nalgebra::SMatrix::from_fn(|i, j| if i <= j { self.h[i][j] } else { self.h[j][i] })
+    }
+}
+
+impl Normal<5> {
     /// The step, by Gaussian elimination with partial pivoting; `None` when
     /// the system is singular (no detail to align on).
     fn solve(&self) -> Option<[f64; 5]> {
@@ -286,11 +316,11 @@ impl Normal {
 }
 
 /// The normal equations of `E` at `p` on one level.
-fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal {
+fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal<5> {
     let (w, h) = (i.width, i.height);
     let (cx, cy) = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
     let (s, c) = p[0].sin_cos();
-    let blocks: Vec<Normal> = (0..h.div_ceil(ROWS_PER_BLOCK))
+    let blocks: Vec<Normal<5>> = (0..h.div_ceil(ROWS_PER_BLOCK))
         .into_par_iter()
         .map(|block| {
             let mut n = Normal::default();
@@ -320,14 +350,7 @@ fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal {
                     let gy = 0.5 * (gy + p[3] * (s * ix_x + c * ix_y));
                     let r = val - p[3] * ix - p[4];
                     let jac = [gx * (-s * dx - c * dy) + gy * (c * dx - s * dy), gx, gy, -ix, -1.0];
-                    for a in 0..5 {
-                        for b in a..5 {
-                            n.h[a][b] += jac[a] * jac[b];
-                        }
-                        n.g[a] += jac[a] * r;
-                    }
-                    n.rss += r * r;
-                    n.pixels += 1;
+                    n.push(1.0, &jac, r);
                 }
             }
             n
@@ -371,8 +394,7 @@ pub fn refine(reference: &Pyramid, next: &Pyramid, turn: f64) -> Option<Motion> 
         }
     }
     let n = normal_equations(&reference.levels[0], &next.levels[0], &p);
-    let h = nalgebra::SMatrix::<f64, 5, 5>::from_fn(|i, j| if i <= j { n.h[i][j] } else { n.h[j][i] });
-    let turn_var = h.try_inverse()?[(0, 0)] * n.rss / (n.pixels.saturating_sub(5).max(1)) as f64 * BLUR_AREA;
+    let turn_var = n.matrix().try_inverse()?[(0, 0)] * n.rss / (n.pixels.saturating_sub(5).max(1)) as f64 * BLUR_AREA;
     Some(Motion {
         turn: p[0],
         shift: [p[1], p[2]],

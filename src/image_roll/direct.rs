@@ -301,28 +301,10 @@ fn noise_variance(grey: &[f32], width: usize, height: usize) -> Vec<f32> {
         .collect()
 }
 
-/// The normal equations over `(δω, δt, a, b)` (upper triangle), summed.
-#[derive(Clone, Copy, Default)]
-struct Normal {
-    h: [[f64; 8]; 8],
-    g: [f64; 8],
-    /// The weighted residuals' sum of squares.
-    rss: f64,
-    pixels: usize,
-}
+/// The normal equations over `(δω, δt, a, b)`.
+type Normal = align::Normal<8>;
 
 impl Normal {
-    fn add(&mut self, o: &Normal) {
-        for a in 0..8 {
-            for b in a..8 {
-                self.h[a][b] += o.h[a][b];
-            }
-            self.g[a] += o.g[a];
-        }
-        self.rss += o.rss;
-        self.pixels += o.pixels;
-    }
-
     /// `H` with the parameters `free` does not move taken out (their rows
     /// and columns those of the identity).
     fn matrix_of(&self, free: Free) -> nalgebra::SMatrix<f64, 8, 8> {
@@ -418,14 +400,7 @@ fn normal_equations(i: &Level, j: &Level, s: &State) -> Normal {
                 // Inverse variance, and Cauchy's weight for what the noise
                 // does not explain.
                 let w = 1.0 / var / (1.0 + r * r / (OUTLIER_SIGMAS * OUTLIER_SIGMAS * var));
-                for a in 0..8 {
-                    for b in a..8 {
-                        n.h[a][b] += w * jac[a] * jac[b];
-                    }
-                    n.g[a] += w * jac[a] * r;
-                }
-                n.rss += w * r * r;
-                n.pixels += 1;
+                n.push(w, &jac, r);
             });
             n
         })

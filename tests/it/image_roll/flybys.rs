@@ -1,5 +1,6 @@
 //! Moving cameras: the spins the images give against the poses'.
 
+use super::check_roll_frames;
 use crate::common;
 use common::{flyby, repo, stderr};
 use std::path::Path;
@@ -53,21 +54,7 @@ dataset_passes = {}
         let out = flyby(&["render", scene.to_str().unwrap(), "-q", "--frames", "0..4"]);
         assert!(out.status.success(), "{}", stderr(&out));
         let frames = dir.path().join(format!("{mode}-{format}"));
-        let report = |input: &Path| {
-            // The orbit's seam is not what this test is about.
-            let o = flyby(&[
-                "check-roll",
-                input.to_str().unwrap(),
-                "--json",
-                "--max-spin-deg",
-                "90",
-                "--max-net-roll-deg",
-                "360",
-            ]);
-            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["frames"].clone()
-        };
-        let (images, poses) = (report(&frames), report(&scene));
+        let (images, poses) = (check_roll_frames(&frames), check_roll_frames(&scene));
         for i in 0..4 {
             let (im, po) = (&images[i], &poses[i]);
             let (tilt_i, tilt_p) = (im["tilt_deg"].as_f64().unwrap(), po["tilt_deg"].as_f64().unwrap());

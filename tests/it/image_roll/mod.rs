@@ -149,6 +149,18 @@ fn check_roll_reads_png_and_exr_folders() {
 
 /// Per-frame spins that `flyby check-roll INPUT --json` reports (exit 0 expected).
 fn spins(input: &Path) -> Vec<f64> {
+    check_roll_frames(input)
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["spin_deg"].as_f64().unwrap())
+        .collect()
+}
+
+/// The `frames` of `flyby check-roll INPUT --json` with no spin or seam
+/// limit that matters (exit 0 expected); plain folders of frames get the
+/// bundled scenes' field of view.
+pub(super) fn check_roll_frames(input: &Path) -> serde_json::Value {
     let mut args = vec![
         "check-roll",
         input.to_str().unwrap(),
@@ -164,13 +176,7 @@ fn spins(input: &Path) -> Vec<f64> {
     }
     let o = flyby(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    v["frames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f["spin_deg"].as_f64().unwrap())
-        .collect()
+    serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["frames"].clone()
 }
 
 /// Run check-roll on a folder of the given PNG files and expect exit 2
