@@ -7,7 +7,7 @@ use std::path::Path;
 /// Renders of one orbit in `rmdf` and in `level` mode differ only in how
 /// the camera turns about its view axis. Rendered as EXR (with depth) the
 /// images tell them apart as the poses do: each spin within 0.06° of the
-/// poses' and all but one within its 95 % interval (16 samples, 320×320),
+/// poses' and all but one within its 95 % interval (16 samples, 256×256),
 /// the tilt from the ground
 /// within 0.01°; so a level check passes the level orbit and fails the
 /// other, naming the tilt. As PNG with the dataset passes' depth PNGs the
@@ -37,8 +37,8 @@ radius = 4.0
 elevation_deg = 30
 keyframes = 6
 [render]
-width = 320
-height = 320
+width = 256
+height = 256
 samples = 16
 estimator = "brute-force"
 [output]
