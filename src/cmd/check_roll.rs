@@ -353,6 +353,30 @@ fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, Str
 /// that a long sequence does not have to fit in memory at once.
 const WINDOW: usize = 32;
 
+/// Where a pair's third frame is, by position among the frames at hand.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Third {
+    Before(usize),
+    After(usize),
+}
+
+/// The new pairs `(j, j + 1)` among `len` frames at consecutive positions,
+/// of which the first `old` were the previous window's (its last two, whose
+/// pair is measured already), each with its third frame: the one before
+/// it, or, for the very first pair, the one after.
+fn pair_plan(len: usize, old: usize) -> Vec<(usize, Option<Third>)> {
+    (0..len.saturating_sub(1))
+        .filter(|&j| j + 1 >= old.max(1))
+        .map(|j| {
+            let third = match j.checked_sub(1) {
+                Some(b) => Some(Third::Before(b)),
+                None => (j + 2 < len).then_some(Third::After(j + 2)),
+            };
+            (j, third)
+        })
+        .collect()
+}
+
 /// Per-frame spins estimated from the images (PNG or EXR) of a camera of
 /// vertical field of view `fov_y` (radians).
 fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> {
@@ -389,15 +413,14 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             .map(|(i, p)| (*i, p))
             .chain(window.iter().enumerate().map(|(k, p)| (start + k, p)))
             .collect();
-        // Each new pair, with the frame before it (or, for the first, after it).
-        let pairs: Vec<(usize, &Prepared, &Prepared, Option<Beside>)> = (0..frames.len().saturating_sub(1))
-            .filter(|&j| frames[j + 1].0 >= start)
-            .map(|j| {
-                let beside = match (j.checked_sub(1), frames.get(j + 2)) {
-                    (Some(b), _) => Some(Beside::Before(frames[b].1)),
-                    (None, Some((_, a))) => Some(Beside::After(a)),
-                    _ => None,
-                };
+        let old = frames.len() - window.len();
+        let pairs: Vec<(usize, &Prepared, &Prepared, Option<Beside>)> = pair_plan(frames.len(), old)
+            .into_iter()
+            .map(|(j, third)| {
+                let beside = third.map(|t| match t {
+                    Third::Before(b) => Beside::Before(frames[b].1),
+                    Third::After(a) => Beside::After(frames[a].1),
+                });
                 (frames[j].0, frames[j].1, frames[j + 1].1, beside)
             })
             .collect();
@@ -553,5 +576,50 @@ fn print_table(r: &Report) {
             v.limit_deg,
             v.frame.map(|f| format!(" (worst at frame {f})")).unwrap_or_default()
         );
+    }
+}
+
+#[cfg(test)]
+mod pair_tests {
+    use super::*;
+
+    /// Windows of `WINDOW` frames, each seeing the previous window's last
+    /// two: every pair of a sequence is measured once, in order, with the
+    /// frame before it as its third (the first pair, the one after).
+    #[test]
+    fn every_pair_once_in_order_with_its_neighbour() {
+        for n in [2, 3, 4, WINDOW, WINDOW + 1, 2 * WINDOW, 2 * WINDOW + 1, 2 * WINDOW + 2] {
+            let mut pairs = Vec::new();
+            for start in (0..n).step_by(WINDOW) {
+                let end = (start + WINDOW).min(n);
+                let old = start.min(2);
+                let first = start - old;
+                for (j, third) in pair_plan(end - first, old) {
+                    let global = |k: usize| first + k;
+                    pairs.push((
+                        global(j),
+                        third.map(|t| match t {
+                            Third::Before(b) => global(b) as isize - global(j) as isize,
+                            Third::After(a) => global(a) as isize - global(j) as isize,
+                        }),
+                    ));
+                }
+            }
+            let expected: Vec<(usize, Option<isize>)> = (0..n - 1)
+                .map(|i| {
+                    (
+                        i,
+                        if i > 0 {
+                            Some(-1)
+                        } else if n >= 3 {
+                            Some(2)
+                        } else {
+                            None
+                        },
+                    )
+                })
+                .collect();
+            assert_eq!(pairs, expected, "{n} frames");
+        }
     }
 }
