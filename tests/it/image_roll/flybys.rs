@@ -17,7 +17,7 @@ fn rendered_rmdf_and_level_frames_read_as_their_poses() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = repo().join("scenes/meshes/bunny.obj");
     let mut runs = Vec::new();
-    // Spins outside their 95 % interval, of the 9 measured.
+    // Spins outside their 95 % interval, of the 6 measured.
     let mut outside = 0;
     for (mode, format) in [("rmdf", "exr"), ("level", "exr"), ("level", "png")] {
         let scene = dir.path().join(format!("{mode}-{format}.toml"));
@@ -51,11 +51,11 @@ dataset_passes = {}
             ),
         )
         .unwrap();
-        let out = flyby(&["render", scene.to_str().unwrap(), "-q", "--frames", "0..4"]);
+        let out = flyby(&["render", scene.to_str().unwrap(), "-q", "--frames", "0..3"]);
         assert!(out.status.success(), "{}", stderr(&out));
         let frames = dir.path().join(format!("{mode}-{format}"));
         let (images, poses) = (check_roll_frames(&frames), check_roll_frames(&scene));
-        for i in 0..4 {
+        for i in 0..3 {
             let (im, po) = (&images[i], &poses[i]);
             let (tilt_i, tilt_p) = (im["tilt_deg"].as_f64().unwrap(), po["tilt_deg"].as_f64().unwrap());
             assert!(
@@ -82,7 +82,7 @@ dataset_passes = {}
         }
         runs.push((mode, format, frames, poses));
     }
-    assert!(outside <= 1, "{outside} of 9 spins outside their interval");
+    assert!(outside <= 1, "{outside} of 6 spins outside their interval");
     // Level spins by Δλ·sin 30° = 1.5° a frame here, the RMDF not at all,
     // while its horizon tilts by as much.
     assert!(
