@@ -8,9 +8,8 @@ use std::path::Path;
 /// the camera turns about its view axis. Rendered as EXR (with depth) the
 /// images tell them apart as the poses do: each spin within 0.06° of the
 /// poses' and all but one within its 95 % interval (16 samples, 256×256),
-/// the tilt from the ground
-/// within 0.01°; so a level check passes the level orbit and fails the
-/// other, naming the tilt. As PNG with the dataset passes' depth PNGs the
+/// the tilt from the ground within 0.01°; so a level check passes the level
+/// orbit and fails the other, naming the tilt. As PNG with the dataset passes' depth PNGs the
 /// spins come from the depth too.
 #[test]
 fn rendered_rmdf_and_level_frames_read_as_their_poses() {
