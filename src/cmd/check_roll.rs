@@ -439,19 +439,8 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
         turns.extend(measured);
-        let keep = window.len().min(2);
-        let mut kept: Vec<(usize, Prepared)> = window
-            .into_iter()
-            .enumerate()
-            .skip(end - start - keep)
-            .map(|(k, p)| (start + k, p))
-            .collect();
-        if kept.len() < 2 {
-            previous.drain(..previous.len().saturating_sub(2 - kept.len()));
-            previous.append(&mut kept);
-        } else {
-            previous = kept;
-        }
+        previous.extend(window.into_iter().enumerate().map(|(k, p)| (start + k, p)));
+        previous.drain(..previous.len().saturating_sub(2));
     }
     Ok(turns
         .into_iter()

@@ -83,6 +83,20 @@ pub struct Motion {
     pub turn_sigma: f64,
 }
 
+impl Motion {
+    /// A turn alone, of unknown precision: where the alignment found
+    /// nothing better than the spectra's first estimate.
+    pub fn turn_only(turn: f64) -> Motion {
+        Motion {
+            turn,
+            shift: [0.0, 0.0],
+            gain: 1.0,
+            offset: 0.0,
+            turn_sigma: f64::INFINITY,
+        }
+    }
+}
+
 /// How many pixels share one pixel's noise after the blur: the area of the
 /// Gaussian, `4πσ²`.
 pub(super) const BLUR_AREA: f64 = 4.0 * std::f64::consts::PI * BLUR_SIGMA * BLUR_SIGMA;

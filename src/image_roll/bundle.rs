@@ -26,7 +26,7 @@
 //! weighted residuals' variance.
 
 use super::motion::{MotionError, Pinhole, RigidMotion as ViewMotion};
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 /// The adjusted views.
@@ -192,13 +192,8 @@ fn minimise(
             .enumerate()
             .map(|(k, m)| {
                 let w = DVec3::new(dpose[6 * k], dpose[6 * k + 1], dpose[6 * k + 2]);
-                let rot = if w.length() > 0.0 {
-                    DMat3::from_axis_angle(w.normalize(), w.length())
-                } else {
-                    DMat3::IDENTITY
-                };
                 ViewMotion {
-                    r: rot * m.r,
+                    r: super::motion::turned(w, m.r),
                     t: m.t + DVec3::new(dpose[6 * k + 3], dpose[6 * k + 4], dpose[6 * k + 5]),
                 }
             })
@@ -411,6 +406,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DMat3;
 
     /// Points on a bumpy surface seen from three cameras of an orbit, with
     /// tracking noise: the adjusted rotations are the true ones within a

@@ -494,9 +494,7 @@ fn descend(i: &Level, j: &Level, mut s: State, free: Free) -> Descent {
             return Descent::Failed;
         }
         let w = DVec3::new(step[0], step[1], step[2]);
-        if w.length() > 0.0 {
-            s.r = DMat3::from_axis_angle(w.normalize(), w.length()) * s.r;
-        }
+        s.r = super::motion::turned(w, s.r);
         let dt = DVec3::new(step[3], step[4], step[5]);
         s.t += dt;
         s.gain += step[6];

@@ -406,13 +406,7 @@ impl Prepared {
             }
         }
         // The whole picture's turn and shift put each track's start near its end.
-        let guess = picture.unwrap_or(align::Motion {
-            turn: start,
-            shift: [0.0, 0.0],
-            gain: 1.0,
-            offset: 0.0,
-            turn_sigma: f64::INFINITY,
-        });
+        let guess = picture.unwrap_or_else(|| align::Motion::turn_only(start));
         let pairs = track::track(&self.tracker, &next.tracker, &guess);
         let moving = motion::camera_turn(&pairs, &camera, motion::MIN_POINTS_FOR_PARALLAX);
         // Parallax shows as tracks that a pure turn of the camera cannot
@@ -445,7 +439,7 @@ impl Prepared {
             });
         }
         if let Some(b) = beside
-            && let Some(e) = self.three_frame_turn(next, b, &camera)
+            && let Some(e) = self.three_frame_turn(next, b, &guess, &camera)
         {
             return Ok(e);
         }
@@ -462,29 +456,31 @@ impl Prepared {
     /// for the tracker.
     fn tracking_guess(&self, other: &Prepared) -> align::Motion {
         let start = self.picture_start(other);
-        align::refine(&self.fine, &other.fine, start).unwrap_or(align::Motion {
-            turn: start,
-            shift: [0.0, 0.0],
-            gain: 1.0,
-            offset: 0.0,
-            turn_sigma: f64::INFINITY,
-        })
+        align::refine(&self.fine, &other.fine, start).unwrap_or_else(|| align::Motion::turn_only(start))
     }
 
     /// The camera's turn from this frame to `next` by adjusting three
     /// frames: the middle one's corners followed into the other two.
+    /// `pair_guess` is the picture's motion from this frame to `next`.
     /// `None` where too few points are followed or the fit fails.
-    fn three_frame_turn(&self, next: &Prepared, beside: Beside, camera: &motion::Pinhole) -> Option<TurnEstimate> {
+    fn three_frame_turn(
+        &self,
+        next: &Prepared,
+        beside: Beside,
+        pair_guess: &align::Motion,
+        camera: &motion::Pinhole,
+    ) -> Option<TurnEstimate> {
         // The middle frame is the reference; the other two in time order.
-        let (middle, views) = match beside {
-            Beside::Before(p) => (self, [p, next]),
-            Beside::After(q) => (next, [self, q]),
+        // The pair's own alignment is the tracker's start from this frame to the next.
+        let (middle, views, guesses) = match beside {
+            Beside::Before(p) => (self, [p, next], [self.tracking_guess(p), *pair_guess]),
+            Beside::After(q) => (next, [self, q], [next.tracking_guess(self), next.tracking_guess(q)]),
         };
         let corners = middle.tracker.corners_above(BUNDLE_CORNER_QUALITY);
         let mut starts = Vec::new();
         let mut obs = Vec::new();
-        for v in views {
-            let ends = track::follow(&middle.tracker, &corners, &v.tracker, &middle.tracking_guess(v));
+        for (v, guess) in views.into_iter().zip(guesses) {
+            let ends = track::follow(&middle.tracker, &corners, &v.tracker, &guess);
             let pairs: Vec<([f64; 2], [f64; 2])> = ends
                 .iter()
                 .zip(&corners)
@@ -543,8 +539,7 @@ fn spin_with_sigma(m: &motion::RigidMotion, cov: &glam::DMat3, later: bool) -> (
     let grad = glam::DVec3::from_array(std::array::from_fn(|i| {
         let mut w = glam::DVec3::ZERO;
         w[i] = JACOBIAN_STEP;
-        let turned = |w: glam::DVec3| glam::DMat3::from_axis_angle(w.normalize(), w.length()) * m.r;
-        (spin_of(turned(w)) - spin_of(turned(-w))) / (2.0 * JACOBIAN_STEP)
+        (spin_of(motion::turned(w, m.r)) - spin_of(motion::turned(-w, m.r))) / (2.0 * JACOBIAN_STEP)
     }));
     (spin_of(m.r), grad.dot(*cov * grad).max(0.0).sqrt())
 }

@@ -304,6 +304,16 @@ struct Model {
     t: DVec3,
 }
 
+/// `exp([w]ₓ) r`: `r` turned by the rotation vector `w` (radians), the
+/// update every fit here applies to a rotation.
+pub(super) fn turned(w: DVec3, r: DMat3) -> DMat3 {
+    if w.length() > 0.0 {
+        DMat3::from_axis_angle(w.normalize(), w.length()) * r
+    } else {
+        r
+    }
+}
+
 /// OpenCV's camera axes to flyby's (and back): `diag(1, −1, −1)`.
 const CV_TO_GL: DMat3 = DMat3::from_cols(DVec3::X, DVec3::NEG_Y, DVec3::NEG_Z);
 
@@ -312,14 +322,9 @@ impl Model {
     /// renormalised, `b₁, b₂` completing `t` to an orthonormal basis.
     fn moved(&self, p: &[f64; 5]) -> Model {
         let w = DVec3::new(p[0], p[1], p[2]);
-        let rot = if w.length() > 0.0 {
-            DMat3::from_axis_angle(w.normalize(), w.length())
-        } else {
-            DMat3::IDENTITY
-        };
         let (b1, b2) = self.t.any_orthonormal_pair();
         Model {
-            r: rot * self.r,
+            r: turned(w, self.r),
             t: (self.t + p[3] * b1 + p[4] * b2).normalize(),
         }
     }
