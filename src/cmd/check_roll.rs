@@ -4,7 +4,7 @@
 use super::frame_files;
 use super::{ConventionFlag, load_scene};
 use anyhow::{Context, bail};
-use flyby::image_roll::{Beside, GrayFrame, Prepared, SpinMethod, TurnEstimate};
+use flyby::image_roll::{BUNDLE_REACH, Beside, GrayFrame, Prepared, SpinMethod, TurnEstimate};
 use flyby::path::OrientationMode;
 use flyby::poses::file::read as read_pose_file;
 use flyby::poses::frame_samples_of;
@@ -353,28 +353,23 @@ fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, Str
 /// that a long sequence does not have to fit in memory at once.
 const WINDOW: usize = 32;
 
-/// Where a pair's third frame is, by position among the frames at hand.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Third {
-    Before(usize),
-    After(usize),
+/// The frames, by number, whose adjustment measures the pair `(j, j + 1)`
+/// of `total` frames: the pair and [`BUNDLE_REACH`] frames on each side,
+/// more on one side where the sequence ends on the other.
+fn span(j: usize, total: usize) -> std::ops::Range<usize> {
+    let len = 2 + 2 * BUNDLE_REACH;
+    let lo = j.saturating_sub(BUNDLE_REACH).min(total.saturating_sub(len));
+    lo..(lo + len).min(total)
 }
 
-/// The new pairs `(j, j + 1)` among `len` frames at consecutive positions,
-/// of which the first `old` were the previous window's (its last two, whose
-/// pair is measured already), each with its third frame: the one before
-/// it, or, for the very first pair, the one after.
-fn pair_plan(len: usize, old: usize) -> Vec<(usize, Option<Third>)> {
-    (0..len.saturating_sub(1))
-        .filter(|&j| j + 1 >= old.max(1))
-        .map(|j| {
-            let third = match j.checked_sub(1) {
-                Some(b) => Some(Third::Before(b)),
-                None => (j + 2 < len).then_some(Third::After(j + 2)),
-            };
-            (j, third)
-        })
-        .collect()
+/// The pairs, by their first frame, to measure once frames up to `loaded`
+/// (exclusive) of `total` are at hand, the pairs before `next` measured
+/// already: those whose whole span is loaded.
+fn ready_pairs(next: usize, loaded: usize, total: usize) -> std::ops::Range<usize> {
+    let end = (next..total.saturating_sub(1))
+        .find(|&j| span(j, total).end > loaded)
+        .unwrap_or(total.saturating_sub(1));
+    next..end.max(next)
 }
 
 /// Per-frame spins estimated from the images (PNG or EXR) of a camera of
@@ -384,13 +379,16 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
         let frame = GrayFrame::load(f).with_context(|| f.display().to_string())?;
         Prepared::new(&frame).with_context(|| f.display().to_string())
     };
+    let total = files.len();
     let mut turns: Vec<Option<TurnEstimate>> = vec![None];
     let mut tilts: Vec<Option<f64>> = Vec::new();
-    // The last two frames of the previous window: a pair's first frame and
-    // the one before it, which the three-frame measure uses.
-    let mut previous: Vec<(usize, Prepared)> = Vec::new();
-    for start in (0..files.len()).step_by(WINDOW) {
-        let end = (start + WINDOW).min(files.len());
+    // The frames at hand, from number `first` on: those of the pairs not
+    // yet measured and of their spans.
+    let mut at_hand: Vec<Prepared> = Vec::new();
+    let mut first = 0;
+    let mut next = 0;
+    for start in (0..total).step_by(WINDOW) {
+        let end = (start + WINDOW).min(total);
         // Collected whole, then the first error in file order: the same
         // error whatever thread finished first.
         let window = files[start..end]
@@ -399,7 +397,7 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             .collect::<Vec<_>>()
             .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let (w, h) = previous.first().map_or(window[0].size(), |(_, p)| p.size());
+        let (w, h) = at_hand.first().unwrap_or(&window[0]).size();
         if let Some((k, p)) = window.iter().enumerate().find(|(_, p)| p.size() != (w, h)) {
             let (pw, ph) = p.size();
             bail!(
@@ -408,39 +406,39 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             );
         }
         tilts.extend(window.par_iter().map(|p| p.horizon_tilt(fov_y)).collect::<Vec<_>>());
-        let frames: Vec<(usize, &Prepared)> = previous
-            .iter()
-            .map(|(i, p)| (*i, p))
-            .chain(window.iter().enumerate().map(|(k, p)| (start + k, p)))
-            .collect();
-        let old = frames.len() - window.len();
-        let pairs: Vec<(usize, &Prepared, &Prepared, Option<Beside>)> = pair_plan(frames.len(), old)
-            .into_iter()
-            .map(|(j, third)| {
-                let beside = third.map(|t| match t {
-                    Third::Before(b) => Beside::Before(frames[b].1),
-                    Third::After(a) => Beside::After(frames[a].1),
-                });
-                (frames[j].0, frames[j].1, frames[j + 1].1, beside)
-            })
-            .collect();
+        at_hand.extend(window);
+        let pairs = ready_pairs(next, end, total);
         let measured = pairs
-            .par_iter()
-            .map(|(i, a, b, beside)| {
-                a.camera_turn_to(b, *beside, fov_y).map(Some).with_context(|| {
-                    format!(
-                        "{} → {}: too little detail in common to measure the camera's turn",
-                        files[*i].display(),
-                        files[*i + 1].display()
-                    )
-                })
+            .clone()
+            .into_par_iter()
+            .map(|i| {
+                let frame = |k: usize| &at_hand[k - first];
+                let s = span(i, total);
+                let before: Vec<&Prepared> = (s.start..i).map(frame).collect();
+                let after: Vec<&Prepared> = (i + 2..s.end).map(frame).collect();
+                let beside = Beside {
+                    before: &before,
+                    after: &after,
+                };
+                frame(i)
+                    .camera_turn_to(frame(i + 1), beside, fov_y)
+                    .map(Some)
+                    .with_context(|| {
+                        format!(
+                            "{} → {}: too little detail in common to measure the camera's turn",
+                            files[i].display(),
+                            files[i + 1].display()
+                        )
+                    })
             })
             .collect::<Vec<_>>()
             .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
         turns.extend(measured);
-        previous.extend(window.into_iter().enumerate().map(|(k, p)| (start + k, p)));
-        previous.drain(..previous.len().saturating_sub(2));
+        next = pairs.end;
+        let keep = span(next, total).start.min(next);
+        at_hand.drain(..keep - first);
+        first = keep;
     }
     Ok(turns
         .into_iter()
@@ -572,43 +570,43 @@ fn print_table(r: &Report) {
 mod pair_tests {
     use super::*;
 
-    /// Windows of `WINDOW` frames, each seeing the previous window's last
-    /// two: every pair of a sequence is measured once, in order, with the
-    /// frame before it as its third (the first pair, the one after).
+    /// Windows of `WINDOW` frames: every pair of a sequence is measured
+    /// once, in order, with its whole span at hand, and a span holds the
+    /// pair and as many frames as the sequence has up to its full length.
     #[test]
-    fn every_pair_once_in_order_with_its_neighbour() {
-        for n in [2, 3, 4, WINDOW, WINDOW + 1, 2 * WINDOW, 2 * WINDOW + 1, 2 * WINDOW + 2] {
+    fn every_pair_once_in_order_with_its_span_at_hand() {
+        let len = 2 + 2 * BUNDLE_REACH;
+        for n in [
+            2,
+            3,
+            4,
+            len,
+            len + 1,
+            WINDOW,
+            WINDOW + 1,
+            2 * WINDOW,
+            2 * WINDOW + 1,
+            2 * WINDOW + 2,
+        ] {
             let mut pairs = Vec::new();
+            let (mut first, mut next) = (0, 0);
             for start in (0..n).step_by(WINDOW) {
                 let end = (start + WINDOW).min(n);
-                let old = start.min(2);
-                let first = start - old;
-                for (j, third) in pair_plan(end - first, old) {
-                    let global = |k: usize| first + k;
-                    pairs.push((
-                        global(j),
-                        third.map(|t| match t {
-                            Third::Before(b) => global(b) as isize - global(j) as isize,
-                            Third::After(a) => global(a) as isize - global(j) as isize,
-                        }),
-                    ));
+                let ready = ready_pairs(next, end, n);
+                for j in ready.clone() {
+                    let s = span(j, n);
+                    assert!(
+                        s.start >= first && s.end <= end,
+                        "{n} frames, pair {j}: {s:?} not at hand"
+                    );
+                    assert!(s.contains(&j) && s.contains(&(j + 1)), "{n} frames, pair {j}: {s:?}");
+                    assert_eq!(s.len(), len.min(n), "{n} frames, pair {j}: {s:?}");
+                    pairs.push(j);
                 }
+                next = ready.end;
+                first = span(next, n).start.min(next);
             }
-            let expected: Vec<(usize, Option<isize>)> = (0..n - 1)
-                .map(|i| {
-                    (
-                        i,
-                        if i > 0 {
-                            Some(-1)
-                        } else if n >= 3 {
-                            Some(2)
-                        } else {
-                            None
-                        },
-                    )
-                })
-                .collect();
-            assert_eq!(pairs, expected, "{n} frames");
+            assert_eq!(pairs, (0..n - 1).collect::<Vec<_>>(), "{n} frames");
         }
     }
 }

@@ -1,12 +1,12 @@
-//! The camera's rotations over three frames at once: bundle adjustment of
-//! points tracked from the middle frame into its two neighbours.
+//! The camera's rotations over several frames at once: bundle adjustment
+//! of points tracked from a reference frame into the frames beside it.
 //!
 //! Two frames leave each point's depth free, so only a track's component
 //! across its epipolar line tells anything about the motion; on a narrow
 //! view of a compact object the turn about the view axis then trades
-//! against the tilt and the direction of travel. A third frame fixes each
-//! depth by the other pair, and the whole track counts. Each point `q` is
-//! the reference frame's viewing ray `r_q = (x̂, ŷ, 1)` at inverse depth
+//! against the tilt and the direction of travel. More frames fix each
+//! depth by the wider baseline, and the whole track counts. Each point `q`
+//! is the reference frame's viewing ray `r_q = (x̂, ŷ, 1)` at inverse depth
 //! `ρ_q`, and each other view `k` a rigid motion `X_k = R_k X + t_k` (OpenCV
 //! axes, as in [`super::motion`]). Scaled by `ρ_q`, the point in view `k` is
 //! `R_k r_q + ρ_q t_k`, seen at
@@ -15,6 +15,10 @@
 //! π(X) = (X₁/X₃, X₂/X₃),    residual  e_kq = f · (π(R_k r_q + ρ_q t_k) − y_kq)   (pixels)
 //! ```
 //!
+//! whitened by the point's tracking precision `Λ_q = L_qᵀ L_q` (the
+//! structure tensor over the tracker's window divided by the noise
+//! variance, the inverse of Lucas–Kanade's position covariance), so that a
+//! corner placed twice as well counts four times as much: `ẽ_kq = L_q e_kq`.
 //! (Triggs et al. 2000, "Bundle adjustment — a modern synthesis"; inverse
 //! depth after Civera et al. 2008). Levenberg–Marquardt minimises the
 //! Cauchy cost `Σ s²/2 · ln(1 + |e|²/s²)` by reweighting, with
@@ -60,12 +64,15 @@ const FLAT_EIGENVALUE: f64 = 1e-10;
 const MIN_RHO_SHARE: f64 = 1e-3;
 
 /// Adjusts the views of points `rays` (the reference frame's pixels) seen in
-/// each view `k` at `obs[k][q]` (pixels, `None` where not followed),
+/// each view `k` at `obs[k][q]` (pixels, `None` where not followed), each
+/// point's observations weighed by its tracker's `precision` (the inverse
+/// of its covariance up to a common factor, `[a, b, c]` = `[[a, b], [b, c]]`),
 /// starting from `start`, the motions two-view fits found, whose
 /// translations may be of any length and sign. At least `min_points`
 /// points seen in two views are needed.
 pub fn adjust(
     rays: &[[f64; 2]],
+    precision: &[[f64; 3]],
     obs: &[Vec<Option<[f64; 2]>>],
     start: &[ViewMotion],
     camera: &Pinhole,
@@ -128,21 +135,31 @@ pub fn adjust(
     }
     let mut rho: Vec<f64> = usable.iter().filter_map(|&q| rho_all[q]).collect();
     let r: Vec<DVec3> = usable.iter().map(|&q| r[q]).collect();
+    // The typical point weighs as one whose error is a pixel's: the scale
+    // below stays in pixels.
+    let typical = median(
+        usable
+            .iter()
+            .map(|&q| 0.5 * (precision[q][0] + precision[q][2]))
+            .collect(),
+    );
+    let l: Vec<[f64; 3]> = usable.iter().map(|&q| whitening(precision[q], typical)).collect();
+    let pts = Points { r, l };
     let y: Vec<Vec<Option<[f64; 2]>>> = y.iter().map(|o| usable.iter().map(|&q| o[q]).collect()).collect();
 
     // Cauchy's scale follows the residuals down: the start's are those of
     // a rough fit, and at that scale mistracked points would weigh in.
     let mut scale = f64::INFINITY;
     for _ in 0..MAX_ROUNDS {
-        let now: Vec<f64> = residuals(&views, &r, &rho, &y, f).into_iter().flatten().collect();
+        let now: Vec<f64> = residuals(&views, &pts, &rho, &y, f).into_iter().flatten().collect();
         let next = (1.4826 * median(now)).max(MIN_SCALE_PX);
         if next > SCALE_SETTLED * scale {
             break;
         }
         scale = next;
-        (views, rho) = minimise(views, rho, &r, &y, f, scale);
+        (views, rho) = minimise(views, rho, &pts, &y, f, scale);
     }
-    let sys = normal_equations(&views, &r, &rho, &y, f, scale);
+    let sys = normal_equations(&views, &pts, &rho, &y, f, scale);
     let reduced = reduced(&sys, 0.0);
     let dof = (sys.count as f64 - (6 * v + rho.len()) as f64 + 1.0).max(1.0);
     let s2 = sys.weighted_rss / dof;
@@ -152,7 +169,7 @@ pub fn adjust(
         .filter(|&q| {
             (0..v).any(|k| {
                 y[k][q].is_some_and(|yy| {
-                    let e = residual(&views[k], r[q], rho[q], yy, f);
+                    let e = residual(&views[k], &pts, q, rho[q], yy, f);
                     e.length_squared() < scale * scale
                 })
             })
@@ -175,7 +192,7 @@ pub fn adjust(
 fn minimise(
     mut views: Vec<ViewMotion>,
     mut rho: Vec<f64>,
-    r: &[DVec3],
+    r: &Points,
     y: &[Vec<Option<[f64; 2]>>],
     f: f64,
     scale: f64,
@@ -238,30 +255,58 @@ fn triangulate(r: &[DVec3], y: &[Vec<Option<[f64; 2]>>], views: &[ViewMotion]) -
         .collect()
 }
 
-/// `e_kq`, pixels, as a 2-vector in `x, y`.
-fn residual(m: &ViewMotion, r: DVec3, rho: f64, y: [f64; 2], f: f64) -> glam::DVec2 {
-    let x = m.r * r + rho * m.t;
+/// `e_kq`, pixels, as a 2-vector in `x, y`, whitened by the point's precision.
+fn residual(m: &ViewMotion, p: &Points, q: usize, rho: f64, y: [f64; 2], f: f64) -> glam::DVec2 {
+    let x = m.r * p.r[q] + rho * m.t;
     // A step that puts a point behind the camera costs as a far outlier.
     if x.z <= 0.0 {
         return glam::DVec2::splat(1e6);
     }
-    glam::DVec2::new(f * (x.x / x.z - y[0]), f * (x.y / x.z - y[1]))
+    let [e0, e1] = whiten(p.l[q], [f * (x.x / x.z - y[0]), f * (x.y / x.z - y[1])]);
+    glam::DVec2::new(e0, e1)
+}
+
+/// The reference frame's points: their rays and their residuals' whitening.
+struct Points {
+    r: Vec<DVec3>,
+    /// `L` with `LᵀL` the point's precision, `[l₁₁, l₁₂, l₂₂]` (upper triangular).
+    l: Vec<[f64; 3]>,
+}
+
+/// The Cholesky factor `[l₁₁, l₁₂, l₂₂]` of `precision / typical`; the
+/// identity where the precision is not positive definite.
+fn whitening(precision: [f64; 3], typical: f64) -> [f64; 3] {
+    let [a, b, c] = precision.map(|v| v / typical);
+    let l11 = a.sqrt();
+    let l12 = b / l11;
+    let l22 = (c - l12 * l12).sqrt();
+    let l = [l11, l12, l22];
+    if typical > 0.0 && a > 0.0 && l.iter().all(|v| v.is_finite()) && l22 > 0.0 {
+        l
+    } else {
+        [1.0, 0.0, 1.0]
+    }
+}
+
+/// `L v` for the upper-triangular `l`.
+fn whiten(l: [f64; 3], v: [f64; 2]) -> [f64; 2] {
+    [l[0] * v[0] + l[1] * v[1], l[2] * v[1]]
 }
 
 /// Every residual's length, view by view.
-fn residuals(views: &[ViewMotion], r: &[DVec3], rho: &[f64], y: &[Vec<Option<[f64; 2]>>], f: f64) -> Vec<Vec<f64>> {
+fn residuals(views: &[ViewMotion], r: &Points, rho: &[f64], y: &[Vec<Option<[f64; 2]>>], f: f64) -> Vec<Vec<f64>> {
     views
         .iter()
         .zip(y)
         .map(|(m, o)| {
-            (0..r.len())
-                .filter_map(|q| o[q].map(|yy| residual(m, r[q], rho[q], yy, f).length()))
+            (0..r.r.len())
+                .filter_map(|q| o[q].map(|yy| residual(m, r, q, rho[q], yy, f).length()))
                 .collect()
         })
         .collect()
 }
 
-fn robust_cost(views: &[ViewMotion], r: &[DVec3], rho: &[f64], y: &[Vec<Option<[f64; 2]>>], f: f64, s: f64) -> f64 {
+fn robust_cost(views: &[ViewMotion], r: &Points, rho: &[f64], y: &[Vec<Option<[f64; 2]>>], f: f64, s: f64) -> f64 {
     residuals(views, r, rho, y, f)
         .into_iter()
         .flatten()
@@ -283,13 +328,13 @@ struct Normal {
 
 fn normal_equations(
     views: &[ViewMotion],
-    r: &[DVec3],
+    p: &Points,
     rho: &[f64],
     y: &[Vec<Option<[f64; 2]>>],
     f: f64,
     s: f64,
 ) -> Normal {
-    let (v, n) = (views.len(), r.len());
+    let (v, n) = (views.len(), p.r.len());
     let mut sys = Normal {
         a: DMatrix::zeros(6 * v, 6 * v),
         b: DMatrix::zeros(6 * v, n),
@@ -302,12 +347,14 @@ fn normal_equations(
     for (k, (m, o)) in views.iter().zip(y).enumerate() {
         for q in 0..n {
             let Some(yy) = o[q] else { continue };
-            let rr = m.r * r[q];
+            let rr = m.r * p.r[q];
             let x = rr + rho[q] * m.t;
             if x.z <= 0.0 {
                 continue;
             }
-            let e = glam::DVec2::new(f * (x.x / x.z - yy[0]), f * (x.y / x.z - yy[1]));
+            let raw = [f * (x.x / x.z - yy[0]), f * (x.y / x.z - yy[1])];
+            let e = whiten(p.l[q], raw);
+            let e = glam::DVec2::new(e[0], e[1]);
             // Cauchy's weight (iteratively reweighted least squares).
             let w = 1.0 / (1.0 + e.length_squared() / (s * s));
             // dπ/dX, scaled by f.
@@ -315,13 +362,21 @@ fn normal_equations(
             let dp = [[f * iz, 0.0, -f * fx * iz], [0.0, f * iz, -f * fy * iz]];
             // dX/dω = −[R r]ₓ, dX/dt = ρ I, dX/dρ = t.
             let cross = [[0.0, rr.z, -rr.y], [-rr.z, 0.0, rr.x], [rr.y, -rr.x, 0.0]];
-            for (row, ej) in [e.x, e.y].into_iter().enumerate() {
-                let mut jp = [0.0; 6];
+            // The raw rows (pose, then depth), then whitened as the residual.
+            let mut rows = [[0.0; 7]; 2];
+            for (row, out) in rows.iter_mut().enumerate() {
                 for c in 0..3 {
-                    jp[c] = (0..3).map(|i| dp[row][i] * cross[i][c]).sum();
-                    jp[3 + c] = dp[row][c] * rho[q];
+                    out[c] = (0..3).map(|i| dp[row][i] * cross[i][c]).sum();
+                    out[3 + c] = dp[row][c] * rho[q];
                 }
-                let jr = dp[row][0] * m.t.x + dp[row][1] * m.t.y + dp[row][2] * m.t.z;
+                out[6] = dp[row][0] * m.t.x + dp[row][1] * m.t.y + dp[row][2] * m.t.z;
+            }
+            let rows: [[f64; 7]; 2] = [
+                std::array::from_fn(|c| whiten(p.l[q], [rows[0][c], rows[1][c]])[0]),
+                std::array::from_fn(|c| whiten(p.l[q], [rows[0][c], rows[1][c]])[1]),
+            ];
+            for (jrow, ej) in rows.iter().zip([e.x, e.y]) {
+                let (jp, jr) = (&jrow[..6], jrow[6]);
                 for i in 0..6 {
                     for j in 0..6 {
                         sys.a[(6 * k + i, 6 * k + j)] += w * jp[i] * jp[j];
@@ -408,6 +463,22 @@ mod tests {
     use super::*;
     use glam::DMat3;
 
+    /// The whitened residual's square length is the residual's Mahalanobis
+    /// norm under the precision, relative to the typical point's.
+    #[test]
+    fn whitening_gives_the_precision_norm() {
+        let (precision, typical) = ([4.0, 1.5, 2.0], 2.0);
+        let l = whitening(precision, typical);
+        for v in [[1.0, 0.0], [0.0, 1.0], [0.3, -0.7]] {
+            let w = whiten(l, v);
+            let norm =
+                (precision[0] * v[0] * v[0] + 2.0 * precision[1] * v[0] * v[1] + precision[2] * v[1] * v[1]) / typical;
+            assert!((w[0] * w[0] + w[1] * w[1] - norm).abs() < 1e-12, "{v:?}");
+        }
+        // Not positive definite: the point counts as a typical one.
+        assert_eq!(whitening([1.0, 2.0, 1.0], 1.0), [1.0, 0.0, 1.0]);
+    }
+
     /// Points on a bumpy surface seen from three cameras of an orbit, with
     /// tracking noise: the adjusted rotations are the true ones within a
     /// few of their standard deviations, and those are small.
@@ -463,7 +534,7 @@ mod tests {
                 t: m.t.normalize() + DVec3::new(0.0, 0.05, 0.0),
             })
             .collect();
-        let fit = adjust(&rays, &obs, &start, &camera, 40).unwrap();
+        let fit = adjust(&rays, &vec![[1.0, 0.0, 1.0]; rays.len()], &obs, &start, &camera, 40).unwrap();
         for (k, (m, t)) in fit.views.iter().zip(&truth).enumerate() {
             let off = (m.r * t.r.transpose()).to_euler(glam::EulerRot::XYZ);
             let sigma = (0..3)

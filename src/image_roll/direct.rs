@@ -277,7 +277,7 @@ fn levels<'a>(pyramid: &'a Pyramid, depth: &'a FrameDepth, camera: &Pinhole) -> 
 /// motion being fitted (a misaligned place would weigh itself out). A
 /// render's noise differs from place to place (none on open ground, much
 /// in shadowed crevices), so each pixel is weighed by its own.
-fn noise_variance(grey: &[f32], width: usize, height: usize) -> Vec<f32> {
+pub(super) fn noise_variance(grey: &[f32], width: usize, height: usize) -> Vec<f32> {
     const PASSED: f64 = 1.0 / 6.0;
     let smooth = align::blur(width, height, grey);
     let stride = width + 1;

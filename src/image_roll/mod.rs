@@ -13,9 +13,9 @@
 //!   fits a moving camera to them (five-point essential matrix in RANSAC,
 //!   then Gauss–Newton on the Sampson distances), in which parallax is not
 //!   turn.
-//!   With a third frame beside the pair, [`bundle`] adjusts the three
-//!   cameras at once, where each point's depth is fixed and its whole
-//!   track counts.
+//!   With the frames beside the pair, [`bundle`] adjusts all their
+//!   cameras at once, where each point's depth is fixed by the wider
+//!   baseline and its whole track counts.
 //! - [`Prepared::camera_turn_to`] takes the depth's answer where both
 //!   frames have depth, else picks by whether the tracks show parallax,
 //!   and gives each turn a 95 % interval from its fit.
@@ -232,26 +232,43 @@ const PARALLAX_TOL_PX: f64 = 0.1;
 /// epipolar lines: a median distance in 2D is about 1.8 times one in 1D.
 const PARALLAX_RATIO: f64 = 3.0;
 
-/// A third frame beside a pair of frames, with which the camera's turn
-/// between them is measured over three frames ([`bundle`]).
-#[derive(Clone, Copy)]
-pub enum Beside<'a> {
-    /// The frame before the pair's first.
-    Before(&'a Prepared),
-    /// The frame after the pair's second.
-    After(&'a Prepared),
+/// The frames beside a pair, with which the camera's turn between them
+/// is measured over all of them at once ([`bundle`]).
+#[derive(Clone, Copy, Default)]
+pub struct Beside<'a> {
+    /// Frames before the pair's first, in time order.
+    pub before: &'a [&'a Prepared],
+    /// Frames after the pair's second, in time order.
+    pub after: &'a [&'a Prepared],
 }
 
-/// A point takes part in the three frames' adjustment where tracking it
-/// back lands within this of its start (pixels): tighter than the pairs'
-/// test, since the adjustment weighs every track's whole error.
+impl Beside<'_> {
+    /// The frame furthest from the pair.
+    fn farthest(&self) -> Option<&Prepared> {
+        if self.before.len() > self.after.len() {
+            self.before.first().copied()
+        } else {
+            self.after.last().copied()
+        }
+    }
+}
+
+/// How many frames on each side of a pair take part in its adjustment.
+/// A longer window sees each point from further apart, which fixes its
+/// depth, and with it the camera's turn apart from its travel.
+pub const BUNDLE_REACH: usize = 3;
+
+/// A point takes part in the frames' adjustment where tracking it back
+/// lands within this of its start (pixels): tighter than the pairs' test,
+/// since the adjustment weighs every track's whole error.
 const BUNDLE_ROUND_TRIP_PX: f64 = 0.1;
 
-/// Corners for the three frames' adjustment must have at least this share
-/// of the strongest corner's response: weak corners on a render's noisy
-/// shading track to a few tenths of a pixel, which the adjustment would
-/// have to weigh against the strong ones.
-const BUNDLE_CORNER_QUALITY: f32 = 0.005;
+/// Corners for the frames' adjustment must have at least this share of
+/// the strongest corner's response: the weakest, on a render's noisy
+/// shading, track to a few tenths of a pixel. Each point is weighed by its
+/// own precision, so the bar only drops what carries nearly nothing (on the
+/// dragon's fly-by 0.001 measured better than 0.005).
+const BUNDLE_CORNER_QUALITY: f32 = 0.001;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
 /// spins from frames with depth: the normal quantile 1.96 times a factor
@@ -263,8 +280,8 @@ const BUNDLE_CORNER_QUALITY: f32 = 0.005;
 pub const DEPTH_INTERVAL_SIGMAS: f64 = 1.96 * 2.0;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
-/// spins from point tracks over three frames: calibrated on the same
-/// fly-bys as PNG (154 frames from tracks).
+/// spins from point tracks over the frames beside a pair: calibrated on
+/// the same fly-bys as PNG.
 pub const BUNDLE_INTERVAL_SIGMAS: f64 = 1.96 * 5.1;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
@@ -355,12 +372,12 @@ impl Prepared {
     /// ([`SpinMethod::Camera`]); too few to tell, the picture's turn is
     /// reported as [`SpinMethod::PictureUnchecked`].
     ///
-    /// With a frame `beside` the pair, a moving camera's turn is measured
-    /// over the three frames ([`bundle`]), which is the more precise.
+    /// With frames `beside` the pair, a moving camera's turn is measured
+    /// over all of them at once ([`bundle`]), which is the more precise.
     pub fn camera_turn_to(
         &self,
         next: &Prepared,
-        beside: Option<Beside>,
+        beside: Beside,
         fov_y: f64,
     ) -> Result<TurnEstimate, motion::MotionError> {
         let start = self.picture_start(next);
@@ -412,11 +429,24 @@ impl Prepared {
         // Parallax shows as tracks that a pure turn of the camera cannot
         // explain but a moving camera can (a model choice in the manner of
         // Torr's GRIC, by the residuals' medians).
-        let parallax = match &moving {
-            Ok(t) => motion::rotation_only_median_px(&pairs, &camera)
+        let shows_parallax = |pairs: &[([f64; 2], [f64; 2])], moving: &Result<motion::CameraTurn, _>| match moving {
+            Ok(t) => motion::rotation_only_median_px(pairs, &camera)
                 .map(|turning| turning > PARALLAX_TOL_PX && turning > PARALLAX_RATIO * t.median_residual_px),
             Err(_) => None,
         };
+        let mut parallax = shows_parallax(&pairs, &moving);
+        // A slow camera's parallax may be within the tracks' noise from one
+        // frame to the next, yet turn the picture: the farthest frame
+        // beside the pair shows it.
+        if parallax == Some(false)
+            && let Some(far) = beside.farthest()
+        {
+            let far_pairs = track::track(&self.tracker, &far.tracker, &self.tracking_guess(far));
+            let far_moving = motion::camera_turn(&far_pairs, &camera, motion::MIN_POINTS_FOR_PARALLAX);
+            if shows_parallax(&far_pairs, &far_moving) == Some(true) {
+                parallax = Some(true);
+            }
+        }
         let method = if parallax.is_some() {
             SpinMethod::Picture
         } else {
@@ -438,9 +468,7 @@ impl Prepared {
                 needed: motion::MIN_POINTS,
             });
         }
-        if let Some(b) = beside
-            && let Some(e) = self.three_frame_turn(next, b, &guess, &camera)
-        {
+        if let Some(e) = self.bundle_turn(next, beside, &guess, &camera) {
             return Ok(e);
         }
         Ok(TurnEstimate {
@@ -459,28 +487,34 @@ impl Prepared {
         align::refine(&self.fine, &other.fine, start).unwrap_or_else(|| align::Motion::turn_only(start))
     }
 
-    /// The camera's turn from this frame to `next` by adjusting three
-    /// frames: the middle one's corners followed into the other two.
-    /// `pair_guess` is the picture's motion from this frame to `next`.
-    /// `None` where too few points are followed or the fit fails.
-    fn three_frame_turn(
+    /// The camera's turn from this frame to `next` by adjusting them and
+    /// the frames `beside` them at once: this frame's corners followed into
+    /// every other. `pair_guess` is the picture's motion from this frame to
+    /// `next`. `None` where too few points are followed or the fit fails.
+    fn bundle_turn(
         &self,
         next: &Prepared,
         beside: Beside,
         pair_guess: &align::Motion,
         camera: &motion::Pinhole,
     ) -> Option<TurnEstimate> {
-        // The middle frame is the reference; the other two in time order.
-        // The pair's own alignment is the tracker's start from this frame to the next.
-        let (middle, views, guesses) = match beside {
-            Beside::Before(p) => (self, [p, next], [self.tracking_guess(p), *pair_guess]),
-            Beside::After(q) => (next, [self, q], [next.tracking_guess(self), next.tracking_guess(q)]),
-        };
-        let corners = middle.tracker.corners_above(BUNDLE_CORNER_QUALITY);
+        if beside.before.is_empty() && beside.after.is_empty() {
+            return None;
+        }
+        let corners = self.tracker.corners_above(BUNDLE_CORNER_QUALITY);
+        let others = beside
+            .before
+            .iter()
+            .copied()
+            .chain([next])
+            .chain(beside.after.iter().copied());
         let mut starts = Vec::new();
         let mut obs = Vec::new();
-        for (v, guess) in views.into_iter().zip(guesses) {
-            let ends = track::follow(&middle.tracker, &corners, &v.tracker, &guess);
+        let mut moving = None;
+        for (k, v) in others.enumerate() {
+            let is_next = k == beside.before.len();
+            let guess = if is_next { *pair_guess } else { self.tracking_guess(v) };
+            let ends = track::follow(&self.tracker, &corners, &v.tracker, &guess);
             let pairs: Vec<([f64; 2], [f64; 2])> = ends
                 .iter()
                 .zip(&corners)
@@ -489,31 +523,45 @@ impl Prepared {
                         .map(|(b, _)| ([f64::from(a[0]), f64::from(a[1])], b))
                 })
                 .collect();
-            starts.push(motion::camera_turn(&pairs, camera, motion::MIN_POINTS).ok()?.motion);
+            // A frame too far to follow enough points is left out; the pair's
+            // own second frame cannot be.
+            match motion::camera_turn(&pairs, camera, motion::MIN_POINTS) {
+                Ok(t) => starts.push(t.motion),
+                Err(_) if !is_next => continue,
+                Err(_) => return None,
+            }
+            if is_next {
+                moving = Some(obs.len());
+            }
             obs.push(
                 ends.iter()
                     .map(|e| e.filter(|(_, rt)| *rt < BUNDLE_ROUND_TRIP_PX).map(|(b, _)| b))
                     .collect::<Vec<_>>(),
             );
         }
+        let moving = moving?;
+        if obs.len() < 2 {
+            return None;
+        }
         let rays: Vec<[f64; 2]> = corners.iter().map(|a| [f64::from(a[0]), f64::from(a[1])]).collect();
-        let fit = bundle::adjust(&rays, &obs, &starts, camera, motion::MIN_POINTS).ok()?;
-        // The pair's orientations in the middle frame's axes; one of them
-        // is the middle frame's own.
-        let (moving, later) = match beside {
-            Beside::Before(_) => (1, true),
-            Beside::After(_) => (0, false),
-        };
+        let precision: Vec<[f64; 3]> = corners.iter().map(|&c| self.tracker.precision(c)).collect();
+        let fit = bundle::adjust(&rays, &precision, &obs, &starts, camera, motion::MIN_POINTS).ok()?;
         let view = fit.views[moving];
         let cov = glam::DMat3::from_cols_array(&std::array::from_fn(|k| {
             fit.rotation_cov[(3 * moving + k % 3, 3 * moving + k / 3)]
         }));
-        let (spin, sigma) = spin_with_sigma(&view, &cov, later);
-        let o = view.orientation();
+        let (spin, sigma) = spin_with_sigma(&view, &cov, true);
+        let uncertainty_deg = BUNDLE_INTERVAL_SIGMAS * sigma.to_degrees();
+        // An interval finer than the tracks' own resolution means the fit
+        // left the turn in a direction it took for flat (a degenerate
+        // layout): the pair's own fit answers instead.
+        if uncertainty_deg.is_nan() || uncertainty_deg < MIN_UNCERTAINTY_DEG {
+            return None;
+        }
         Some(TurnEstimate {
             spin_deg: spin.to_degrees(),
-            uncertainty_deg: (BUNDLE_INTERVAL_SIGMAS * sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
-            rotation: if later { o } else { o.inverse() },
+            uncertainty_deg,
+            rotation: view.orientation(),
             method: SpinMethod::Camera,
             points: fit.inliers,
         })

@@ -48,6 +48,8 @@ const MAX_FLAT_SHARE: f64 = 0.05;
 /// A frame as the tracker reads it.
 pub struct TrackImage {
     image: Image<f32, 1>,
+    /// Each pixel's noise variance ([`super::direct::noise_variance`]).
+    variance: Vec<f32>,
     /// Counts of flat pixels above and left of each position (a summed-area
     /// table, `(width + 1) × (height + 1)`).
     flat: Vec<u32>,
@@ -73,9 +75,10 @@ impl TrackImage {
                         - flat[y * (width + 1) + x];
             }
         }
+        let variance = super::direct::noise_variance(&pixels, width, height);
         Image::new(ImageSize { width, height }, pixels)
             .ok()
-            .map(|image| TrackImage { image, flat })
+            .map(|image| TrackImage { image, flat, variance })
     }
 
     /// The share of flat pixels in the tracker's window about (x, y).
@@ -89,6 +92,37 @@ impl TrackImage {
         let f = &self.flat;
         let count = f[y1 * stride + x1] + f[y0 * stride + x0] - f[y0 * stride + x1] - f[y1 * stride + x0];
         f64::from(count) / ((x1 - x0) * (y1 - y0)) as f64
+    }
+
+    /// How precisely the tracker places the corner at `p`: the inverse of
+    /// its position's covariance `σ² G⁻¹` (Lucas & Kanade's estimate under
+    /// image noise of variance `σ²`), up to a common factor, as the
+    /// symmetric matrix `[a, b, c]` = `[[a, b], [b, c]]` (pixels⁻²). `G` is
+    /// the structure tensor over the tracker's window, `σ²` the window's
+    /// mean noise variance.
+    pub fn precision(&self, p: [f32; 2]) -> [f64; 3] {
+        let (w, h) = (self.width(), self.height());
+        let px = self.image.as_slice();
+        let (x, y) = (p[0].round() as usize, p[1].round() as usize);
+        let (x0, y0) = (
+            x.saturating_sub(HALF_WINDOW).max(1),
+            y.saturating_sub(HALF_WINDOW).max(1),
+        );
+        let (x1, y1) = ((x + HALF_WINDOW + 1).min(w - 1), (y + HALF_WINDOW + 1).min(h - 1));
+        let (mut g, mut var, mut n) = ([0.0f64; 3], 0.0f64, 0.0f64);
+        for yy in y0..y1 {
+            for xx in x0..x1 {
+                let gx = 0.5 * f64::from(px[yy * w + xx + 1] - px[yy * w + xx - 1]);
+                let gy = 0.5 * f64::from(px[(yy + 1) * w + xx] - px[(yy - 1) * w + xx]);
+                g[0] += gx * gx;
+                g[1] += gx * gy;
+                g[2] += gy * gy;
+                var += f64::from(self.variance[yy * w + xx]);
+                n += 1.0;
+            }
+        }
+        let var = (var / n.max(1.0)).max(f64::MIN_POSITIVE);
+        g.map(|v| v / var)
     }
 
     fn width(&self) -> usize {
@@ -266,4 +300,35 @@ pub fn follow(
             .then_some((end, round_trip))
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A blurred vertical edge with a little fixed noise, at gain `gain`.
+    fn edge(gain: f32) -> TrackImage {
+        let (w, h) = (64, 64);
+        let pixels = (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                let noise = ((x * 12.9898 + y * 78.233).sin() * 43758.547).fract() - 0.5;
+                gain * (0.5 + 0.4 * ((x - 32.0) / 2.0).tanh() + 0.01 * noise)
+            })
+            .collect();
+        TrackImage::new(w, h, pixels).unwrap()
+    }
+
+    #[test]
+    fn an_edge_places_across_itself_only_and_a_gain_changes_nothing() {
+        let p = edge(1.0).precision([32.0, 32.0]);
+        // Across the edge (x) the position is known, along it (y) hardly.
+        assert!(p[0] > 100.0 * p[2], "{p:?}");
+        assert!(p[1].abs() < 0.1 * p[0], "{p:?}");
+        // Gradients and noise scale alike: the precision is the same.
+        let q = edge(3.0).precision([32.0, 32.0]);
+        for (a, b) in p.iter().zip(&q) {
+            assert!((a - b).abs() <= 1e-3 * p[0], "{p:?} {q:?}");
+        }
+    }
 }

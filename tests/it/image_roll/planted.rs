@@ -2,7 +2,7 @@
 //! (with shifts, exposure and JPEG) and rolled by the camera itself.
 
 use super::{render, render_file};
-use flyby::image_roll::{GrayFrame, Prepared, SpinMethod};
+use flyby::image_roll::{Beside, GrayFrame, Prepared, SpinMethod};
 use image::{Rgb, RgbImage};
 /// The turns planted between two frames, degrees.
 pub(super) const TURNS: [f64; 7] = [0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 3.0];
@@ -100,7 +100,7 @@ struct Case {
 
 fn measure(source: &str, a: &RgbImage, b: &RgbImage, planted: f64) -> Case {
     let t = prepared(a)
-        .camera_turn_to(&prepared(b), None, FOV_Y_DEG.to_radians())
+        .camera_turn_to(&prepared(b), Beside::default(), FOV_Y_DEG.to_radians())
         .expect("a measurable turn");
     Case {
         source: source.to_string(),
@@ -164,7 +164,7 @@ fn rolled_exr_renders(scene: &str, base_roll: f64, size: (u32, u32), samples: u3
                 exr.clone(),
             ]);
             let t = reference
-                .camera_turn_to(&rolled, None, FOV_Y_DEG.to_radians())
+                .camera_turn_to(&rolled, Beside::default(), FOV_Y_DEG.to_radians())
                 .expect("a measurable turn");
             Case {
                 source: format!("flyby roll_deg {scene} {samples} spp, EXR"),
