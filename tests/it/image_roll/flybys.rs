@@ -109,6 +109,60 @@ dataset_passes = {}
     );
 }
 
+/// Frames without depth of a moving camera over a detailed surface: the
+/// dragon's fly-by, where the picture turns by parallax as much as by the
+/// camera (0.3° a frame more at 320×180, where too few corners are
+/// followed). From point tracks adjusted over the frames beside each pair,
+/// every spin is the camera's: within 0.05° of the poses' and all but one
+/// within its 95 % interval, at 640×360 and 16 samples (errors of up to
+/// 0.022° measured).
+#[test]
+fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = repo().join("scenes/dragon.toml");
+    let out = dir.path().join("frames");
+    let first = 20;
+    let o = flyby(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-q",
+        "--frames",
+        &format!("{first}..{}", first + 10),
+        "--width",
+        "640",
+        "--height",
+        "360",
+        "--set",
+        "render.estimator=\"brute-force\"",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (images, poses) = (check_roll_frames(&out), check_roll_frames(&scene));
+    let images = images.as_array().unwrap();
+    assert_eq!(images.len(), 10);
+    let mut outside = 0;
+    // The first frame has no turn to measure; frame k of the folder is
+    // the scene's frame `first + k`.
+    for (k, im) in images.iter().enumerate().skip(1) {
+        let po = &poses[first + k];
+        let (s_i, s_p, u) = (
+            im["spin_deg"].as_f64().unwrap(),
+            po["spin_deg"].as_f64().unwrap(),
+            im["spin_uncertainty_deg"].as_f64().unwrap(),
+        );
+        eprintln!("frame {}: images {s_i:.4}° ± {u:.4}°, poses {s_p:.4}°", first + k);
+        assert_eq!(im["spin_method"], "camera", "frame {}", first + k);
+        assert!(
+            (s_i - s_p).abs() < 0.05,
+            "frame {}: {s_i}° ± {u}°, poses {s_p}°",
+            first + k
+        );
+        outside += usize::from((s_i - s_p).abs() > u);
+    }
+    assert!(outside <= 1, "{outside} of 9 spins outside their interval");
+}
+
 /// A bumpy torus (not a bundled mesh): shading detail all over, as a
 /// user's own mesh has.
 fn bumpy_torus(dir: &Path) -> std::path::PathBuf {
