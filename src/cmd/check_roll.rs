@@ -533,7 +533,8 @@ fn print_table(r: &Report) {
     let tracked = r.frames.iter().filter(|f| f.spin_method == Some("camera")).count();
     if tracked > 0 {
         println!(
-            "note: {tracked} frames are from point tracks, which on a moving camera read to tenths of a degree; \
+            "note: {tracked} frames are from point tracks, which on a moving camera read to hundredths of a degree \
+             over detailed surfaces and to tenths over smooth ones (their ± says which); \
              frames with depth (EXR, or output.dataset_passes) read to about 0.01°"
         );
     }
