@@ -51,7 +51,7 @@ pub struct FrameRoll {
     pub spin_uncertainty_deg: Option<f64>,
     /// How an estimated spin was measured ("depth": a rigid camera motion
     /// aligned through the frames' depth; "camera": the geometry of point
-    /// tracks over two or three frames; "picture": the whole frames'
+    /// tracks, adjusted over the frames beside the pair; "picture": the whole frames'
     /// alignment, where depth or tracks showed no parallax;
     /// "picture-unchecked": the same where parallax could not be ruled out).
     #[serde(skip_serializing_if = "Option::is_none")]

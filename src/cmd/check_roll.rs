@@ -372,6 +372,30 @@ fn ready_pairs(next: usize, loaded: usize, total: usize) -> std::ops::Range<usiz
     next..end.max(next)
 }
 
+/// One step of the images' driver: prepare the frames `load`, measure the
+/// pairs `pairs` (by their first frame), then keep the frames from `keep` on.
+#[derive(Debug)]
+struct Step {
+    load: std::ops::Range<usize>,
+    pairs: std::ops::Range<usize>,
+    keep: usize,
+}
+
+/// The driver's steps over `total` frames, [`WINDOW`] frames loaded a step.
+fn steps(total: usize) -> Vec<Step> {
+    let mut next = 0;
+    (0..total)
+        .step_by(WINDOW)
+        .map(|start| {
+            let load = start..(start + WINDOW).min(total);
+            let pairs = ready_pairs(next, load.end, total);
+            next = pairs.end;
+            let keep = span(next, total).start.min(next);
+            Step { load, pairs, keep }
+        })
+        .collect()
+}
+
 /// Per-frame spins estimated from the images (PNG or EXR) of a camera of
 /// vertical field of view `fov_y` (radians).
 fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> {
@@ -386,12 +410,11 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
     // yet measured and of their spans.
     let mut at_hand: Vec<Prepared> = Vec::new();
     let mut first = 0;
-    let mut next = 0;
-    for start in (0..total).step_by(WINDOW) {
-        let end = (start + WINDOW).min(total);
+    for step in steps(total) {
+        let start = step.load.start;
         // Collected whole, then the first error in file order: the same
         // error whatever thread finished first.
-        let window = files[start..end]
+        let window = files[step.load]
             .par_iter()
             .map(prepare)
             .collect::<Vec<_>>()
@@ -407,9 +430,8 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
         }
         tilts.extend(window.par_iter().map(|p| p.horizon_tilt(fov_y)).collect::<Vec<_>>());
         at_hand.extend(window);
-        let pairs = ready_pairs(next, end, total);
-        let measured = pairs
-            .clone()
+        let measured = step
+            .pairs
             .into_par_iter()
             .map(|i| {
                 let frame = |k: usize| &at_hand[k - first];
@@ -435,10 +457,8 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
             .into_iter()
             .collect::<anyhow::Result<Vec<_>>>()?;
         turns.extend(measured);
-        next = pairs.end;
-        let keep = span(next, total).start.min(next);
-        at_hand.drain(..keep - first);
-        first = keep;
+        at_hand.drain(..step.keep - first);
+        first = step.keep;
     }
     Ok(turns
         .into_iter()
@@ -534,7 +554,7 @@ fn print_table(r: &Report) {
     if tracked > 0 {
         println!(
             "note: {tracked} frames are from point tracks, which on a moving camera read to hundredths of a degree \
-             over detailed surfaces and to tenths over smooth ones (their ± says which); \
+             over detailed surfaces and to tenths or worse over smooth ones; \
              frames with depth (EXR, or output.dataset_passes) read to about 0.01°"
         );
     }
@@ -590,23 +610,24 @@ mod pair_tests {
             2 * WINDOW + 2,
         ] {
             let mut pairs = Vec::new();
-            let (mut first, mut next) = (0, 0);
-            for start in (0..n).step_by(WINDOW) {
-                let end = (start + WINDOW).min(n);
-                let ready = ready_pairs(next, end, n);
-                for j in ready.clone() {
+            let (mut first, mut loaded) = (0, 0);
+            for step in steps(n) {
+                assert_eq!(step.load.start, loaded, "{n} frames: {step:?}");
+                loaded = step.load.end;
+                for j in step.pairs.clone() {
                     let s = span(j, n);
                     assert!(
-                        s.start >= first && s.end <= end,
+                        s.start >= first && s.end <= loaded,
                         "{n} frames, pair {j}: {s:?} not at hand"
                     );
                     assert!(s.contains(&j) && s.contains(&(j + 1)), "{n} frames, pair {j}: {s:?}");
                     assert_eq!(s.len(), len.min(n), "{n} frames, pair {j}: {s:?}");
                     pairs.push(j);
                 }
-                next = ready.end;
-                first = span(next, n).start.min(next);
+                assert!(first <= step.keep && step.keep <= loaded, "{n} frames: {step:?}");
+                first = step.keep;
             }
+            assert_eq!(loaded, n, "{n} frames");
             assert_eq!(pairs, (0..n - 1).collect::<Vec<_>>(), "{n} frames");
         }
     }

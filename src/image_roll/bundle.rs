@@ -80,6 +80,7 @@ pub fn adjust(
 ) -> Result<Adjusted, MotionError> {
     let f = camera.focal_px;
     let n = rays.len();
+    debug_assert_eq!(precision.len(), n);
     let v = obs.len();
     let too_few = |found| MotionError::TooFewPoints {
         found,
@@ -161,9 +162,15 @@ pub fn adjust(
     }
     let sys = normal_equations(&views, &pts, &rho, &y, f, scale);
     let reduced = reduced(&sys, 0.0);
+    let (inverse, flat) = pseudo_inverse(&reduced);
+    // The scale is the one direction the data cannot fix; another flat one
+    // leaves some turn free, and its variance would read as none.
+    if flat > 1 {
+        return Err(MotionError::Undetermined { flat });
+    }
     let dof = (sys.count as f64 - (6 * v + rho.len()) as f64 + 1.0).max(1.0);
     let s2 = sys.weighted_rss / dof;
-    let cov = pseudo_inverse(&reduced) * s2;
+    let cov = inverse * s2;
     let rotation_cov = DMatrix::from_fn(3 * v, 3 * v, |i, j| cov[(6 * (i / 3) + i % 3, 6 * (j / 3) + j % 3)]);
     let inliers = (0..rho.len())
         .filter(|&q| {
@@ -273,10 +280,17 @@ struct Points {
     l: Vec<[f64; 3]>,
 }
 
+/// A point's precision is raised by this share of its trace in every
+/// direction, so that an edge's (nearly rank one) still has a Cholesky
+/// factor, and weighs next to nothing along the edge.
+const PRECISION_FLOOR: f64 = 1e-6;
+
 /// The Cholesky factor `[l₁₁, l₁₂, l₂₂]` of `precision / typical`; the
-/// identity where the precision is not positive definite.
+/// identity where the precision is not positive semi-definite.
 fn whitening(precision: [f64; 3], typical: f64) -> [f64; 3] {
     let [a, b, c] = precision.map(|v| v / typical);
+    let floor = PRECISION_FLOOR * (a + c);
+    let (a, c) = (a + floor, c + floor);
     let l11 = a.sqrt();
     let l12 = b / l11;
     let l22 = (c - l12 * l12).sqrt();
@@ -421,7 +435,7 @@ fn solve(sys: &Normal, lambda: f64) -> Option<(DVector<f64>, Vec<f64>)> {
             g -= sys.b.column(q) * (sys.gd[q] / d);
         }
     }
-    let dpose = -(pseudo_inverse(&s) * g);
+    let dpose = -(pseudo_inverse(&s).0 * g);
     let drho = (0..sys.d.len())
         .map(|q| {
             let d = sys.d[q] * (1.0 + lambda);
@@ -435,22 +449,26 @@ fn solve(sys: &Normal, lambda: f64) -> Option<(DVector<f64>, Vec<f64>)> {
     dpose.iter().all(|x| x.is_finite()).then_some((dpose, drho))
 }
 
-/// `S⁺`, leaving out the directions the data leave flat.
-fn pseudo_inverse(s: &DMatrix<f64>) -> DMatrix<f64> {
+/// `S⁺`, leaving out the directions the data leave flat, and how many
+/// those are (all of them where `S` is not finite).
+fn pseudo_inverse(s: &DMatrix<f64>) -> (DMatrix<f64>, usize) {
     // The eigensolver has no iteration cap: a NaN would keep it turning.
     if !s.iter().all(|v| v.is_finite()) {
-        return DMatrix::zeros(s.nrows(), s.ncols());
+        return (DMatrix::zeros(s.nrows(), s.ncols()), s.nrows());
     }
     let eig = SymmetricEigen::new(s.clone());
     let top = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
     let mut inv = DMatrix::zeros(s.nrows(), s.ncols());
+    let mut flat = 0;
     for (k, &l) in eig.eigenvalues.iter().enumerate() {
         if l > FLAT_EIGENVALUE * top {
             let c = eig.eigenvectors.column(k);
             inv += c * c.transpose() / l;
+        } else {
+            flat += 1;
         }
     }
-    inv
+    (inv, flat)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -473,8 +491,13 @@ mod tests {
             let w = whiten(l, v);
             let norm =
                 (precision[0] * v[0] * v[0] + 2.0 * precision[1] * v[0] * v[1] + precision[2] * v[1] * v[1]) / typical;
-            assert!((w[0] * w[0] + w[1] * w[1] - norm).abs() < 1e-12, "{v:?}");
+            assert!((w[0] * w[0] + w[1] * w[1] - norm).abs() < 1e-5 * norm, "{v:?}");
         }
+        // An edge's precision: full weight across it, next to none along it.
+        let l = whitening([1.0, 1.0, 1.0], 1.0);
+        let (across, along) = (whiten(l, [1.0, 1.0]), whiten(l, [1.0, -1.0]));
+        assert!((across[0].hypot(across[1]) - 2.0).abs() < 1e-5, "{across:?}");
+        assert!(along[0].hypot(along[1]) < 1e-2, "{along:?}");
         // Not positive definite: the point counts as a typical one.
         assert_eq!(whitening([1.0, 2.0, 1.0], 1.0), [1.0, 0.0, 1.0]);
     }

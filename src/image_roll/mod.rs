@@ -255,7 +255,10 @@ impl Beside<'_> {
 
 /// How many frames on each side of a pair take part in its adjustment.
 /// A longer window sees each point from further apart, which fixes its
-/// depth, and with it the camera's turn apart from its travel.
+/// depth, and with it the camera's turn apart from its travel. On the
+/// dragon's PNG fly-by (spin error, rms a frame), with equal weights: one
+/// frame 0.088°, three 0.051°; with the tracks' weights, three 0.029° and
+/// five 0.028° at twice three's time.
 pub const BUNDLE_REACH: usize = 3;
 
 /// A point takes part in the frames' adjustment where tracking it back
@@ -281,7 +284,8 @@ pub const DEPTH_INTERVAL_SIGMAS: f64 = 1.96 * 2.0;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
 /// spins from point tracks over the frames beside a pair: calibrated on
-/// the same fly-bys as PNG.
+/// the same fly-bys as PNG (163 such frames; the last run found that
+/// ×1.004 would cover 95 %).
 pub const BUNDLE_INTERVAL_SIGMAS: f64 = 1.96 * 5.1;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
@@ -412,7 +416,7 @@ impl Prepared {
                 {
                     return Ok(e);
                 }
-                let (spin, sigma) = spin_with_sigma(&fit.motion, &fit.rotation_cov, true);
+                let (spin, sigma) = spin_with_sigma(&fit.motion, &fit.rotation_cov);
                 return Ok(TurnEstimate {
                     spin_deg: spin.to_degrees(),
                     uncertainty_deg: (DEPTH_INTERVAL_SIGMAS * sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
@@ -435,13 +439,18 @@ impl Prepared {
             Err(_) => None,
         };
         let mut parallax = shows_parallax(&pairs, &moving);
+        // The picture's motion to each frame the tracker has been started
+        // from, kept for the adjustment.
+        let mut guesses = vec![(next, guess)];
         // A slow camera's parallax may be within the tracks' noise from one
         // frame to the next, yet turn the picture: the farthest frame
         // beside the pair shows it.
         if parallax == Some(false)
             && let Some(far) = beside.farthest()
         {
-            let far_pairs = track::track(&self.tracker, &far.tracker, &self.tracking_guess(far));
+            let far_guess = self.tracking_guess(far);
+            guesses.push((far, far_guess));
+            let far_pairs = track::track(&self.tracker, &far.tracker, &far_guess);
             let far_moving = motion::camera_turn(&far_pairs, &camera, motion::MIN_POINTS_FOR_PARALLAX);
             if shows_parallax(&far_pairs, &far_moving) == Some(true) {
                 parallax = Some(true);
@@ -468,7 +477,7 @@ impl Prepared {
                 needed: motion::MIN_POINTS,
             });
         }
-        if let Some(e) = self.bundle_turn(next, beside, &guess, &camera) {
+        if let Some(e) = self.bundle_turn(next, beside, &guesses, &camera) {
             return Ok(e);
         }
         Ok(TurnEstimate {
@@ -489,13 +498,14 @@ impl Prepared {
 
     /// The camera's turn from this frame to `next` by adjusting them and
     /// the frames `beside` them at once: this frame's corners followed into
-    /// every other. `pair_guess` is the picture's motion from this frame to
-    /// `next`. `None` where too few points are followed or the fit fails.
+    /// every other. `guesses` holds the picture's motion from this frame to
+    /// some of them, `next` among them. `None` where too few points are
+    /// followed or the fit fails.
     fn bundle_turn(
         &self,
         next: &Prepared,
         beside: Beside,
-        pair_guess: &align::Motion,
+        guesses: &[(&Prepared, align::Motion)],
         camera: &motion::Pinhole,
     ) -> Option<TurnEstimate> {
         if beside.before.is_empty() && beside.after.is_empty() {
@@ -513,7 +523,10 @@ impl Prepared {
         let mut moving = None;
         for (k, v) in others.enumerate() {
             let is_next = k == beside.before.len();
-            let guess = if is_next { *pair_guess } else { self.tracking_guess(v) };
+            let guess = guesses
+                .iter()
+                .find(|(p, _)| std::ptr::eq(*p, v))
+                .map_or_else(|| self.tracking_guess(v), |(_, g)| *g);
             let ends = track::follow(&self.tracker, &corners, &v.tracker, &guess);
             let pairs: Vec<([f64; 2], [f64; 2])> = ends
                 .iter()
@@ -550,17 +563,13 @@ impl Prepared {
         let cov = glam::DMat3::from_cols_array(&std::array::from_fn(|k| {
             fit.rotation_cov[(3 * moving + k % 3, 3 * moving + k / 3)]
         }));
-        let (spin, sigma) = spin_with_sigma(&view, &cov, true);
-        let uncertainty_deg = BUNDLE_INTERVAL_SIGMAS * sigma.to_degrees();
-        // An interval finer than the tracks' own resolution means the fit
-        // left the turn in a direction it took for flat (a degenerate
-        // layout): the pair's own fit answers instead.
-        if uncertainty_deg.is_nan() || uncertainty_deg < MIN_UNCERTAINTY_DEG {
+        let (spin, sigma) = spin_with_sigma(&view, &cov);
+        if !(spin.is_finite() && sigma.is_finite()) {
             return None;
         }
         Some(TurnEstimate {
             spin_deg: spin.to_degrees(),
-            uncertainty_deg,
+            uncertainty_deg: (BUNDLE_INTERVAL_SIGMAS * sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
             rotation: view.orientation(),
             method: SpinMethod::Camera,
             points: fit.inliers,
@@ -571,19 +580,12 @@ impl Prepared {
 /// Finite-difference step of the spin's gradient, radians.
 const JACOBIAN_STEP: f64 = 1e-6;
 
-/// The spin about the view axis between a frame and the one `m` moves to
-/// (`later`: `m` takes the first frame to the second; else the second to
-/// the first), radians, and its standard deviation given the covariance
-/// `cov` of `m`'s rotation update `R ← exp([δω]ₓ) R`.
-fn spin_with_sigma(m: &motion::RigidMotion, cov: &glam::DMat3, later: bool) -> (f64, f64) {
-    let spin_of = |r: glam::DMat3| {
-        let o = motion::RigidMotion { r, t: m.t }.orientation();
-        if later {
-            crate::roll::twist(glam::DQuat::IDENTITY, o)
-        } else {
-            crate::roll::twist(o, glam::DQuat::IDENTITY)
-        }
-    };
+/// The spin about the view axis from a frame to the one `m` takes it to,
+/// radians, and its standard deviation given the covariance `cov` of `m`'s
+/// rotation update `R ← exp([δω]ₓ) R`.
+fn spin_with_sigma(m: &motion::RigidMotion, cov: &glam::DMat3) -> (f64, f64) {
+    let spin_of =
+        |r: glam::DMat3| crate::roll::twist(glam::DQuat::IDENTITY, motion::RigidMotion { r, t: m.t }.orientation());
     let grad = glam::DVec3::from_array(std::array::from_fn(|i| {
         let mut w = glam::DVec3::ZERO;
         w[i] = JACOBIAN_STEP;

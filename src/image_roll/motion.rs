@@ -121,6 +121,12 @@ pub enum MotionError {
         /// How many are needed.
         needed: usize,
     },
+    /// The points leave more of the motion free than its scale.
+    #[error("the points leave {flat} directions of the cameras' motion undetermined")]
+    Undetermined {
+        /// How many directions the fit found flat.
+        flat: usize,
+    },
 }
 
 /// Fewer correspondences than this give no reliable measure of the turn

@@ -48,8 +48,9 @@ const MAX_FLAT_SHARE: f64 = 0.05;
 /// A frame as the tracker reads it.
 pub struct TrackImage {
     image: Image<f32, 1>,
-    /// Each pixel's noise variance ([`super::direct::noise_variance`]).
-    variance: Vec<f32>,
+    /// Each pixel's high-pass energy ([`super::direct::noise_variance`]),
+    /// made when a precision is first asked for.
+    variance: std::sync::OnceLock<Vec<f32>>,
     /// Counts of flat pixels above and left of each position (a summed-area
     /// table, `(width + 1) × (height + 1)`).
     flat: Vec<u32>,
@@ -75,10 +76,13 @@ impl TrackImage {
                         - flat[y * (width + 1) + x];
             }
         }
-        let variance = super::direct::noise_variance(&pixels, width, height);
         Image::new(ImageSize { width, height }, pixels)
             .ok()
-            .map(|image| TrackImage { image, flat, variance })
+            .map(|image| TrackImage {
+                image,
+                flat,
+                variance: std::sync::OnceLock::new(),
+            })
     }
 
     /// The share of flat pixels in the tracker's window about (x, y).
@@ -94,12 +98,15 @@ impl TrackImage {
         f64::from(count) / ((x1 - x0) * (y1 - y0)) as f64
     }
 
-    /// How precisely the tracker places the corner at `p`: the inverse of
-    /// its position's covariance `σ² G⁻¹` (Lucas & Kanade's estimate under
-    /// image noise of variance `σ²`), up to a common factor, as the
-    /// symmetric matrix `[a, b, c]` = `[[a, b], [b, c]]` (pixels⁻²). `G` is
-    /// the structure tensor over the tracker's window, `σ²` the window's
-    /// mean noise variance.
+    /// How well the tracker places the corner at `p`, as a weight matrix
+    /// `[a, b, c]` = `[[a, b], [b, c]]`: Lucas & Kanade's inverse position
+    /// covariance `G / σ²`, `G` the structure tensor over the tracker's
+    /// window and `σ²` the window's mean high-pass energy
+    /// ([`super::direct::noise_variance`]). That energy holds the render's
+    /// noise and also fine detail, so the weight hardly changes with
+    /// contrast and drops where the window is noisy or busy. On the
+    /// dragon's PNG fly-by (spin error, rms a frame) equal weights gave
+    /// 0.044°, `G` alone 0.032°, these 0.029°.
     pub fn precision(&self, p: [f32; 2]) -> [f64; 3] {
         let (w, h) = (self.width(), self.height());
         let px = self.image.as_slice();
@@ -109,6 +116,7 @@ impl TrackImage {
             y.saturating_sub(HALF_WINDOW).max(1),
         );
         let (x1, y1) = ((x + HALF_WINDOW + 1).min(w - 1), (y + HALF_WINDOW + 1).min(h - 1));
+        let variance = self.variance.get_or_init(|| super::direct::noise_variance(px, w, h));
         let (mut g, mut var, mut n) = ([0.0f64; 3], 0.0f64, 0.0f64);
         for yy in y0..y1 {
             for xx in x0..x1 {
@@ -117,7 +125,7 @@ impl TrackImage {
                 g[0] += gx * gx;
                 g[1] += gx * gy;
                 g[2] += gy * gy;
-                var += f64::from(self.variance[yy * w + xx]);
+                var += f64::from(variance[yy * w + xx]);
                 n += 1.0;
             }
         }
@@ -306,29 +314,31 @@ pub fn follow(
 mod tests {
     use super::*;
 
-    /// A blurred vertical edge with a little fixed noise, at gain `gain`.
-    fn edge(gain: f32) -> TrackImage {
+    /// A blurred vertical edge at contrast `gain` with noise of amplitude
+    /// `noise` (a fixed pattern).
+    fn edge(gain: f32, noise: f32) -> TrackImage {
         let (w, h) = (64, 64);
         let pixels = (0..w * h)
             .map(|i| {
                 let (x, y) = ((i % w) as f32, (i / w) as f32);
-                let noise = ((x * 12.9898 + y * 78.233).sin() * 43758.547).fract() - 0.5;
-                gain * (0.5 + 0.4 * ((x - 32.0) / 2.0).tanh() + 0.01 * noise)
+                let pattern = ((x * 12.9898 + y * 78.233).sin() * 43758.547).fract() - 0.5;
+                0.5 + gain * 0.4 * ((x - 32.0) / 2.0).tanh() + noise * pattern
             })
             .collect();
         TrackImage::new(w, h, pixels).unwrap()
     }
 
     #[test]
-    fn an_edge_places_across_itself_only_and_a_gain_changes_nothing() {
-        let p = edge(1.0).precision([32.0, 32.0]);
+    fn an_edge_places_across_itself_only_and_noise_lowers_its_weight() {
+        let p = edge(1.0, 0.01).precision([32.0, 32.0]);
         // Across the edge (x) the position is known, along it (y) hardly.
         assert!(p[0] > 100.0 * p[2], "{p:?}");
         assert!(p[1].abs() < 0.1 * p[0], "{p:?}");
-        // Gradients and noise scale alike: the precision is the same.
-        let q = edge(3.0).precision([32.0, 32.0]);
-        for (a, b) in p.iter().zip(&q) {
-            assert!((a - b).abs() <= 1e-3 * p[0], "{p:?} {q:?}");
-        }
+        // Contrast and noise scaled alike: the same weight.
+        let q = edge(3.0, 0.03).precision([32.0, 32.0]);
+        assert!((q[0] - p[0]).abs() <= 1e-3 * p[0], "{p:?} {q:?}");
+        // More noise at the same contrast weighs the corner less.
+        let noisy = edge(1.0, 0.04).precision([32.0, 32.0]);
+        assert!(noisy[0] < 0.8 * p[0], "{p:?} {noisy:?}");
     }
 }

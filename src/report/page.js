@@ -242,7 +242,7 @@
   // Frames of a moving camera measured without depth: the tracks' figure, or the picture's unchecked.
   const withoutDepth = imageCheck ? imageCheck.frames.filter((f) => f.spin_method === 'camera' || f.spin_method === 'picture-unchecked').length : 0;
   plot('Spin about the view axis, per frame', spinSeries, poseCheck.thresholds.max_spin_deg ?? (imageCheck ? imageCheck.thresholds.max_spin_deg : null), 'degrees per frame',
-    withoutDepth ? 'frames without depth read to hundredths of a degree on a moving camera over detailed surfaces, to tenths over smooth ones' : '');
+    withoutDepth ? 'frames without depth read to hundredths of a degree on a moving camera over detailed surfaces, to tenths or worse over smooth ones' : '');
   if (poseCheck.thresholds.max_extra_spin_deg !== undefined) {
     // What check-roll holds a least-spin path to: its spin beyond the roll the path means to add.
     const extra = poseCheck.frames.map((f) => (f.intended_spin_deg === undefined ? null : f.spin_deg - f.intended_spin_deg));
@@ -281,7 +281,7 @@
   if (imageCheck) {
     verdict('on the images', imageCheck);
     // Said where the verdict is read: without depth, a moving camera's spin is rough.
-    if (withoutDepth) $('verdicts').appendChild(el('li', { class: 'note' }, `${withoutDepth} frames were measured without depth, from point tracks or the whole picture, which on a moving camera read to hundredths of a degree over detailed surfaces and to tenths over smooth ones: render EXR or dataset passes for the camera's own turn`));
+    if (withoutDepth) $('verdicts').appendChild(el('li', { class: 'note' }, `${withoutDepth} frames were measured without depth, from point tracks or the whole picture, which on a moving camera read to hundredths of a degree over detailed surfaces and to tenths or worse over smooth ones: render EXR or dataset passes for the camera's own turn`));
   }
   else if (data.checks.images_note) $('verdicts').appendChild(el('li', {}, `check-roll on the images: ${data.checks.images_note}`));
 
