@@ -463,9 +463,9 @@ fn from_images(files: &[PathBuf], fov_y: f64) -> anyhow::Result<Vec<FrameRoll>> 
     Ok(turns
         .into_iter()
         .zip(tilts)
-        .enumerate()
-        .map(|(i, (t, tilt))| FrameRoll {
-            frame: i,
+        .zip(frame_files::numbers(files))
+        .map(|((t, tilt), frame)| FrameRoll {
+            frame,
             spin_deg: t.map_or(0.0, |t| t.spin_deg),
             spin_uncertainty_deg: t.map(|t| t.uncertainty_deg),
             spin_method: t.map(|t| match t.method {

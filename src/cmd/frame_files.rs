@@ -33,6 +33,24 @@ pub fn list(dir: &Path, extensions: &[&str]) -> std::io::Result<Vec<PathBuf>> {
     Ok(files)
 }
 
+/// The frames' numbers: each file stem's last run of digits, where every
+/// file has one and they increase down the list (as `flyby render` names
+/// a frame range); else their places in it.
+pub fn numbers(files: &[PathBuf]) -> Vec<usize> {
+    let number = |f: &PathBuf| {
+        let stem = f.file_stem()?.to_str()?;
+        let end = stem.rfind(|c: char| c.is_ascii_digit())? + 1;
+        let start = stem[..end].rfind(|c: char| !c.is_ascii_digit()).map_or(0, |k| k + 1);
+        stem[start..end].parse::<usize>().ok()
+    };
+    files
+        .iter()
+        .map(number)
+        .collect::<Option<Vec<usize>>>()
+        .filter(|n| n.windows(2).all(|w| w[0] < w[1]))
+        .unwrap_or_else(|| (0..files.len()).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,5 +79,23 @@ mod tests {
             .collect();
         assert_eq!(names, ["f_0.png", "f_1.PNG", "f_2.png", "f_10.png", "f_11.png"]);
         assert_eq!(list(dir.path(), &["png", "exr"]).unwrap().len(), 6);
+    }
+
+    #[test]
+    fn numbers_come_from_the_names_where_every_name_has_one_in_order() {
+        let paths = |names: &[&str]| names.iter().map(PathBuf::from).collect::<Vec<_>>();
+        assert_eq!(
+            numbers(&paths(&[
+                "dir/dragon_0020.png",
+                "dir/dragon_0021.exr",
+                "dragon_0023.png"
+            ])),
+            [20, 21, 23]
+        );
+        assert_eq!(numbers(&paths(&["v2_take_007.png", "v2_take_010.png"])), [7, 10]);
+        // A name without a number, or numbers out of order: their places.
+        assert_eq!(numbers(&paths(&["a_1.png", "b.png"])), [0, 1]);
+        assert_eq!(numbers(&paths(&["a_3.png", "b_3.png"])), [0, 1]);
+        assert!(numbers(&[]).is_empty());
     }
 }

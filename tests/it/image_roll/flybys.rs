@@ -142,7 +142,7 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
     let images = images.as_array().unwrap();
     assert_eq!(images.len(), 10);
     let mut outside = 0;
-    // The first frame has no turn to measure; frame k of the folder is
+    // The first frame has no turn to measure; the folder's k-th frame is
     // the scene's frame `first + k`.
     for (k, im) in images.iter().enumerate().skip(1) {
         let po = &poses[first + k];
@@ -152,6 +152,8 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
             im["spin_uncertainty_deg"].as_f64().unwrap(),
         );
         eprintln!("frame {}: images {s_i:.4}° ± {u:.4}°, poses {s_p:.4}°", first + k);
+        // The frames keep the numbers of their files.
+        assert_eq!(im["frame"], first + k);
         assert_eq!(im["spin_method"], "camera", "frame {}", first + k);
         assert!(
             (s_i - s_p).abs() < 0.05,
