@@ -302,10 +302,8 @@ pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -
         (!f.spin_may_include_parallax).then(|| (f.spin_deg, f.spin_deg.abs() - f.spin_uncertainty_deg.unwrap_or(0.0)))
     });
     per_frame("extra spin", limits.max_extra_spin_deg, &|f| {
-        exact(
-            f.intended_spin_deg
-                .map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees()),
-        )
+        let extra = extra_spin_deg(f)?;
+        (!f.spin_may_include_parallax).then(|| (extra, extra.abs() - f.spin_uncertainty_deg.unwrap_or(0.0)))
     });
     per_frame("tilt", limits.max_tilt_deg, &|f| exact(f.tilt_deg));
     per_frame("aim error", limits.max_aim_deg, &|f| exact(f.aim_error_deg));
@@ -322,25 +320,38 @@ pub fn check(frames: &[FrameRoll], summary: &RollSummary, limits: &Thresholds) -
     out
 }
 
-/// The frames whose estimated spin's 95 % interval straddles `--max-spin`
+/// A frame's spin beyond what its path means to turn (degrees), where the
+/// path's intent is known.
+fn extra_spin_deg(f: &FrameRoll) -> Option<f64> {
+    f.intended_spin_deg
+        .map(|i| wrap((f.spin_deg - i).to_radians()).to_degrees())
+}
+
+/// The frames whose estimated spin's 95 % interval straddles `--max-spin`,
+/// or whose spin beyond the path's intent straddles `--max-extra-spin`
 /// (the estimate is within the limit but its interval reaches past it),
 /// and those beyond it whose spin may include parallax.
 pub fn inconclusive(frames: &[FrameRoll], limits: &Thresholds) -> Vec<Inconclusive> {
-    let Some(limit) = limits.max_spin_deg else {
-        return Vec::new();
-    };
-    frames
-        .iter()
-        .filter_map(|f| {
-            let u = f.spin_uncertainty_deg?;
-            let v = f.spin_deg.abs();
-            let straddles = v - u <= limit || f.spin_may_include_parallax;
-            (straddles && v + u > limit).then_some(Inconclusive {
-                measure: "spin",
-                frame: f.frame,
-                value_deg: f.spin_deg,
-                uncertainty_deg: u,
-                limit_deg: limit,
+    type Value = fn(&FrameRoll) -> Option<f64>;
+    let measures: [(&'static str, Option<f64>, Value); 2] = [
+        ("spin", limits.max_spin_deg, |f| Some(f.spin_deg)),
+        ("extra spin", limits.max_extra_spin_deg, extra_spin_deg),
+    ];
+    measures
+        .into_iter()
+        .filter_map(|(measure, limit, value)| limit.map(|limit| (measure, limit, value)))
+        .flat_map(|(measure, limit, value)| {
+            frames.iter().filter_map(move |f| {
+                let u = f.spin_uncertainty_deg?;
+                let v = value(f)?;
+                let straddles = v.abs() - u <= limit || f.spin_may_include_parallax;
+                (straddles && v.abs() + u > limit).then_some(Inconclusive {
+                    measure,
+                    frame: f.frame,
+                    value_deg: v,
+                    uncertainty_deg: u,
+                    limit_deg: limit,
+                })
             })
         })
         .collect()
@@ -349,6 +360,47 @@ pub fn inconclusive(frames: &[FrameRoll], limits: &Thresholds) -> Vec<Inconclusi
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Spin beyond the path's intent is judged by its whole interval, as
+    /// the spin is: beyond it only when the interval is; straddling it, an
+    /// inconclusive frame; a spin that may hold parallax decides nothing.
+    #[test]
+    fn extra_spin_respects_the_interval_and_parallax() {
+        let frame = |frame, spin_deg, u, parallax| FrameRoll {
+            frame,
+            spin_deg,
+            spin_uncertainty_deg: Some(u),
+            spin_method: Some("camera"),
+            spin_may_include_parallax: parallax,
+            omega1: None,
+            intended_spin_deg: Some(0.4),
+            tilt_deg: None,
+            aim_error_deg: None,
+        };
+        let limits = Thresholds {
+            max_spin_deg: None,
+            max_extra_spin_deg: Some(0.1),
+            max_tilt_deg: None,
+            max_aim_deg: None,
+            max_net_roll_deg: None,
+        };
+        let frames = [
+            frame(1, 0.45, 0.02, false),
+            frame(2, 0.48, 0.05, false),
+            frame(3, 0.65, 0.1, false),
+            frame(4, 0.9, 0.1, true),
+        ];
+        let summary = summarize(&frames, None);
+        let v = check(&frames, &summary, &limits);
+        assert_eq!(v.len(), 1, "{v:?}");
+        assert_eq!((v[0].measure, v[0].frame), ("extra spin", Some(3)));
+        assert!((v[0].value_deg - 0.25).abs() < 1e-12);
+        let open: Vec<(usize, &str)> = inconclusive(&frames, &limits)
+            .iter()
+            .map(|i| (i.frame, i.measure))
+            .collect();
+        assert_eq!(open, [(2, "extra spin"), (4, "extra spin")]);
+    }
 
     #[test]
     fn twist_of_a_roll_is_the_roll_and_ignores_swing() {

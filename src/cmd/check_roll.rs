@@ -20,16 +20,18 @@ pub struct CheckRollArgs {
     /// a folder of rendered PNG or EXR frames (read in natural file-name order).
     input: PathBuf,
     /// Largest spin about the view axis allowed between consecutive frames,
-    /// degrees: "does my camera twist?" [default for pose files and images: 0.1;
-    /// for a scene not checked unless given]
+    /// degrees: "does my camera twist?" [default for pose files, and images
+    /// without a render's manifest: 0.1; for a scene or a render's frames
+    /// not checked unless given]
     #[arg(long)]
     max_spin_deg: Option<f64>,
     /// A scene whose path promises the least spin (orientation rmdf,
-    /// rmdf-closed, zero-spin): the largest spin per frame allowed beyond what
-    /// the path means to turn, degrees (a finite step of a rotation-minimizing
-    /// motion twists by about 0.001° at 5° of view turn per frame).
-    #[arg(long, default_value_t = 0.01)]
-    max_extra_spin_deg: f64,
+    /// rmdf-closed, zero-spin), or the frames of its render: the largest spin
+    /// per frame allowed beyond what the path means to turn, degrees [default
+    /// for a scene: 0.01 (a finite step of a rotation-minimizing motion twists
+    /// by about 0.001° at 5° of view turn per frame); for its frames: 0.1]
+    #[arg(long)]
+    max_extra_spin_deg: Option<f64>,
     /// Largest horizon tilt allowed, degrees: "does my horizon stay level?"
     /// [default for a scene with orientation = "level": 0.01; otherwise not
     /// checked unless given]
@@ -72,6 +74,13 @@ struct KeyframeMiss {
 /// The spin a frame sequence of pose files or images may have by default
 /// (degrees per frame): a turn of the image that a viewer hardly notices.
 const DEFAULT_MAX_SPIN_DEG: f64 = 0.1;
+/// A least-spin scene's tolerance for spin beyond the path's (degrees):
+/// far below what shows, far above a rotation-minimizing step's twist.
+const DEFAULT_MAX_EXTRA_SPIN_DEG: f64 = 0.01;
+/// The same for a render's frames: what a viewer hardly notices, as
+/// [`DEFAULT_MAX_SPIN_DEG`]; the images measure to about 0.01° with depth
+/// and 0.03°–1° without, so the poses' 0.01° would leave them inconclusive.
+const DEFAULT_IMAGES_MAX_EXTRA_SPIN_DEG: f64 = DEFAULT_MAX_SPIN_DEG;
 /// A level promise's tilt tolerance (degrees): far below what shows, far
 /// above the path's rounding.
 const LEVEL_TILT_TOL_DEG: f64 = 0.01;
@@ -149,7 +158,7 @@ pub fn json_report(input: &Path, overrides: &[String]) -> anyhow::Result<serde_j
 fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<T>) -> anyhow::Result<T> {
     for (name, v) in [
         ("--max-spin-deg", args.max_spin_deg),
-        ("--max-extra-spin-deg", Some(args.max_extra_spin_deg)),
+        ("--max-extra-spin-deg", args.max_extra_spin_deg),
         ("--max-tilt-deg", args.max_tilt_deg),
         ("--max-aim-deg", Some(args.max_aim_deg)),
         ("--max-net-roll-deg", args.max_net_roll_deg),
@@ -159,6 +168,9 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
         {
             bail!("{name} {v}: a threshold is a number of degrees ≥ 0");
         }
+    }
+    if !args.input.exists() {
+        bail!("{}: no such file or folder", args.input.display());
     }
     let overrides = args.overrides.list()?;
     let is_scene = args.input.extension().is_some_and(|e| e == "toml");
@@ -187,7 +199,29 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
         let files = frame_list(&args.input)?;
         let (fov_y, from) = field_of_view(args, &files[0])?;
         fov = Some((fov_y, from));
-        let frames = from_images(&files, fov_y.to_radians())?;
+        let mut frames = from_images(&files, fov_y.to_radians())?;
+        // The render's own scene says what the path means to turn: the
+        // images are judged against that promise, as the poses are.
+        if let Some((scene, path)) = rendered_scene(&args.input) {
+            let samples = frame_samples_of(&scene, &path, 0..scene.camera.frames);
+            let mode = path.mode;
+            if frames.iter().all(|f| f.frame < samples.len()) {
+                if mode == OrientationMode::Level {
+                    if frames.iter().any(|f| f.tilt_deg.is_some()) {
+                        promise = Some(Promise::Level);
+                        orientation = Some(mode.name());
+                    }
+                } else {
+                    promise = Some(Promise::LeastSpin);
+                    orientation = Some(mode.name());
+                    let numbers: Vec<usize> = frames.iter().map(|f| f.frame).collect();
+                    for (k, f) in frames.iter_mut().enumerate() {
+                        let before = numbers[k.saturating_sub(1)];
+                        f.intended_spin_deg = Some(intended_spin(&path, samples[before].t, samples[f.frame].t));
+                    }
+                }
+            }
+        }
         // A level check that cannot be made must not read as passed.
         if let Some(limit) = args.max_tilt_deg
             && frames.iter().all(|f| f.tilt_deg.is_none())
@@ -220,16 +254,11 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
                         miss_deg: m.to_degrees(),
                     })
                     .collect();
-                // What the path means to turn between frames: the roll it
-                // adds to the RMDF (whose own spin is zero) over each step.
                 let intended: Option<Vec<f64>> = (mode != OrientationMode::Level).then(|| {
                     samples
                         .iter()
                         .enumerate()
-                        .map(|(i, s)| {
-                            let before = if i == 0 { s.t } else { samples[i - 1].t };
-                            (path.added_roll(s.t) - path.added_roll(before)).to_degrees()
-                        })
+                        .map(|(i, s)| intended_spin(&path, samples[i.saturating_sub(1)].t, s.t))
                         .collect()
                 });
                 ("scene", poses, intended)
@@ -246,8 +275,15 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
     };
     let scene = source == "scene";
     let thresholds = Thresholds {
-        max_spin_deg: args.max_spin_deg.or((!scene).then_some(DEFAULT_MAX_SPIN_DEG)),
-        max_extra_spin_deg: (promise == Some(Promise::LeastSpin)).then_some(args.max_extra_spin_deg),
+        // Without a promise to judge, the spin itself is.
+        max_spin_deg: args.max_spin_deg.or(promise.is_none().then_some(DEFAULT_MAX_SPIN_DEG)),
+        max_extra_spin_deg: (promise == Some(Promise::LeastSpin)).then(|| {
+            args.max_extra_spin_deg.unwrap_or(if source == "images" {
+                DEFAULT_IMAGES_MAX_EXTRA_SPIN_DEG
+            } else {
+                DEFAULT_MAX_EXTRA_SPIN_DEG
+            })
+        }),
         max_tilt_deg: args
             .max_tilt_deg
             .or((promise == Some(Promise::Level)).then_some(LEVEL_TILT_TOL_DEG)),
@@ -285,6 +321,29 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
         frames: &frames,
     };
     then(&report)
+}
+
+/// What the path means to turn from its sample at `before` to the one at
+/// `t` (degrees): the roll it adds to the RMDF, whose own spin is zero.
+fn intended_spin(path: &flyby::path::CameraPath, before: f64, t: f64) -> f64 {
+    (path.added_roll(t) - path.added_roll(before)).to_degrees()
+}
+
+/// The scene a render folder's manifest records, where it has one that
+/// still reads; a warning where it does not.
+fn rendered_scene(dir: &Path) -> Option<(flyby::scene::Scene, flyby::path::CameraPath)> {
+    let file = super::manifest::Manifest::find(dir).ok()?.into_iter().next()?;
+    let m = super::manifest::Manifest::read(&file).ok()?;
+    match flyby::scene::Scene::parse(Path::new(&m.scene_file), m.scene_text) {
+        Ok(s) => Some(s),
+        Err(e) => {
+            eprintln!(
+                "warning: {}: its scene does not read ({e}); the frames are judged without the path's intent",
+                file.display()
+            );
+            None
+        }
+    }
 }
 
 /// The exit code when no threshold is exceeded for certain but some
@@ -557,6 +616,23 @@ fn print_table(r: &Report) {
              over detailed surfaces and to tenths or worse over smooth ones; \
              frames with depth (EXR, or output.dataset_passes) read to about 0.01°"
         );
+    }
+    if r.source == "images" {
+        let gaps: Vec<String> = r
+            .frames
+            .windows(2)
+            .filter(|w| w[1].frame > w[0].frame + 1)
+            .map(|w| match (w[0].frame + 1, w[1].frame - 1) {
+                (a, b) if a == b => a.to_string(),
+                (a, b) => format!("{a}–{b}"),
+            })
+            .collect();
+        if !gaps.is_empty() {
+            println!(
+                "note: the frame numbers skip {} (not in the folder); the spin of the frame after a gap is the turn over it",
+                gaps.join(", ")
+            );
+        }
     }
     for i in r.inconclusive_frames {
         let (verb, why) = if r

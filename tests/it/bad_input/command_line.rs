@@ -589,6 +589,15 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         stderr: "error: --split: the scene has one frame, which leaves none to train on once it is held out\n",
     },
     Case {
+        name: "check-roll of a path that does not exist",
+        files: &[],
+        remove: &[],
+        args: &["check-roll", "out/nosuch/"],
+        env: &[],
+        code: 2,
+        stderr: "error: out/nosuch/: no such file or folder\n",
+    },
+    Case {
         name: "report of a path that does not exist",
         files: &[],
         remove: &[],

@@ -82,6 +82,27 @@ dataset_passes = {}
         runs.push((mode, format, frames, poses));
     }
     assert!(outside <= 1, "{outside} of 6 spins outside their interval");
+    // At the default thresholds the rmdf render's frames are judged by the
+    // scene's promise, as its poses are: the spin beyond what the path
+    // means to turn, which is the poses' intended spin.
+    let o = flyby(&["check-roll", runs[0].2.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["promise"], "least-spin");
+    assert_eq!(report["thresholds"]["max_extra_spin_deg"], 0.1);
+    assert!(report["thresholds"]["max_spin_deg"].is_null());
+    for (im, po) in report["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(runs[0].3.as_array().unwrap())
+    {
+        let (a, b) = (
+            im["intended_spin_deg"].as_f64().unwrap(),
+            po["intended_spin_deg"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-9, "intended {a}° against the poses' {b}°");
+    }
     // Level spins by Δλ·sin 30° = 1.5° a frame here, the RMDF not at all,
     // while its horizon tilts by as much.
     assert!(
@@ -163,6 +184,32 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
         outside += usize::from((s_i - s_p).abs() > u);
     }
     assert!(outside <= 1, "{outside} of 9 spins outside their interval");
+    // Without frame 25 the next frame's spin is the turn over the gap, and
+    // the path means to turn by both steps' intent.
+    std::fs::remove_file(out.join("dragon_0025.png")).unwrap();
+    let o = flyby(&[
+        "check-roll",
+        out.to_str().unwrap(),
+        "--json",
+        "--max-extra-spin-deg",
+        "90",
+    ]);
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let after = &report["frames"][5];
+    assert_eq!(after["frame"], 26);
+    let both = poses[25]["intended_spin_deg"].as_f64().unwrap() + poses[26]["intended_spin_deg"].as_f64().unwrap();
+    assert!(
+        (after["intended_spin_deg"].as_f64().unwrap() - both).abs() < 1e-9,
+        "{after}"
+    );
+    let o = flyby(&["check-roll", out.to_str().unwrap(), "--max-extra-spin-deg", "90"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains(
+            "note: the frame numbers skip 25 (not in the folder); the spin of the frame after a gap is the turn over it"
+        ),
+        "{text}"
+    );
 }
 
 /// A bumpy torus (not a bundled mesh): shading detail all over, as a

@@ -167,6 +167,8 @@ pub(super) fn check_roll_frames(input: &Path) -> serde_json::Value {
         "--json",
         "--max-spin-deg",
         "90",
+        "--max-extra-spin-deg",
+        "90",
         "--max-net-roll-deg",
         "360",
     ];
