@@ -288,7 +288,7 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
             .max_tilt_deg
             .or((promise == Some(Promise::Level)).then_some(LEVEL_TILT_TOL_DEG)),
         // Images carry no aim; the check applies to poses.
-        max_aim_deg: Some(args.max_aim_deg),
+        max_aim_deg: (source != "images").then_some(args.max_aim_deg),
         max_net_roll_deg: args.max_net_roll_deg.or(scene.then_some(NET_ROLL_TOL_DEG)),
     };
     let summary = roll::summarize(&frames, net);
@@ -380,33 +380,64 @@ fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, Str
         }
         Ok(v)
     };
-    if let Some(v) = args.fov_y_deg {
-        return Ok((check("--fov-y-deg", v)?, "--fov-y-deg".into()));
-    }
-    if let Some(v) = args.fov_x_deg {
+    let dir = &args.input;
+    let manifest = super::manifest::Manifest::find(dir)
+        .unwrap_or_default()
+        .into_iter()
+        .next();
+    let given = if let Some(v) = args.fov_y_deg {
+        Some((check("--fov-y-deg", v)?, format!("--fov-y-deg {v}")))
+    } else if let Some(v) = args.fov_x_deg {
         let v = check("--fov-x-deg", v)?;
         let (w, h) = image::image_dimensions(first).with_context(|| first.display().to_string())?;
         let half_y = ((0.5 * v).to_radians().tan() * f64::from(h) / f64::from(w)).atan();
-        return Ok(((2.0 * half_y).to_degrees(), format!("--fov-x-deg {v}")));
-    }
-    let dir = &args.input;
-    let manifests = super::manifest::Manifest::find(dir).unwrap_or_default();
-    let Some(file) = manifests.first() else {
-        bail!(
-            "{}: no manifest.json to give the camera's field of view; for frames from another renderer pass --fov-y-deg or --fov-x-deg",
-            dir.display()
-        );
+        Some(((2.0 * half_y).to_degrees(), format!("--fov-x-deg {v}")))
+    } else {
+        None
     };
-    let m = super::manifest::Manifest::read(file)?;
-    let fov = m.intrinsics.get("fov_y_deg").and_then(serde_json::Value::as_f64);
-    match fov {
-        Some(v) if v.is_finite() && v > 0.0 && v < 180.0 => Ok((v, file.display().to_string())),
-        _ => bail!(
+    let Some(file) = manifest else {
+        return given.ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no manifest.json to give the camera's field of view; for frames from another renderer pass --fov-y-deg or --fov-x-deg",
+                dir.display()
+            )
+        });
+    };
+    // A flag needs no readable manifest; it is only compared with one.
+    let m = match (super::manifest::Manifest::read(&file), &given) {
+        (Ok(m), _) => Some(m),
+        (Err(_), Some(_)) => None,
+        (Err(e), None) => return Err(e.into()),
+    };
+    let fov = m.and_then(|m| m.intrinsics.get("fov_y_deg").and_then(serde_json::Value::as_f64));
+    match (given, fov) {
+        (Some((v, from)), recorded) => {
+            // A flag that contradicts the render's record is most likely a slip.
+            if let Some(r) = recorded
+                && (r - v).abs() > FOV_AGREE_DEG
+            {
+                // The record went through radians: shown to a nano-degree.
+                let shown = |d: f64| (d * 1e9).round() / 1e9;
+                eprintln!(
+                    "warning: {from} (a vertical field of view of {}°) overrides the {}° that {} records",
+                    shown(v),
+                    shown(r),
+                    file.display()
+                );
+            }
+            Ok((v, from))
+        }
+        (None, Some(v)) if v.is_finite() && v > 0.0 && v < 180.0 => Ok((v, file.display().to_string())),
+        (None, _) => bail!(
             "{}: intrinsics.fov_y_deg is missing or not a field of view; pass --fov-y-deg",
             file.display()
         ),
     }
 }
+
+/// A field of view given on the command line agrees with the manifest's
+/// within this (degrees): `--fov-x-deg` converts through the aspect.
+const FOV_AGREE_DEG: f64 = 1e-6;
 
 /// Frames prepared at a time: enough to keep every core busy, few enough
 /// that a long sequence does not have to fit in memory at once.
@@ -649,7 +680,12 @@ fn print_table(r: &Report) {
         };
         println!(
             "INCONCLUSIVE: frame {} {} {:.4}° ± {:.4}° {verb} {:.4}° ({why})",
-            i.frame, i.measure, i.value_deg, i.uncertainty_deg, i.limit_deg
+            i.frame,
+            i.measure,
+            i.value_deg,
+            i.uncertainty_deg,
+            // The limit on the value's side: the end of it the interval reaches.
+            i.limit_deg.copysign(i.value_deg)
         );
     }
     for v in r.violations {

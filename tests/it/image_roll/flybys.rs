@@ -103,6 +103,13 @@ dataset_passes = {}
         );
         assert!((a - b).abs() < 1e-9, "intended {a}° against the poses' {b}°");
     }
+    // A field of view that contradicts the render's record is used, with a word.
+    let o = flyby(&["check-roll", runs[0].2.to_str().unwrap(), "--json", "--fov-y-deg", "40"]);
+    assert!(
+        stderr(&o).contains("warning: --fov-y-deg 40 (a vertical field of view of 40°) overrides the 30° that"),
+        "{}",
+        stderr(&o)
+    );
     // Level spins by Δλ·sin 30° = 1.5° a frame here, the RMDF not at all,
     // while its horizon tilts by as much.
     assert!(
