@@ -308,3 +308,77 @@ fn estimator_figures() {
         );
     }
 }
+
+/// A soft shadow's penumbra with the cache is as wide and where the
+/// reference's is: the bunny's tail's shadow on the ground in frame 30 of
+/// `scenes/bunny.toml` (640×360, a 6° light), its luminance across the edge
+/// (columns 428–467) averaged over four bands of 4 rows (250–265), against
+/// brute force at 2048 samples. docs/performance.md quotes the figures.
+#[test]
+#[ignore = "long: run with --release --ignored --nocapture"]
+fn penumbra_profile() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = repo().join("scenes/bunny.toml");
+    let luminance = |name: &str, extra: &[&str]| -> Vec<f64> {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            scene.to_str().unwrap(),
+            "-q",
+            "--frames",
+            "30",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = flyby(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = image::open(out.join("bunny_0030.png")).unwrap().to_rgb8();
+        assert_eq!(img.dimensions(), (640, 360));
+        img.pixels()
+            .map(|p| p.0.iter().map(|&v| f64::from(v)).sum::<f64>() / 3.0)
+            .collect()
+    };
+    let reference = luminance(
+        "reference",
+        &["--samples", "2048", "--set", "render.estimator=\"brute-force\""],
+    );
+    let cached = luminance("cached", &[]);
+    // The 10 % and 90 % points of a rising edge (pixels from its start).
+    let edge = |p: &[f64]| -> (f64, f64) {
+        let (lo, hi) = p.iter().fold((f64::MAX, f64::MIN), |(l, h), &v| (l.min(v), h.max(v)));
+        let cross = |level: f64| {
+            let i = p.iter().position(|&v| v > level).unwrap();
+            i as f64 - 1.0 + (level - p[i - 1]) / (p[i] - p[i - 1])
+        };
+        (cross(lo + 0.1 * (hi - lo)), cross(lo + 0.9 * (hi - lo)))
+    };
+    for band in 0..4 {
+        let rows = 250 + 4 * band..254 + 4 * band;
+        let profile = |img: &[f64]| -> Vec<f64> {
+            (428..468)
+                .map(|x| rows.clone().map(|y| img[y * 640 + x]).sum::<f64>() / rows.len() as f64)
+                .collect()
+        };
+        let (r, c) = (profile(&reference), profile(&cached));
+        let ((r10, r90), (c10, c90)) = (edge(&r), edge(&c));
+        let largest = r.iter().zip(&c).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "rows {}–{}: 10–90 % width {:.2} px (reference {:.2}), 10 % point {:.2} px ({:.2}), largest difference {largest:.2} levels",
+            rows.start,
+            rows.end - 1,
+            c90 - c10,
+            r90 - r10,
+            c10,
+            r10
+        );
+        assert!(
+            ((c90 - c10) / (r90 - r10) - 1.0).abs() < 0.05,
+            "width {} against {}",
+            c90 - c10,
+            r90 - r10
+        );
+        assert!((c10 - r10).abs() < 0.5, "edge at {c10} against {r10}");
+        assert!(largest < 2.0, "{largest} levels");
+    }
+}
