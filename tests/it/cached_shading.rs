@@ -60,22 +60,34 @@ pattern = "f_#"
     )
 }
 
-/// Frame 1's 8-bit channel values, rendered with `extra` arguments into `name`.
-fn frame(dir: &std::path::Path, scene: &std::path::Path, name: &str, extra: &[&str]) -> Vec<f64> {
+/// Frame `number` of `scene`, rendered with `extra` arguments into `name`
+/// and read back from its file `file`.
+fn render_one(
+    dir: &std::path::Path,
+    scene: &std::path::Path,
+    name: &str,
+    (number, file): (&str, &str),
+    extra: &[&str],
+) -> image::RgbImage {
     let out = dir.join(name);
     let mut args = vec![
         "render",
         scene.to_str().unwrap(),
         "-q",
         "--frames",
-        "1",
+        number,
         "-o",
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
     let o = flyby(&args);
     assert!(o.status.success(), "{}", stderr(&o));
-    let img = image::open(out.join("f_1.png")).unwrap().to_rgb8();
+    image::open(out.join(file)).unwrap().to_rgb8()
+}
+
+/// Frame 1's 8-bit channel values, rendered with `extra` arguments into `name`.
+fn frame(dir: &std::path::Path, scene: &std::path::Path, name: &str, extra: &[&str]) -> Vec<f64> {
+    let img = render_one(dir, scene, name, ("1", "f_1.png"), extra);
     img.as_raw().iter().map(|&v| f64::from(v)).collect()
 }
 
@@ -320,20 +332,7 @@ fn penumbra_profile() {
     let dir = tempfile::tempdir().unwrap();
     let scene = repo().join("scenes/bunny.toml");
     let luminance = |name: &str, extra: &[&str]| -> Vec<f64> {
-        let out = dir.path().join(name);
-        let mut args = vec![
-            "render",
-            scene.to_str().unwrap(),
-            "-q",
-            "--frames",
-            "30",
-            "-o",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = flyby(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let img = image::open(out.join("bunny_0030.png")).unwrap().to_rgb8();
+        let img = render_one(dir.path(), &scene, name, ("30", "bunny_0030.png"), extra);
         assert_eq!(img.dimensions(), (640, 360));
         img.pixels()
             .map(|p| p.0.iter().map(|&v| f64::from(v)).sum::<f64>() / 3.0)
