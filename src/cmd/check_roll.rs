@@ -20,9 +20,10 @@ pub struct CheckRollArgs {
     /// a folder of rendered PNG or EXR frames (read in natural file-name order).
     input: PathBuf,
     /// Largest spin about the view axis allowed between consecutive frames,
-    /// degrees: "does my camera twist?" [default for pose files, and images
-    /// without a render's manifest: 0.1; for a scene or a render's frames
-    /// not checked unless given]
+    /// degrees: "does my camera twist?" [default for pose files, images
+    /// without a render's manifest and a level render's frames without
+    /// depth: 0.1; for a scene or other render frames not checked unless
+    /// given]
     #[arg(long)]
     max_spin_deg: Option<f64>,
     /// A scene whose path promises the least spin (orientation rmdf,
