@@ -198,12 +198,12 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
     let mut fov = None;
     let (source, frames, net) = if args.input.is_dir() {
         let files = frame_list(&args.input)?;
-        let (fov_y, from) = field_of_view(args, &files[0])?;
+        let (fov_y, from, record) = field_of_view(args, &files[0])?;
         fov = Some((fov_y, from));
         let mut frames = from_images(&files, fov_y.to_radians())?;
         // The render's own scene says what the path means to turn: the
         // images are judged against that promise, as the poses are.
-        if let Some((scene, path)) = rendered_scene(&args.input) {
+        if let Some((scene, path)) = record.as_ref().and_then(rendered_scene) {
             let samples = frame_samples_of(&scene, &path, 0..scene.camera.frames);
             let mode = path.mode;
             if frames.iter().all(|f| f.frame < samples.len()) {
@@ -215,10 +215,10 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
                 } else {
                     promise = Some(Promise::LeastSpin);
                     orientation = Some(mode.name());
-                    let numbers: Vec<usize> = frames.iter().map(|f| f.frame).collect();
-                    for (k, f) in frames.iter_mut().enumerate() {
-                        let before = numbers[k.saturating_sub(1)];
+                    let mut before = frames[0].frame;
+                    for f in &mut frames {
                         f.intended_spin_deg = Some(intended_spin(&path, samples[before].t, samples[f.frame].t));
+                        before = f.frame;
                     }
                 }
             }
@@ -330,12 +330,13 @@ fn intended_spin(path: &flyby::path::CameraPath, before: f64, t: f64) -> f64 {
     (path.added_roll(t) - path.added_roll(before)).to_degrees()
 }
 
-/// The scene a render folder's manifest records, where it has one that
-/// still reads; a warning where it does not.
-fn rendered_scene(dir: &Path) -> Option<(flyby::scene::Scene, flyby::path::CameraPath)> {
-    let file = super::manifest::Manifest::find(dir).ok()?.into_iter().next()?;
-    let m = super::manifest::Manifest::read(&file).ok()?;
-    match flyby::scene::Scene::parse(Path::new(&m.scene_file), m.scene_text) {
+/// A render folder's manifest, read, and its file.
+type Record = (PathBuf, super::manifest::Manifest);
+
+/// The scene a render's manifest records, where it still reads; a warning
+/// where it does not.
+fn rendered_scene((file, m): &Record) -> Option<(flyby::scene::Scene, flyby::path::CameraPath)> {
+    match flyby::scene::Scene::parse(Path::new(&m.scene_file), m.scene_text.clone()) {
         Ok(s) => Some(s),
         Err(e) => {
             eprintln!(
@@ -373,8 +374,9 @@ fn frame_list(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// The vertical field of view of a folder's frames (degrees) and where it
-/// came from: the flags, else the folder's render manifest.
-fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, String)> {
+/// came from: the flags, else the folder's render manifest; and that
+/// manifest, where it reads.
+fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, String, Option<Record>)> {
     let check = |name: &str, v: f64| -> anyhow::Result<f64> {
         if !(v.is_finite() && v > 0.0 && v < 180.0) {
             bail!("{name} {v}: a field of view is a number of degrees in (0, 180)");
@@ -397,12 +399,13 @@ fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, Str
         None
     };
     let Some(file) = manifest else {
-        return given.ok_or_else(|| {
+        let (v, from) = given.ok_or_else(|| {
             anyhow::anyhow!(
                 "{}: no manifest.json to give the camera's field of view; for frames from another renderer pass --fov-y-deg or --fov-x-deg",
                 dir.display()
             )
-        });
+        })?;
+        return Ok((v, from, None));
     };
     // A flag needs no readable manifest; it is only compared with one.
     let m = match (super::manifest::Manifest::read(&file), &given) {
@@ -410,7 +413,10 @@ fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, Str
         (Err(_), Some(_)) => None,
         (Err(e), None) => return Err(e.into()),
     };
-    let fov = m.and_then(|m| m.intrinsics.get("fov_y_deg").and_then(serde_json::Value::as_f64));
+    let fov = m
+        .as_ref()
+        .and_then(|m| m.intrinsics.get("fov_y_deg").and_then(serde_json::Value::as_f64));
+    let record = m.map(|m| (file.clone(), m));
     match (given, fov) {
         (Some((v, from)), recorded) => {
             // A flag that contradicts the render's record is most likely a slip.
@@ -426,9 +432,9 @@ fn field_of_view(args: &CheckRollArgs, first: &Path) -> anyhow::Result<(f64, Str
                     file.display()
                 );
             }
-            Ok((v, from))
+            Ok((v, from, record))
         }
-        (None, Some(v)) if v.is_finite() && v > 0.0 && v < 180.0 => Ok((v, file.display().to_string())),
+        (None, Some(v)) if v.is_finite() && v > 0.0 && v < 180.0 => Ok((v, file.display().to_string(), record)),
         (None, _) => bail!(
             "{}: intrinsics.fov_y_deg is missing or not a field of view; pass --fov-y-deg",
             file.display()

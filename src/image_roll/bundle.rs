@@ -15,10 +15,10 @@
 //! π(X) = (X₁/X₃, X₂/X₃),    residual  e_kq = f · (π(R_k r_q + ρ_q t_k) − y_kq)   (pixels)
 //! ```
 //!
-//! whitened by the point's tracking precision `Λ_q = L_qᵀ L_q` (the
-//! structure tensor over the tracker's window divided by the noise
-//! variance, the inverse of Lucas–Kanade's position covariance), so that a
-//! corner placed twice as well counts four times as much: `ẽ_kq = L_q e_kq`.
+//! whitened by the point's tracking precision `Λ_q = L_qᵀ L_q`
+//! (Lucas–Kanade's inverse position covariance, as
+//! `super::track::TrackImage::precision` estimates it), so that a corner
+//! placed twice as well counts four times as much: `ẽ_kq = L_q e_kq`.
 //! (Triggs et al. 2000, "Bundle adjustment — a modern synthesis"; inverse
 //! depth after Civera et al. 2008). Levenberg–Marquardt minimises the
 //! Cauchy cost `Σ s²/2 · ln(1 + |e|²/s²)` by reweighting, with
@@ -385,10 +385,8 @@ fn normal_equations(
                 }
                 out[6] = dp[row][0] * m.t.x + dp[row][1] * m.t.y + dp[row][2] * m.t.z;
             }
-            let rows: [[f64; 7]; 2] = [
-                std::array::from_fn(|c| whiten(p.l[q], [rows[0][c], rows[1][c]])[0]),
-                std::array::from_fn(|c| whiten(p.l[q], [rows[0][c], rows[1][c]])[1]),
-            ];
+            let columns: [[f64; 2]; 7] = std::array::from_fn(|c| whiten(p.l[q], [rows[0][c], rows[1][c]]));
+            let rows: [[f64; 7]; 2] = std::array::from_fn(|row| std::array::from_fn(|c| columns[c][row]));
             for (jrow, ej) in rows.iter().zip([e.x, e.y]) {
                 let (jp, jr) = (&jrow[..6], jrow[6]);
                 for i in 0..6 {
