@@ -51,6 +51,10 @@ pub struct TrackImage {
     /// Each pixel's high-pass energy ([`super::direct::noise_variance`]),
     /// made when a precision is first asked for.
     variance: std::sync::OnceLock<Vec<f32>>,
+    /// Shi–Tomasi's corner response at each pixel (empty where it could
+    /// not be computed), made when corners are first asked for: the pair's
+    /// tracks and the adjustment pick from it with different bars.
+    response: std::sync::OnceLock<Vec<f32>>,
     /// Counts of flat pixels above and left of each position (a summed-area
     /// table, `(width + 1) × (height + 1)`).
     flat: Vec<u32>,
@@ -82,6 +86,7 @@ impl TrackImage {
                 image,
                 flat,
                 variance: std::sync::OnceLock::new(),
+                response: std::sync::OnceLock::new(),
             })
     }
 
@@ -150,13 +155,18 @@ impl TrackImage {
     /// The corners whose response is at least `quality` times the strongest's.
     pub fn corners_above(&self, quality: f32) -> Vec<[f32; 2]> {
         let (w, h) = (self.width(), self.height());
-        let Ok(mut response) = Image::from_size_val(self.image.size(), 0.0f32) else {
-            return Vec::new();
-        };
-        if gftt_response(&self.image, &mut response, 3, 5, true).is_err() {
+        let r = self.response.get_or_init(|| {
+            let Ok(mut response) = Image::from_size_val(self.image.size(), 0.0f32) else {
+                return Vec::new();
+            };
+            if gftt_response(&self.image, &mut response, 3, 5, true).is_err() {
+                return Vec::new();
+            }
+            response.as_slice().to_vec()
+        });
+        if r.len() != w * h {
             return Vec::new();
         }
-        let r = response.as_slice();
         let strongest = r.iter().copied().fold(0.0f32, f32::max);
         if strongest <= 0.0 || w <= 2 * BORDER || h <= 2 * BORDER {
             return Vec::new();
