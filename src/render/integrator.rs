@@ -13,7 +13,7 @@ use super::accel::LANES;
 use super::camera::PinholeCamera;
 use super::film::{FrameImage, PassPixel, PassSums, Pixel};
 use super::sampler;
-use super::shade::{PacketDims, RayCounts, Shading, ShadingBatch};
+use super::shade::{PacketDims, RayCounts, SampleRange, Shading, ShadingBatch};
 use super::world::{Surface, World};
 use super::{FrameView, RenderSettings};
 use glam::Vec3A;
@@ -24,9 +24,21 @@ use rayon::prelude::*;
 pub const TILE: u32 = 16;
 
 /// With cached shading, the camera samples of a pixel whose first samples
-/// spread (an edge's pixel): in a stratified pattern, enough for an edge's
-/// coverage to land within about a level of its true share.
-const FINE_SAMPLES: u32 = 128;
+/// spread (an edge's pixel), by the edge's contrast: a stratified pattern's
+/// error on an edge's coverage falls as `n^(-3/4)` and grows with the
+/// contrast, so each count is kept for the contrasts (in display levels,
+/// `FINE_CONTRAST`) below which it leaves about a level of error.
+const FINE_SAMPLES: [u32; 4] = [32, 64, 128, 256];
+/// The display contrasts (8-bit levels) up to which `FINE_SAMPLES[i]`
+/// serves: doubling the samples allows `2^(3/4)` times the contrast, about
+/// twice.
+const FINE_CONTRAST: [f32; 3] = [24.0, 48.0, 96.0];
+/// The fine pattern of a pixel without spread that borders a coverage
+/// change (a sliver, a gap): the contrast its samples did not see is unknown.
+const SLIVER_PATTERN: u8 = 2;
+/// The display encoding that `FINE_CONTRAST` is measured in: a plain gamma,
+/// whatever the output's view transform, since it is an error estimate.
+const DISPLAY_GAMMA: f32 = 2.2;
 /// Linear radiance (any channel) or coverage by which a pixel's first
 /// samples may spread before it counts as an edge's: about ten 8-bit levels
 /// at mid-grey. Lower thresholds also catch the cache's smooth gradients
@@ -47,9 +59,10 @@ struct Traced {
     first: usize,
     n: usize,
     /// With cached shading: how many of its first samples hit the mesh,
-    /// and whether they spread by more than `EDGE_SPREAD`.
+    /// and, when they spread by more than `EDGE_SPREAD`, the index of the
+    /// fine pattern that their contrast asks for.
     mesh_hits: u32,
-    spread: bool,
+    edge: Option<u8>,
 }
 
 /// What a thread's tiles reuse from one to the next.
@@ -62,8 +75,9 @@ struct TileState {
 pub(super) struct Integrator {
     /// The sample pattern (correlated multi-jittered, one per pixel and dimension).
     pattern: sampler::Cmj,
-    /// The pattern of pixels that straddle an edge, with cached shading.
-    fine: sampler::Cmj,
+    /// The patterns of pixels that straddle an edge, with cached shading
+    /// (`FINE_SAMPLES`).
+    fine: [sampler::Cmj; FINE_SAMPLES.len()],
     samples: u32,
     width: u32,
     height: u32,
@@ -75,7 +89,7 @@ impl Integrator {
     pub(super) fn new(settings: &RenderSettings) -> Integrator {
         Integrator {
             pattern: sampler::Cmj::new(settings.samples),
-            fine: sampler::Cmj::new(FINE_SAMPLES),
+            fine: FINE_SAMPLES.map(sampler::Cmj::new),
             samples: settings.samples,
             width: settings.width,
             height: settings.height,
@@ -182,7 +196,8 @@ impl Integrator {
                 traced.push(self.pixel(world, shading, frame, view, (x, y), &mut light_u, &mut rays, batch));
             }
         }
-        if view.cache.is_some() && self.fine.len() > self.samples {
+        // At as many samples as the finest pattern's, no pixel gains by one.
+        if view.cache.is_some() && self.fine[FINE_SAMPLES.len() - 1].len() > self.samples {
             self.refine_edges(world, shading, view, corner, &mut traced, &mut rays, batch);
         }
         shading.finish(world, batch);
@@ -335,13 +350,17 @@ impl Integrator {
             first: first_sample,
             n: n as usize,
             mesh_hits,
-            spread: view.cache.is_some() && shading.spread_over(batch, first_sample, EDGE_SPREAD),
+            edge: if view.cache.is_some() {
+                edge_pattern(shading.sample_range(batch, first_sample))
+            } else {
+                None
+            },
         })
     }
 
-    /// With cached shading, give `FINE_SAMPLES` to the tile's pixels that
-    /// straddle an edge, where their few samples would leave its coverage
-    /// off by levels: those whose first samples spread, and those whose
+    /// With cached shading, give fine samples (`FINE_SAMPLES`) to the tile's
+    /// pixels that straddle an edge, where their few samples would leave its
+    /// coverage off by levels: those whose first samples spread, and those whose
     /// first samples all miss (or all hit) the mesh while a neighbour's
     /// (up, down, left or right, in this tile or the next) do not: a
     /// sliver thinner than the pattern's strata, or a gap, lies between.
@@ -392,8 +411,10 @@ impl Integrator {
                     .into_iter()
                     .flatten()
                     .any(|o| (c == 0 && o > 0) || (c == n && o < n));
-                if t.spread || differs {
-                    let (first, fine) = self.fine_samples(world, shading, view, (x0 + tx, y0 + ty), rays, batch);
+                let pattern = t.edge.or(differs.then_some(SLIVER_PATTERN));
+                if let Some(pattern) = pattern.filter(|&p| self.fine[p as usize].len() > n) {
+                    let (first, fine) =
+                        self.fine_samples(world, shading, view, (x0 + tx, y0 + ty), pattern, rays, batch);
                     traced[(ty * tw + tx) as usize] = Some(Traced { first, n: fine, ..t });
                 }
             }
@@ -420,8 +441,9 @@ impl Integrator {
         hits
     }
 
-    /// Trace pixel `(x, y)`'s `FINE_SAMPLES` into `batch`: the index of the
-    /// first and their count.
+    /// Trace pixel `(x, y)`'s samples of fine pattern `pattern` into
+    /// `batch`: the index of the first and their count.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn fine_samples(
         &self,
@@ -429,22 +451,38 @@ impl Integrator {
         shading: &Shading,
         view: FrameView,
         (x, y): (u32, u32),
+        pattern: u8,
         rays: &mut RayCounts,
         batch: &mut ShadingBatch,
     ) -> (usize, usize) {
         let cache = view.cache.expect("fine samples are for cached shading");
         let pixel = u64::from(y) * u64::from(self.width) + u64::from(x);
         let fine_seed = sampler::pattern_seed(u64::from(self.seed) << 32, pixel, FINE_DIMENSION);
-        let (first_sample, fine) = (batch.len(), self.fine.len());
+        let pattern = &self.fine[pattern as usize];
+        let (first_sample, fine) = (batch.len(), pattern.len());
         for first in (0..fine).step_by(LANES) {
             let lanes = (fine - first).min(LANES as u32) as usize;
-            let dirs = self.directions_in(&self.fine, view.cam, (x, y), first, fine_seed);
+            let dirs = self.directions_in(pattern, view.cam, (x, y), first, fine_seed);
             rays.primary += lanes as u64;
             let surfaces = world.camera_surfaces(view, (x, y), &dirs, lanes);
             shading.shade_known(&surfaces, lanes, |s| cache.radiance(world, shading, s), batch);
         }
         (first_sample, fine as usize)
     }
+}
+
+/// The fine pattern (an index into `FINE_SAMPLES`) of a pixel whose first
+/// samples span `range`, or `None` when they spread by at most
+/// `EDGE_SPREAD`: its contrast in display levels, a coverage change
+/// counting in full (the background is not known here).
+fn edge_pattern(range: SampleRange) -> Option<u8> {
+    let (low, high) = (range.low.max(Vec3A::ZERO), range.high.max(Vec3A::ZERO));
+    if (high - low).max_element() <= EDGE_SPREAD && range.alpha <= EDGE_SPREAD {
+        return None;
+    }
+    let display = |v: Vec3A| Vec3A::from(v.to_array().map(|c| c.min(1.0).powf(1.0 / DISPLAY_GAMMA)));
+    let contrast = ((display(high) - display(low)).max_element()).max(range.alpha) * 255.0;
+    Some(FINE_CONTRAST.iter().take_while(|&&c| contrast > c).count() as u8)
 }
 
 /// How many of `surfaces` lie on the mesh (not the ground, not nothing).

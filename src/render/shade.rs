@@ -50,6 +50,15 @@ pub struct Sample {
     pub depth: f32,
 }
 
+/// How far a pixel's samples spread: their premultiplied radiance's lowest
+/// and highest value per channel, and their coverage's spread.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleRange {
+    pub low: Vec3A,
+    pub high: Vec3A,
+    pub alpha: f32,
+}
+
 /// What the compositing passes need of a camera sample's surface.
 #[derive(Clone, Copy, Debug)]
 pub struct SampleFacts {
@@ -487,10 +496,9 @@ impl Shading {
         }
     }
 
-    /// Whether the samples from `first` on of `batch`, shaded with no ray
-    /// waiting ([`Shading::shade_known`]), spread by more than `by` in
-    /// coverage or in premultiplied radiance (any channel).
-    pub(super) fn spread_over(&self, batch: &ShadingBatch, first: usize, by: f32) -> bool {
+    /// The range of the samples from `first` on of `batch`, shaded with no
+    /// ray waiting ([`Shading::shade_known`]).
+    pub(super) fn sample_range(&self, batch: &ShadingBatch, first: usize) -> SampleRange {
         let (mut low, mut high) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
         let (mut alpha_low, mut alpha_high) = (f32::INFINITY, f32::NEG_INFINITY);
         for j in first..batch.len() {
@@ -500,7 +508,11 @@ impl Shading {
             alpha_low = alpha_low.min(s.alpha);
             alpha_high = alpha_high.max(s.alpha);
         }
-        (high - low).max_element() > by || alpha_high - alpha_low > by
+        SampleRange {
+            low,
+            high,
+            alpha: alpha_high - alpha_low,
+        }
     }
 
     /// The radiance per unit albedo at `s` were nothing in the way of the
