@@ -15,7 +15,7 @@ use super::accel::{LANES, RayPacket};
 use super::sampler::Cmj;
 use super::settings::{Light, RenderSettings};
 use super::warp::{cosine_hemisphere, sample_cone};
-use super::world::{Surface, World};
+use super::world::{RAY_OFFSET_REL, Surface, World};
 use glam::Vec3A;
 use std::f32::consts::PI;
 
@@ -441,7 +441,11 @@ impl Shading {
             };
             lit += Vec3A::from(light.irradiance) * term;
         }
-        let sky = if self.ambient_occlusion {
+        let sky = if !self.ambient_occlusion {
+            self.sky
+        } else if let Some(sky) = self.ground_sky(world, wide, s, from, n, &seed, rays) {
+            sky
+        } else {
             let mut sum = Vec3A::ZERO;
             for first in (0..n).step_by(LANES) {
                 let u = pattern.samples(first, seed(1));
@@ -458,10 +462,64 @@ impl Shading {
                 }
             }
             sum / n as f32
-        } else {
-            self.sky
         };
         lit / PI + sky
+    }
+
+    /// The sky's term at ground point `s` (its rays leaving from `from`),
+    /// whose only occluder is the mesh, from rays inside the cone of the
+    /// mesh's bounding sphere (radius `r` about the origin) alone: with `α`
+    /// the cone's half-angle and `w = 2(1 − cos α)` its solid angle over
+    /// `π`, the share of the cosine-weighted sky that the mesh hides is
+    /// `w · E[V_hidden cos θ]` over directions uniform in the cone. Its
+    /// variance is at most `p(w − p)/m` for `m` rays and a hidden share
+    /// `p`, against `p(1 − p)/n` for `n` cosine-distributed rays over the
+    /// whole sky, so `m = n·w` rays (rounded up to whole packets) do as
+    /// well. `None` where the cone is too wide to gain (`w ≥ 1`, the point
+    /// within about 1.15 r of the origin) or `s` is not on the ground.
+    #[allow(clippy::too_many_arguments)]
+    fn ground_sky(
+        &self,
+        world: &World,
+        wide: &WideAccel,
+        s: &Surface,
+        from: Vec3A,
+        n: u32,
+        seed: &impl Fn(u64) -> u32,
+        rays: &mut RayCounts,
+    ) -> Option<Vec3A> {
+        if s.triangle != u32::MAX {
+            return None;
+        }
+        let r = world.bounding_radius() * (1.0 + RAY_OFFSET_REL);
+        let distance = from.length();
+        if distance <= r {
+            return None;
+        }
+        let sin = r / distance;
+        let cos = (1.0 - sin * sin).max(0.0).sqrt();
+        let w = 2.0 * (1.0 - cos);
+        if w >= 1.0 {
+            return None;
+        }
+        let (axis, half_angle) = (-from / distance, sin.asin());
+        let m = ((n as f32 * w).ceil() as u32).next_multiple_of(LANES as u32).min(n);
+        let pattern = Cmj::new(m);
+        let mut hidden = 0.0f32;
+        for first in (0..m).step_by(LANES) {
+            let u = pattern.samples(first, seed(1));
+            for &uk in u.iter().take(LANES.min((m - first) as usize)) {
+                let d = sample_cone(axis, half_angle, uk);
+                let cos_theta = s.ns.dot(d);
+                if cos_theta > 0.0 {
+                    rays.sky += 1;
+                    if wide.occluded(from, d, 0.0, f32::INFINITY) {
+                        hidden += cos_theta;
+                    }
+                }
+            }
+        }
+        Some(self.sky * (1.0 - (w * hidden / m as f32).min(1.0)))
     }
 
     /// Add the first `lanes` samples' `surfaces` to `batch` with the
