@@ -41,15 +41,24 @@ pub fn png_bytes(image: &FrameImage, style: PngStyle, fingerprint: &str) -> Resu
     let max = if style.bits == 16 { 65535.0 } else { 255.0 };
     let quantize = |x: f32| (x * max + 0.5) as u16;
     let view = style.view;
+    // 8-bit codes come straight from `ViewTransform::encode8`, which gives
+    // the same values as `quantize` without a `powf` per channel.
+    let code = |rgb: [f32; 3]| -> [u16; 3] {
+        if style.bits == 8 {
+            view.encode8(rgb).map(u16::from)
+        } else {
+            view.encode(rgb).map(quantize)
+        }
+    };
     let samples: Vec<u16> = match style.background {
-        Background::Color(bg) => image.over(bg).flat_map(|p| view.encode(p).map(quantize)).collect(),
+        Background::Color(bg) => image.over(bg).flat_map(code).collect(),
         Background::Transparent => image
             .rgba
             .iter()
             .flat_map(|p| {
                 let a = if p[3].is_nan() { 0.0 } else { p[3].clamp(0.0, 1.0) };
                 let [r, g, b] = if a > 0.0 {
-                    view.encode([p[0] / a, p[1] / a, p[2] / a]).map(quantize)
+                    code([p[0] / a, p[1] / a, p[2] / a])
                 } else {
                     [0; 3]
                 };

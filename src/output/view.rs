@@ -41,6 +41,14 @@ impl ViewTransform {
             ViewTransform::Agx => agx(rgb),
         }
     }
+
+    /// 8-bit display code values of linear `rgb`: `⌊255·encode(rgb) + ½⌋`.
+    pub fn encode8(self, rgb: [f32; 3]) -> [u8; 3] {
+        match self {
+            ViewTransform::Standard => rgb.map(srgb8),
+            ViewTransform::Agx => agx(rgb).map(|c| (c * 255.0 + 0.5) as u8),
+        }
+    }
 }
 
 /// Linear to sRGB-encoded (IEC 61966-2-1), clamped to 0 ..= 1; NaN is 0.
@@ -53,9 +61,39 @@ pub fn srgb_encode(linear: f32) -> f32 {
     }
 }
 
-/// Linear to sRGB-encoded 8 bit, clamped.
+/// Linear to sRGB-encoded 8 bit, clamped: `⌊255·srgb_encode(linear) + ½⌋`.
+/// The code is found among the 255 linear values where it steps up, which
+/// are that formula's own (see [`srgb8_steps`]), so it is the formula's
+/// value without its `powf`.
 pub fn srgb8(linear: f32) -> u8 {
+    srgb8_steps().partition_point(|&step| step <= linear) as u8
+}
+
+/// The formula [`srgb8`] gives the value of.
+fn srgb8_formula(linear: f32) -> u8 {
     (srgb_encode(linear) * 255.0 + 0.5) as u8
+}
+
+/// Per code `k` in 1 ..= 255, the least linear value whose code is `k` or
+/// more: the formula is non-decreasing in its argument, and positive
+/// floats order as their bits do, so each is a binary search over bits.
+fn srgb8_steps() -> &'static [f32; 255] {
+    static STEPS: OnceLock<[f32; 255]> = OnceLock::new();
+    STEPS.get_or_init(|| {
+        std::array::from_fn(|k| {
+            let code = k as u8 + 1;
+            let (mut low, mut high) = (0u32, 1.0f32.to_bits());
+            while low < high {
+                let mid = low + (high - low) / 2;
+                if srgb8_formula(f32::from_bits(mid)) >= code {
+                    high = mid;
+                } else {
+                    low = mid + 1;
+                }
+            }
+            f32::from_bits(low)
+        })
+    })
 }
 
 /// Nodes per side of the AgX LUT, as in Blender's `AgX_Base_sRGB.cube`.
@@ -303,6 +341,26 @@ fn hsv_to_rgb([h, s, v]: [f64; 3]) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The steps reproduce the formula: at and just below every step, and
+    /// on a sweep of a million values over 0 ..= 1 and past it (every 1024th
+    /// float below 1: the formula is non-decreasing there).
+    #[test]
+    fn srgb8_is_its_formula() {
+        for &step in srgb8_steps() {
+            let below = f32::from_bits(step.to_bits() - 1);
+            assert_eq!(srgb8(step), srgb8_formula(step), "{step}");
+            assert_eq!(srgb8(below), srgb8_formula(below), "{below}");
+            assert_eq!(srgb8_formula(below) + 1, srgb8_formula(step), "{step}");
+        }
+        for bits in (0..=1.0f32.to_bits() + (1 << 20)).step_by(1024) {
+            let x = f32::from_bits(bits);
+            assert_eq!(srgb8(x), srgb8_formula(x), "{x}");
+        }
+        for x in [f32::NAN, -1.0, -0.0, f32::INFINITY, f32::NEG_INFINITY] {
+            assert_eq!(srgb8(x), srgb8_formula(x), "{x}");
+        }
+    }
 
     #[test]
     fn srgb_endpoints_and_midpoint() {
