@@ -490,3 +490,30 @@ fn edge_pattern(range: SampleRange) -> Option<u8> {
 fn count_mesh_hits(surfaces: &[Option<Surface>]) -> u32 {
     surfaces.iter().flatten().filter(|s| s.triangle != u32::MAX).count() as u32
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn range(low: f32, high: f32, alpha: f32) -> SampleRange {
+        SampleRange {
+            low: Vec3A::splat(low),
+            high: Vec3A::splat(high),
+            alpha,
+        }
+    }
+
+    /// A pixel's fine pattern follows its contrast in display levels:
+    /// 0.20 to 0.26 linear is about 15 levels (32 samples), 0.05 to 0.2
+    /// about 57 (128), black to white 255 (256); a coverage change counts
+    /// in full; a spread within `EDGE_SPREAD` is no edge.
+    #[test]
+    fn fine_samples_follow_the_contrast() {
+        let samples = |r| edge_pattern(r).map(|p| FINE_SAMPLES[p as usize]);
+        assert_eq!(samples(range(0.2, 0.2 + EDGE_SPREAD, 0.0)), None);
+        assert_eq!(samples(range(0.2, 0.26, 0.0)), Some(32));
+        assert_eq!(samples(range(0.05, 0.2, 0.0)), Some(128));
+        assert_eq!(samples(range(0.0, 1.0, 0.0)), Some(256));
+        assert_eq!(samples(range(0.5, 0.5, 1.0)), Some(256));
+    }
+}

@@ -72,7 +72,7 @@ const CONTACT_RADII: f32 = 1.25;
 /// blur: it is baked `REFINE` times finer.
 const REFINE_SPREAD: f32 = 0.05;
 /// How much finer a lattice that holds an edge is baked: on frame 30 of
-/// scenes/dragon.toml against brute force at 4096 samples, 4 leaves RMSE
+/// scenes/dragon.toml at 8 samples a pixel against brute force at 4096, 4 leaves RMSE
 /// 0.375 levels and 0.22 % of values over 2, 6 leaves 0.351 and 0.19 %, for
 /// a quarter more bake time (2 leaves 0.41 % over 2 against a 1024-sample one).
 const REFINE: u32 = 6;
