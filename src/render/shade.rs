@@ -633,15 +633,71 @@ mod tests {
 
     const SKY: [f32; 3] = [0.2, 0.3, 0.4];
 
+    /// A ground point's sky from rays in the cone of the mesh's bounding
+    /// sphere agrees with 16384 stratified cosine rays over the whole sky,
+    /// from 1.3 to 6 bounding radii off (the bunny hides 5 % to 0.1 % of
+    /// it), with fewer rays the farther it lies.
+    #[test]
+    fn the_grounds_cone_sees_the_sky_the_whole_hemisphere_sees() {
+        use crate::render::accel::Accel;
+        use crate::render::sampler::pattern_seed;
+        let mut settings = shading_settings();
+        settings.lights.clear();
+        let mesh = crate::mesh::bundled_bunny();
+        let (accel, _) = Accel::build(mesh.triangles());
+        let world = World::new(mesh, accel, &settings);
+        let wide = WideAccel::build(world.mesh.triangles());
+        let shading = Shading::new(&settings);
+        let r = world.bounding_radius();
+        let n = 16384;
+        let side = 128;
+        for (distance, azimuth) in [(1.3, 0.3f32), (2.0, 2.0), (3.0, 4.0), (6.0, 5.5)] {
+            let (x, z) = (distance * r * azimuth.cos(), distance * r * azimuth.sin());
+            let s = world.ground_surface(x, z).expect("a ground");
+            let from = world.offset(&s);
+            let mut rays = RayCounts::default();
+            let seed = |d| pattern_seed(7, 11, d);
+            let cone = shading
+                .ground_sky(&world, &wide, &s, from, n, &seed, &mut rays)
+                .expect("outside the cone's reach");
+            let open = (0..side * side)
+                .filter(|&k| {
+                    let u = [
+                        ((k % side) as f32 + 0.5) / side as f32,
+                        ((k / side) as f32 + 0.5) / side as f32,
+                    ];
+                    !wide.occluded(from, cosine_hemisphere(s.ns, u), 0.0, f32::INFINITY)
+                })
+                .count();
+            // The shares of the sky that the bunny hides, by each estimate:
+            // within a tenth of each other, or 5e-4 where it hides almost nothing.
+            let whole = 1.0 - open as f32 / (side * side) as f32;
+            let hidden = 1.0 - cone.x / SKY[0];
+            assert!(
+                (hidden - whole).abs() < 0.1 * whole + 5e-4,
+                "{distance} radii: the cone's rays hide {hidden}, the whole sky's {whole}"
+            );
+            assert!(whole > 5e-4, "{distance} radii: the bunny hides some sky ({whole})");
+            assert!(rays.sky < n as u64 / 2, "{distance} radii: {} rays", rays.sky);
+        }
+    }
+
     /// Shading under two lights: a white one from straight above and a red
     /// one from the side.
     fn shading() -> Shading {
+        let mut s = Shading::new(&shading_settings());
+        s.keep_passes(true);
+        s
+    }
+
+    /// The settings of [`shading`].
+    fn shading_settings() -> RenderSettings {
         let light = |direction: [f32; 3], irradiance: [f32; 3]| Light {
             direction,
             irradiance,
             angular_radius: 0.0,
         };
-        let mut s = Shading::new(&RenderSettings {
+        RenderSettings {
             width: 1,
             height: 1,
             fov_y: 1.0,
@@ -656,9 +712,7 @@ mod tests {
                 light([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
             ],
             estimator: Default::default(),
-        });
-        s.keep_passes(true);
-        s
+        }
     }
 
     /// A batch of one sample with `albedo`, the sky `sky` reaching it, and
