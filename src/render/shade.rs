@@ -488,7 +488,7 @@ impl Shading {
         seed: &impl Fn(u64) -> u32,
         rays: &mut RayCounts,
     ) -> Option<Vec3A> {
-        if s.triangle != u32::MAX {
+        if !world.on_ground(s) {
             return None;
         }
         let r = world.bounding_radius() * (1.0 + RAY_OFFSET_REL);

@@ -146,6 +146,14 @@ impl World {
         self.ground_y.map(|y| (y, ground_reach(self.radius)))
     }
 
+    /// Whether `s` is a point of the ground as [`World::ground_surface`]
+    /// makes it (exactly at the ground's height; a camera ray's hit may be
+    /// a rounding off it). Mesh vertices' surfaces also carry no triangle,
+    /// but none lies at that height, which is below the lowest vertex.
+    pub(super) fn on_ground(&self, s: &Surface) -> bool {
+        s.triangle == u32::MAX && self.ground_y == Some(s.p.y)
+    }
+
     /// The surface at barycentric `uv` of mesh triangle `triangle`, on its
     /// back (against the winding) or front, as a camera ray would find it
     /// there (coverage 1, no depth).
