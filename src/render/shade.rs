@@ -39,6 +39,14 @@ pub struct Shading {
     passes: bool,
 }
 
+/// Radiance per unit albedo by its source: the lights' share and the sky's
+/// (with the ground's light that sky rays meet).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Parts {
+    pub lights: Vec3A,
+    pub sky: Vec3A,
+}
+
 /// One camera sample's result.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Sample {
@@ -399,7 +407,7 @@ impl Shading {
         pattern: &Cmj,
         seed: impl Fn(u64) -> u32,
         rays: &mut RayCounts,
-    ) -> Vec3A {
+    ) -> Parts {
         let n = pattern.len();
         let from = world.offset(s);
         let mut lit = Vec3A::ZERO;
@@ -463,7 +471,7 @@ impl Shading {
             }
             sum / n as f32
         };
-        lit / PI + sky
+        Parts { lights: lit / PI, sky }
     }
 
     /// The sky's term at ground point `s` (its rays leaving from `from`),
@@ -575,8 +583,11 @@ impl Shading {
 
     /// The radiance per unit albedo at `s` were nothing in the way of the
     /// lights' centres and the sky.
-    pub(super) fn open_radiance(&self, s: &Surface) -> Vec3A {
-        self.open_irradiance(s) / PI + self.sky
+    pub(super) fn open_radiance(&self, s: &Surface) -> Parts {
+        Parts {
+            lights: self.open_irradiance(s) / PI,
+            sky: self.sky,
+        }
     }
 
     /// The irradiance from the lights' centres at `s` were nothing in the way.

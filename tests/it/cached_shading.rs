@@ -381,3 +381,77 @@ fn penumbra_profile() {
         assert!(largest < 2.0, "{largest} levels");
     }
 }
+
+/// A strip of small triangles whose faces turn from the light while their
+/// vertex normals turn towards it (as on the bunny's chin), under a plate
+/// that keeps the light off: its radiance is the sky's alone, which the
+/// cache must not lose to the light's share of its vertices' shadowing
+/// (that made dark specks, here a black strip).
+#[test]
+fn a_shadowed_face_turned_from_the_light_keeps_its_sky() {
+    // The strip's plane z = 0.4 y has the face normal (0, −0.4, 1); its
+    // vertex normals (0, 0.5, 1) face the light (0, 1, 0.3); the plate at
+    // y = 1 covers every light ray from the strip.
+    let (cells, mut obj) = (24, String::new());
+    for j in 0..=cells {
+        for i in 0..=cells {
+            let (x, y) = (
+                -1.0 + 2.0 * i as f64 / cells as f64,
+                -0.8 + 1.2 * j as f64 / cells as f64,
+            );
+            obj += &format!("v {x} {y} {}\nvn 0 0.5 1\n", 0.4 * y);
+        }
+    }
+    let at = |i: usize, j: usize| j * (cells + 1) + i + 1;
+    for j in 0..cells {
+        for i in 0..cells {
+            let [a, b, c, d] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+            obj += &format!("f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}\n");
+        }
+    }
+    let plate = (cells + 1) * (cells + 1);
+    for (x, z) in [(-3, -3), (3, -3), (3, 3), (-3, 3)] {
+        obj += &format!("v {x} 1 {z}\nvn 0 1 0\n");
+    }
+    let [a, b, c, d] = [1, 2, 3, 4].map(|k| plate + k);
+    obj += &format!("f {a}//{a} {c}//{c} {b}//{b}\nf {a}//{a} {d}//{d} {c}//{c}\n");
+    let (mesh, _) = Mesh::from_obj_text(std::path::Path::new("strip.obj"), &obj, |_| {
+        Err(std::io::ErrorKind::NotFound.into())
+    })
+    .unwrap();
+    let light = DVec3::new(0.0, 1.0, 0.3).normalize();
+    let scene = |estimator, samples| RenderSettings {
+        ground: false,
+        samples,
+        lights: vec![Light {
+            direction: light.as_vec3().to_array(),
+            irradiance: [2.0; 3],
+            angular_radius: 3f32.to_radians(),
+        }],
+        ..settings(estimator)
+    };
+    let position = DVec3::new(0.0, 0.0, 4.0);
+    let frame = level_frame(position.normalize()).unwrap();
+    let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
+    let cached = Renderer::new(mesh.clone(), scene(Estimator::Cached, 8));
+    cached.plan_cache(&[pose]);
+    let (c, _) = cached.render(0, pose);
+    let (b, _) = Renderer::new(mesh, scene(Estimator::BruteForce, 256)).render(0, pose);
+    // The strip fills the rows across the frame's middle; compare its mean.
+    let (w, h) = (c.width as usize, c.height as usize);
+    let strip = |img: &flyby::render::FrameImage| {
+        let rows = h / 2 - 4..h / 2 + 4;
+        let values: Vec<f32> = rows
+            .flat_map(|y| (4..w - 4).map(move |x| y * w + x))
+            .map(|k| img.rgba[k][1])
+            .collect();
+        values.iter().sum::<f32>() / values.len() as f32
+    };
+    let (cached, brute) = (strip(&c), strip(&b));
+    eprintln!("strip's mean radiance: cached {cached}, brute force {brute}");
+    assert!(brute > 0.05, "the sky lights the strip: {brute}");
+    assert!(
+        (cached - brute).abs() < 0.02 * brute,
+        "cached {cached}, brute force {brute}"
+    );
+}

@@ -15,7 +15,8 @@
 //!
 //! ```text
 //! MAGIC (16 bytes) | FORMAT u32 | header length u32 | header (JSON)
-//! | vertices: count u32, then per baked slot: slot u32, value 3 × f32
+//! | vertices: count u32, then per baked slot: slot u32, value 6 × f32 (the
+//!   lights' shadowing in RGB, then the sky's)
 //! | triangles' lattices: count u32, then per baked lattice: slot u32,
 //!   resolution u8, (r + 1)(r + 2)/2 values (3 at resolution 1)
 //! | ground tiles: count u32, then per baked tile: tile u32, resolution u8, (q + 1)² values
@@ -29,7 +30,7 @@ use sha2::{Digest, Sha256};
 /// The first bytes of every cache file.
 const MAGIC: &[u8; 16] = b"flyby shading\x00\x00\x00";
 /// The layout's version; a file of another is refused.
-const FORMAT: u32 = 2;
+const FORMAT: u32 = 3;
 const DIGEST: usize = 32;
 
 /// What a cache's values were computed for, each as a SHA-256 in hex.
@@ -149,9 +150,10 @@ impl Reader<'_> {
         Ok(u32::from_le_bytes(self.take(4)?.try_into().expect("4 bytes")))
     }
     fn values(&mut self, n: usize) -> Result<Box<[Value]>, CacheFileError> {
-        let bytes = self.take(n * 12)?;
+        const SIZE: usize = size_of::<Value>();
+        let bytes = self.take(n * SIZE)?;
         let values: Box<[Value]> = bytes
-            .chunks_exact(12)
+            .chunks_exact(SIZE)
             .map(|c| std::array::from_fn(|k| f32::from_le_bytes(c[4 * k..4 * k + 4].try_into().expect("4 bytes"))))
             .collect();
         if values.iter().flatten().all(|v| v.is_finite()) {

@@ -14,6 +14,10 @@
 //! smooth and mostly zero, is interpolated. (Interpolating `L` itself
 //! darkens curved surfaces: the cosine of a normalized interpolated normal
 //! exceeds the interpolated cosines, by 0.2 levels on the dragon.)
+//! The shadowing is kept in two shares, the lights' and the sky's, and
+//! each share of a sample's radiance is at least zero on its own, so that
+//! a light term interpolated past the sample's own cosine cannot take the
+//! sky's light with it.
 //!
 //! The lattice follows the largest size at which any of the sequence's
 //! cameras sees a patch: points `TEXEL_PX` pixels apart there.
@@ -41,7 +45,7 @@ use super::accel::LANES;
 use super::accel::wide::WideAccel;
 use super::camera::PinholeCamera;
 use super::sampler::{self, Cmj};
-use super::shade::{RayCounts, Shading};
+use super::shade::{Parts, RayCounts, Shading};
 use super::world::{Surface, World};
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -110,8 +114,27 @@ fn point_key(kind: u64, resolution: u32, place: u64) -> u64 {
     (kind << KIND_SHIFT) | (u64::from(resolution) << RESOLUTION_SHIFT) | place
 }
 
-/// Baked shadowing (open radiance less radiance) per unit albedo, linear RGB.
-type Value = [f32; 3];
+/// Baked shadowing (open radiance less radiance) per unit albedo, linear
+/// RGB: the lights' share, then the sky's.
+type Value = [f32; 6];
+
+/// A value's shares.
+#[inline(always)]
+fn parts(v: &Value) -> Parts {
+    Parts {
+        lights: Vec3A::new(v[0], v[1], v[2]),
+        sky: Vec3A::new(v[3], v[4], v[5]),
+    }
+}
+
+/// `Σ w_k v_k` over a lattice cell's corners.
+#[inline(always)]
+fn blend<const N: usize>(terms: [(Parts, f32); N]) -> Parts {
+    terms.iter().fold(Parts::default(), |sum, &(v, w)| Parts {
+        lights: sum.lights + v.lights * w,
+        sky: sum.sky + v.sky * w,
+    })
+}
 
 /// The cache of one mesh's world for one camera path.
 pub(super) struct ShadingCache {
@@ -141,12 +164,13 @@ struct Lattice {
     values: Box<[Value]>,
 }
 
-/// The largest difference between two of `values` in any channel.
+/// The largest difference between two of `values`' whole shadowing in any channel.
 fn spread<'a>(values: impl Iterator<Item = &'a Value>) -> f32 {
     let (mut low, mut high) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
     for v in values {
-        low = low.min(Vec3A::from(*v));
-        high = high.max(Vec3A::from(*v));
+        let Parts { lights, sky } = parts(v);
+        low = low.min(lights + sky);
+        high = high.max(lights + sky);
     }
     (high - low).max_element()
 }
@@ -197,15 +221,21 @@ impl ShadingCache {
     }
 
     /// The radiance per unit albedo that a camera sample sees at `s`: its
-    /// own open radiance less the shadowing interpolated there.
+    /// own open radiance less the shadowing interpolated there, each share
+    /// on its own at least zero. (Where the sample's light cosine is below
+    /// its neighbours', as on a triangle turned from the light between
+    /// vertices facing it, the lights' share would go negative and eat the
+    /// sky's: dark specks in shadowed bumps.)
     #[inline(always)]
     pub(super) fn radiance(&self, world: &World, shading: &Shading, s: &Surface) -> Vec3A {
-        (shading.open_radiance(s) - self.shadowing(world, shading, s)).max(Vec3A::ZERO)
+        let open = shading.open_radiance(s);
+        let shadowing = self.shadowing(world, shading, s);
+        (open.lights - shadowing.lights).max(Vec3A::ZERO) + (open.sky - shadowing.sky).max(Vec3A::ZERO)
     }
 
     /// The shadowing (open radiance less radiance) interpolated at `s`.
     #[inline(always)]
-    fn shadowing(&self, world: &World, shading: &Shading, s: &Surface) -> Vec3A {
+    fn shadowing(&self, world: &World, shading: &Shading, s: &Surface) -> Parts {
         if s.triangle == u32::MAX {
             return self.ground_shadowing(world, shading, s.p);
         }
@@ -219,11 +249,15 @@ impl ShadingCache {
         let j0 = (y as u32).min(r - 1);
         let i0 = (x as u32).min(r - 1 - j0);
         let (fx, fy) = (x - i0 as f32, y - j0 as f32);
-        let at = |i: u32, j: u32| Vec3A::from(lattice[lattice_index(r, i, j)]);
+        let at = |i: u32, j: u32| parts(&lattice[lattice_index(r, i, j)]);
         if fx + fy > 1.0 && i0 + j0 + 2 <= r {
-            at(i0 + 1, j0 + 1) * (fx + fy - 1.0) + at(i0, j0 + 1) * (1.0 - fx) + at(i0 + 1, j0) * (1.0 - fy)
+            blend([
+                (at(i0 + 1, j0 + 1), fx + fy - 1.0),
+                (at(i0, j0 + 1), 1.0 - fx),
+                (at(i0 + 1, j0), 1.0 - fy),
+            ])
         } else {
-            at(i0, j0) * (1.0 - fx - fy) + at(i0 + 1, j0) * fx + at(i0, j0 + 1) * fy
+            blend([(at(i0, j0), 1.0 - fx - fy), (at(i0 + 1, j0), fx), (at(i0, j0 + 1), fy)])
         }
     }
 
@@ -253,13 +287,13 @@ impl ShadingCache {
     }
 
     /// The values at triangle `t`'s corners on the side `back` says.
-    fn corners(&self, world: &World, shading: &Shading, t: usize, back: bool) -> [Vec3A; 3] {
+    fn corners(&self, world: &World, shading: &Shading, t: usize, back: bool) -> [Value; 3] {
         let mesh = &world.mesh;
         let tri = mesh.indices[t];
         let facing = self.facing(world, t, back);
         tri.map(|v| {
             let other = mesh.normals[v as usize].dot(facing) < 0.0;
-            Vec3A::from(self.vertex(world, shading, v as usize, other))
+            self.vertex(world, shading, v as usize, other)
         })
     }
 
@@ -285,7 +319,7 @@ impl ShadingCache {
                 // Resolution 1: the lattice is its corners, at (0, 0), (1, 0), (0, 1).
                 let flat = Lattice {
                     resolution: 1,
-                    values: corners.map(|c| c.to_array()).into(),
+                    values: corners.into(),
                 };
                 let spread = spread(flat.values.iter());
                 (flat, spread)
@@ -320,20 +354,20 @@ impl ShadingCache {
         t: usize,
         back: bool,
         r: u32,
-        corners: [Vec3A; 3],
+        corners: [Value; 3],
         pattern: &Cmj,
     ) -> (Lattice, f32) {
         let stream = STREAM ^ (u64::from(self.seed) << 32);
         let point = (2 * t + usize::from(back)) as u64;
-        let mut values = vec![[0.0; 3]; ((r + 1) * (r + 2) / 2) as usize];
+        let mut values = vec![[0.0; 6]; ((r + 1) * (r + 2) / 2) as usize];
         let mut shadowing = Vec::with_capacity(values.len());
         for j in 0..=r {
             for i in 0..=r - j {
                 let k = lattice_index(r, i, j);
                 values[k] = match (i, j) {
-                    (0, 0) => corners[0].to_array(),
-                    (i, 0) if i == r => corners[1].to_array(),
-                    (0, j) if j == r => corners[2].to_array(),
+                    (0, 0) => corners[0],
+                    (i, 0) if i == r => corners[1],
+                    (0, j) if j == r => corners[2],
                     _ => {
                         let s = world.triangle_surface(t, [i as f32 / r as f32, j as f32 / r as f32], back);
                         let seed = |d| sampler::pattern_seed(stream, point_key(1, r, (point << 12) | k as u64), d);
@@ -352,7 +386,7 @@ impl ShadingCache {
     }
 
     /// The ground's shadowing at `p` (on the ground), bilinear within its tile.
-    fn ground_shadowing(&self, world: &World, shading: &Shading, p: Vec3A) -> Vec3A {
+    fn ground_shadowing(&self, world: &World, shading: &Shading, p: Vec3A) -> Parts {
         let g = self
             .ground
             .as_ref()
@@ -377,9 +411,13 @@ impl ShadingCache {
         let (fx, fz) = ((gx - tx as f32) * q as f32, (gz - tz as f32) * q as f32);
         let (i0, j0) = ((fx as u32).min(q - 1), (fz as u32).min(q - 1));
         let (ax, az) = (fx - i0 as f32, fz - j0 as f32);
-        let at = |i: u32, j: u32| Vec3A::from(values[(j * (q + 1) + i) as usize]);
-        (at(i0, j0) * (1.0 - ax) + at(i0 + 1, j0) * ax) * (1.0 - az)
-            + (at(i0, j0 + 1) * (1.0 - ax) + at(i0 + 1, j0 + 1) * ax) * az
+        let at = |i: u32, j: u32| parts(&values[(j * (q + 1) + i) as usize]);
+        blend([
+            (at(i0, j0), (1.0 - ax) * (1.0 - az)),
+            (at(i0 + 1, j0), ax * (1.0 - az)),
+            (at(i0, j0 + 1), (1.0 - ax) * az),
+            (at(i0 + 1, j0 + 1), ax * az),
+        ])
     }
 
     /// Ground tile `(tx, tz)`'s lattice (tiles of side `side`) at resolution
@@ -430,7 +468,9 @@ impl ShadingCache {
         let value = shading.point_radiance(world, &self.wide, s, pattern, seed, &mut rays);
         self.rays[0].fetch_add(rays.shadow, Ordering::Relaxed);
         self.rays[1].fetch_add(rays.sky, Ordering::Relaxed);
-        (shading.open_radiance(s) - value).to_array()
+        let (open, lights, sky) = (shading.open_radiance(s), value.lights, value.sky);
+        let [l, k] = [(open.lights - lights).to_array(), (open.sky - sky).to_array()];
+        [l[0], l[1], l[2], k[0], k[1], k[2]]
     }
 }
 

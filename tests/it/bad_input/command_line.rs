@@ -410,7 +410,7 @@ pub(super) const COMMAND_LINE: &[Case] = &[
     },
     Case {
         name: "shading cache file cut short",
-        files: &[("c.cache", b"flyby shading\x00\x00\x00\x02\x00\x00\x00\x10\x00")],
+        files: &[("c.cache", b"flyby shading\x00\x00\x00\x03\x00\x00\x00\x10\x00")],
         remove: &[],
         args: &["render", "s.toml", "--cache", "c.cache"],
         env: &[],
@@ -424,7 +424,7 @@ pub(super) const COMMAND_LINE: &[Case] = &[
         args: &["render", "s.toml", "--cache", "c.cache"],
         env: &[],
         code: 2,
-        stderr: "error: --cache c.cache: it is in shading cache format 7; this flyby reads format 2; bake it again: flyby bake s.toml --output c.cache\n",
+        stderr: "error: --cache c.cache: it is in shading cache format 7; this flyby reads format 3; bake it again: flyby bake s.toml --output c.cache\n",
     },
     Case {
         name: "shading cache file with the brute-force estimator",
