@@ -80,8 +80,12 @@ const REFINE_SPREAD: f32 = 0.05;
 /// 0.375 levels and 0.22 % of values over 2, 6 leaves 0.351 and 0.19 %, for
 /// a quarter more bake time (2 leaves 0.41 % over 2 against a 1024-sample one).
 const REFINE: u32 = 6;
-/// Ground tiles per side of the square under the mesh where the ground is seen.
-const GROUND_TILES: u32 = 48;
+/// Ground tiles per side of the square under the mesh where the ground is
+/// seen: small enough that a refined tile (`MAX_TILE_RES` points a side)
+/// near the mesh keeps its points about `TEXEL_PX / REFINE` pixels apart on
+/// the bundled scenes. (At 48 they lay 1.2 pixels apart under the dragon's
+/// feet, and its 1-pixel contact shadows came out up to 21 levels light.)
+const GROUND_TILES: u32 = 96;
 /// Rays per term (the sky, each light with an extent) at every lattice
 /// point: a multiple of `LANES`; in a correlated multi-jittered pattern,
 /// the estimate's error at a partly occluded point is well under the half
