@@ -455,3 +455,68 @@ fn a_shadowed_face_turned_from_the_light_keeps_its_sky() {
         "cached {cached}, brute force {brute}"
     );
 }
+
+/// A grid of small triangles with a flap a hair over its middle vertex
+/// (2e-4 bounding radii, as the 48k dragon's surface folds over itself):
+/// the vertex sees no sky and no light, yet the camera sees the flap and
+/// the grid around it lit, as brute force shows. The cache must not paint
+/// the vertex's dark around it.
+#[test]
+fn a_vertex_under_a_fold_does_not_darken_its_triangles() {
+    let (cells, mut obj) = (24, String::new());
+    for j in 0..=cells {
+        for i in 0..=cells {
+            let (x, y) = (
+                -1.0 + 2.0 * i as f64 / cells as f64,
+                -0.6 + 1.2 * j as f64 / cells as f64,
+            );
+            obj += &format!("v {x} {y} 0\nvn 0 0 1\n");
+        }
+    }
+    let at = |i: usize, j: usize| j * (cells + 1) + i + 1;
+    for j in 0..cells {
+        for i in 0..cells {
+            let [a, b, c, d] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+            obj += &format!("f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}\n");
+        }
+    }
+    // The grid's bounding radius is √(1 + 0.36); the flap covers its middle
+    // vertex, (0, 0, 0), to within half a degree of its horizon.
+    let h = 2e-4 * (1.36f64).sqrt();
+    let flap = (cells + 1) * (cells + 1);
+    for (x, y) in [(-0.03, -0.02), (0.03, -0.02), (0.0, 0.035)] {
+        obj += &format!("v {x} {y} {h}\nvn 0 0 1\n");
+    }
+    let [a, b, c] = [1, 2, 3].map(|k| flap + k);
+    obj += &format!("f {a}//{a} {b}//{b} {c}//{c}\n");
+    let (mesh, _) = Mesh::from_obj_text(std::path::Path::new("fold.obj"), &obj, |_| {
+        Err(std::io::ErrorKind::NotFound.into())
+    })
+    .unwrap();
+    let scene = |estimator, samples| RenderSettings {
+        ground: false,
+        samples,
+        fov_y: 8f64.to_radians(),
+        lights: vec![Light {
+            direction: DVec3::new(0.3, 0.5, 1.0).normalize().as_vec3().to_array(),
+            irradiance: [2.0; 3],
+            angular_radius: 3f32.to_radians(),
+        }],
+        ..settings(estimator)
+    };
+    let position = DVec3::new(0.0, 0.0, 4.0);
+    let frame = level_frame(position.normalize()).unwrap();
+    let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
+    let cached = Renderer::new(mesh.clone(), scene(Estimator::Cached, 8));
+    cached.plan_cache(&[pose]);
+    let (c, _) = cached.render(0, pose);
+    let (b, _) = Renderer::new(mesh, scene(Estimator::BruteForce, 256)).render(0, pose);
+    // Within 4 pixels of the middle, the darkest ratio of cached to brute force.
+    let (w, h) = (c.width as usize, c.height as usize);
+    let darkest = (h / 2 - 4..h / 2 + 4)
+        .flat_map(|y| (w / 2 - 4..w / 2 + 4).map(move |x| y * w + x))
+        .map(|k| c.rgba[k][1] / b.rgba[k][1])
+        .fold(f32::INFINITY, f32::min);
+    eprintln!("darkest cached / brute force near the fold: {darkest}");
+    assert!(darkest > 0.93, "{darkest}");
+}

@@ -94,6 +94,17 @@ pub(super) const POINT_SAMPLES: u32 = 256;
 /// Rays per term at the points of a refined lattice: a pixel there
 /// averages `REFINE²` times as many points.
 const FINE_POINT_SAMPLES: u32 = 64;
+/// A lattice point on the mesh that no ray leaves, towards the sky, the
+/// ground or a light, lies under another sheet of the surface (scanned
+/// meshes fold over themselves; 2e-4 radii under it on the 48k dragon),
+/// where the camera sees the sheet above it lit: it is traced again from
+/// this far off the surface (relative to the bounding radius). On frame 30
+/// of scenes/dragon.toml this took the pixels more than 6 levels darker
+/// than the reference from 38 to 25; lifting by 1e-3 (a quarter of a
+/// pixel) took them to 18 but lit 10 more that the fold should shade, and
+/// lifting every point lightens the fine crevices (0.15 levels RMS over
+/// 16×16 tiles).
+const BURIED_LIFT_REL: f32 = 4e-4;
 /// Seeds the lattice points' patterns apart from the camera samples'.
 const STREAM: u64 = 0x6361_6368_6500_0000;
 /// A point's key: its kind in the top bits, then (lattices) the lattice's
@@ -469,7 +480,14 @@ impl ShadingCache {
     /// radiance), its rays seeded by `seed(dimension)`.
     fn point(&self, world: &World, shading: &Shading, s: &Surface, pattern: &Cmj, seed: impl Fn(u64) -> u32) -> Value {
         let mut rays = RayCounts::default();
-        let value = shading.point_radiance(world, &self.wide, s, pattern, seed, &mut rays);
+        let mut value = shading.point_radiance(world, &self.wide, s, pattern, &seed, &mut rays);
+        if value == Parts::default() && !world.on_ground(s) {
+            let lifted = Surface {
+                p: s.p + s.ng * (BURIED_LIFT_REL * world.bounding_radius()),
+                ..*s
+            };
+            value = shading.point_radiance(world, &self.wide, &lifted, pattern, &seed, &mut rays);
+        }
         self.rays[0].fetch_add(rays.shadow, Ordering::Relaxed);
         self.rays[1].fetch_add(rays.sky, Ordering::Relaxed);
         let (open, lights, sky) = (shading.open_radiance(s), value.lights, value.sky);
