@@ -60,13 +60,16 @@ const TEXEL_PX: f32 = 3.0;
 /// The finest lattice of a triangle (points per edge − 1): a triangle seen
 /// larger than this many texels is rare, and its points then lie farther apart.
 const MAX_TRIANGLE_RES: u32 = 48;
-/// The finest lattice of a ground tile.
-const MAX_TILE_RES: u32 = 64;
+/// The finest lattice of a ground tile: with `GROUND_TILES`, points about
+/// 0.8 pixels apart under the dragon's feet on scenes/dragon.toml. (64
+/// there, 0.6 pixels, left 0.089 % of frame 30's values over 2 levels
+/// against 0.100 %, for a fifth more of the cache's rays.)
+const MAX_TILE_RES: u32 = 48;
 /// The finest lattice of a ground tile out of reach of the mesh's shadows
 /// and contacts: there the only shading that varies is the sky the mesh
 /// hides, which changes over the tile's distance to the mesh, far more
-/// slowly than the lattice's points.
-const FAR_TILE_RES: u32 = 4;
+/// slowly than the lattice's points (2 a tile, 0.16 radii apart).
+const FAR_TILE_RES: u32 = 2;
 /// Within this many bounding radii of the mesh's centre (horizontally) a
 /// ground tile counts as near its contact.
 const CONTACT_RADII: f32 = 1.25;
@@ -82,9 +85,9 @@ const REFINE_SPREAD: f32 = 0.05;
 const REFINE: u32 = 6;
 /// Ground tiles per side of the square under the mesh where the ground is
 /// seen: small enough that a refined tile (`MAX_TILE_RES` points a side)
-/// near the mesh keeps its points about `TEXEL_PX / REFINE` pixels apart on
-/// the bundled scenes. (At 48 they lay 1.2 pixels apart under the dragon's
-/// feet, and its 1-pixel contact shadows came out up to 21 levels light.)
+/// near the mesh resolves its 1-pixel contact shadows. (At 48 its points
+/// lay 1.2 pixels apart under the dragon's feet, and those shadows came
+/// out up to 21 levels light; now up to 7.)
 const GROUND_TILES: u32 = 96;
 /// Rays per term (the sky, each light with an extent) at every lattice
 /// point: a multiple of `LANES`; in a correlated multi-jittered pattern,
