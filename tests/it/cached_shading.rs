@@ -7,7 +7,7 @@ use crate::common::*;
 use flyby::compare::difference;
 use flyby::mesh::Mesh;
 use flyby::path::{CameraPose, level_frame};
-use flyby::render::{Estimator, Light, RenderSettings, Renderer};
+use flyby::render::{Estimator, FrameImage, Light, RenderSettings, Renderer};
 use glam::{DQuat, DVec3};
 
 /// Samples of the brute-force reference: its own noise then stays near a
@@ -382,49 +382,42 @@ fn penumbra_profile() {
     }
 }
 
-/// A strip of small triangles whose faces turn from the light while their
-/// vertex normals turn towards it (as on the bunny's chin), under a plate
-/// that keeps the light off: its radiance is the sky's alone, which the
-/// cache must not lose to the light's share of its vertices' shadowing
-/// (that made dark specks, here a black strip).
-#[test]
-fn a_shadowed_face_turned_from_the_light_keeps_its_sky() {
-    // The strip's plane z = 0.4 y has the face normal (0, −0.4, 1); its
-    // vertex normals (0, 0.5, 1) face the light (0, 1, 0.3); the plate at
-    // y = 1 covers every light ray from the strip.
-    let (cells, mut obj) = (24, String::new());
-    for j in 0..=cells {
-        for i in 0..=cells {
-            let (x, y) = (
-                -1.0 + 2.0 * i as f64 / cells as f64,
-                -0.8 + 1.2 * j as f64 / cells as f64,
-            );
-            obj += &format!("v {x} {y} {}\nvn 0 0.5 1\n", 0.4 * y);
+/// The OBJ text of a grid of `CELLS × CELLS` squares (two triangles each)
+/// over x in [−1, 1] and y in [`y0`, `y0` + 1.2], at z = `slope` · y, every
+/// vertex with the normal `normal`: small triangles on a test's frame.
+fn grid_obj(y0: f64, slope: f64, normal: &str) -> String {
+    const CELLS: usize = 24;
+    let mut obj = String::new();
+    for j in 0..=CELLS {
+        for i in 0..=CELLS {
+            let (x, y) = (-1.0 + 2.0 * i as f64 / CELLS as f64, y0 + 1.2 * j as f64 / CELLS as f64);
+            obj += &format!("v {x} {y} {}\nvn {normal}\n", slope * y);
         }
     }
-    let at = |i: usize, j: usize| j * (cells + 1) + i + 1;
-    for j in 0..cells {
-        for i in 0..cells {
+    let at = |i: usize, j: usize| j * (CELLS + 1) + i + 1;
+    for j in 0..CELLS {
+        for i in 0..CELLS {
             let [a, b, c, d] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
             obj += &format!("f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}\n");
         }
     }
-    let plate = (cells + 1) * (cells + 1);
-    for (x, z) in [(-3, -3), (3, -3), (3, 3), (-3, 3)] {
-        obj += &format!("v {x} 1 {z}\nvn 0 1 0\n");
-    }
-    let [a, b, c, d] = [1, 2, 3, 4].map(|k| plate + k);
-    obj += &format!("f {a}//{a} {c}//{c} {b}//{b}\nf {a}//{a} {d}//{d} {c}//{c}\n");
-    let (mesh, _) = Mesh::from_obj_text(std::path::Path::new("strip.obj"), &obj, |_| {
+    obj
+}
+
+/// The mesh of `obj` without a ground under one soft light from `light`,
+/// seen from (0, 0, 4) with a vertical field of view of `fov_deg`: the
+/// cached frame at 8 samples and brute force's at 256.
+fn cached_and_brute(obj: &str, light: DVec3, fov_deg: f64) -> (FrameImage, FrameImage) {
+    let (mesh, _) = Mesh::from_obj_text(std::path::Path::new("test.obj"), obj, |_| {
         Err(std::io::ErrorKind::NotFound.into())
     })
     .unwrap();
-    let light = DVec3::new(0.0, 1.0, 0.3).normalize();
     let scene = |estimator, samples| RenderSettings {
         ground: false,
         samples,
+        fov_y: fov_deg.to_radians(),
         lights: vec![Light {
-            direction: light.as_vec3().to_array(),
+            direction: light.normalize().as_vec3().to_array(),
             irradiance: [2.0; 3],
             angular_radius: 3f32.to_radians(),
         }],
@@ -437,9 +430,30 @@ fn a_shadowed_face_turned_from_the_light_keeps_its_sky() {
     cached.plan_cache(&[pose]);
     let (c, _) = cached.render(0, pose);
     let (b, _) = Renderer::new(mesh, scene(Estimator::BruteForce, 256)).render(0, pose);
+    (c, b)
+}
+
+/// A strip of small triangles whose faces turn from the light while their
+/// vertex normals turn towards it (as on the bunny's chin), under a plate
+/// that keeps the light off: its radiance is the sky's alone, which the
+/// cache must not lose to the light's share of its vertices' shadowing
+/// (that made dark specks, here a black strip).
+#[test]
+fn a_shadowed_face_turned_from_the_light_keeps_its_sky() {
+    // The strip's plane z = 0.4 y has the face normal (0, −0.4, 1); its
+    // vertex normals (0, 0.5, 1) face the light (0, 1, 0.3); the plate at
+    // y = 1 covers every light ray from the strip.
+    let mut obj = grid_obj(-0.8, 0.4, "0 0.5 1");
+    let plate = 25 * 25;
+    for (x, z) in [(-3, -3), (3, -3), (3, 3), (-3, 3)] {
+        obj += &format!("v {x} 1 {z}\nvn 0 1 0\n");
+    }
+    let [a, b, c, d] = [1, 2, 3, 4].map(|k| plate + k);
+    obj += &format!("f {a}//{a} {c}//{c} {b}//{b}\nf {a}//{a} {d}//{d} {c}//{c}\n");
+    let (c, b) = cached_and_brute(&obj, DVec3::new(0.0, 1.0, 0.3), 40.0);
     // The strip fills the rows across the frame's middle; compare its mean.
     let (w, h) = (c.width as usize, c.height as usize);
-    let strip = |img: &flyby::render::FrameImage| {
+    let strip = |img: &FrameImage| {
         let rows = h / 2 - 4..h / 2 + 4;
         let values: Vec<f32> = rows
             .flat_map(|y| (4..w - 4).map(move |x| y * w + x))
@@ -463,54 +477,17 @@ fn a_shadowed_face_turned_from_the_light_keeps_its_sky() {
 /// the vertex's dark around it.
 #[test]
 fn a_vertex_under_a_fold_does_not_darken_its_triangles() {
-    let (cells, mut obj) = (24, String::new());
-    for j in 0..=cells {
-        for i in 0..=cells {
-            let (x, y) = (
-                -1.0 + 2.0 * i as f64 / cells as f64,
-                -0.6 + 1.2 * j as f64 / cells as f64,
-            );
-            obj += &format!("v {x} {y} 0\nvn 0 0 1\n");
-        }
-    }
-    let at = |i: usize, j: usize| j * (cells + 1) + i + 1;
-    for j in 0..cells {
-        for i in 0..cells {
-            let [a, b, c, d] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
-            obj += &format!("f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}\n");
-        }
-    }
+    let mut obj = grid_obj(-0.6, 0.0, "0 0 1");
     // The grid's bounding radius is √(1 + 0.36); the flap covers its middle
     // vertex, (0, 0, 0), to within half a degree of its horizon.
     let h = 2e-4 * (1.36f64).sqrt();
-    let flap = (cells + 1) * (cells + 1);
+    let flap = 25 * 25;
     for (x, y) in [(-0.03, -0.02), (0.03, -0.02), (0.0, 0.035)] {
         obj += &format!("v {x} {y} {h}\nvn 0 0 1\n");
     }
     let [a, b, c] = [1, 2, 3].map(|k| flap + k);
     obj += &format!("f {a}//{a} {b}//{b} {c}//{c}\n");
-    let (mesh, _) = Mesh::from_obj_text(std::path::Path::new("fold.obj"), &obj, |_| {
-        Err(std::io::ErrorKind::NotFound.into())
-    })
-    .unwrap();
-    let scene = |estimator, samples| RenderSettings {
-        ground: false,
-        samples,
-        fov_y: 8f64.to_radians(),
-        lights: vec![Light {
-            direction: DVec3::new(0.3, 0.5, 1.0).normalize().as_vec3().to_array(),
-            irradiance: [2.0; 3],
-            angular_radius: 3f32.to_radians(),
-        }],
-        ..settings(estimator)
-    };
-    let position = DVec3::new(0.0, 0.0, 4.0);
-    let frame = level_frame(position.normalize()).unwrap();
-    let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
-    let cached = Renderer::new(mesh.clone(), scene(Estimator::Cached, 8));
-    cached.plan_cache(&[pose]);
-    let (c, _) = cached.render(0, pose);
-    let (b, _) = Renderer::new(mesh, scene(Estimator::BruteForce, 256)).render(0, pose);
+    let (c, b) = cached_and_brute(&obj, DVec3::new(0.3, 0.5, 1.0), 8.0);
     // Within 4 pixels of the middle, the darkest ratio of cached to brute force.
     let (w, h) = (c.width as usize, c.height as usize);
     let darkest = (h / 2 - 4..h / 2 + 4)
