@@ -68,7 +68,7 @@ const MAX_TILE_RES: u32 = 48;
 /// The finest lattice of a ground tile out of reach of the mesh's shadows
 /// and contacts: there the only shading that varies is the sky the mesh
 /// hides, which changes over the tile's distance to the mesh, far more
-/// slowly than the lattice's points (2 a tile, 0.16 radii apart).
+/// slowly than the lattice's points (2 a tile: 0.08 radii apart, as 4 were at 48 tiles).
 const FAR_TILE_RES: u32 = 2;
 /// Within this many bounding radii of the mesh's centre (horizontally) a
 /// ground tile counts as near its contact.
