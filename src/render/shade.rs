@@ -47,6 +47,16 @@ pub(super) struct Parts {
     pub sky: Vec3A,
 }
 
+impl std::ops::Sub for Parts {
+    type Output = Parts;
+    fn sub(self, o: Parts) -> Parts {
+        Parts {
+            lights: self.lights - o.lights,
+            sky: self.sky - o.sky,
+        }
+    }
+}
+
 /// One camera sample's result.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Sample {

@@ -145,6 +145,12 @@ fn parts(v: &Value) -> Parts {
     }
 }
 
+/// The value of shares `p`.
+fn value(p: Parts) -> Value {
+    let ([r, g, b], [x, y, z]) = (p.lights.to_array(), p.sky.to_array());
+    [r, g, b, x, y, z]
+}
+
 /// `Σ w_k v_k` over a lattice cell's corners.
 #[inline(always)]
 fn blend<const N: usize>(terms: [(Parts, f32); N]) -> Parts {
@@ -246,9 +252,8 @@ impl ShadingCache {
     /// sky's: dark specks in shadowed bumps.)
     #[inline(always)]
     pub(super) fn radiance(&self, world: &World, shading: &Shading, s: &Surface) -> Vec3A {
-        let open = shading.open_radiance(s);
-        let shadowing = self.shadowing(world, shading, s);
-        (open.lights - shadowing.lights).max(Vec3A::ZERO) + (open.sky - shadowing.sky).max(Vec3A::ZERO)
+        let lit = shading.open_radiance(s) - self.shadowing(world, shading, s);
+        lit.lights.max(Vec3A::ZERO) + lit.sky.max(Vec3A::ZERO)
     }
 
     /// The shadowing (open radiance less radiance) interpolated at `s`.
@@ -483,19 +488,17 @@ impl ShadingCache {
     /// radiance), its rays seeded by `seed(dimension)`.
     fn point(&self, world: &World, shading: &Shading, s: &Surface, pattern: &Cmj, seed: impl Fn(u64) -> u32) -> Value {
         let mut rays = RayCounts::default();
-        let mut value = shading.point_radiance(world, &self.wide, s, pattern, &seed, &mut rays);
-        if value == Parts::default() && !world.on_ground(s) {
+        let mut radiance = shading.point_radiance(world, &self.wide, s, pattern, &seed, &mut rays);
+        if radiance == Parts::default() && !world.on_ground(s) {
             let lifted = Surface {
                 p: s.p + s.ng * (BURIED_LIFT_REL * world.bounding_radius()),
                 ..*s
             };
-            value = shading.point_radiance(world, &self.wide, &lifted, pattern, &seed, &mut rays);
+            radiance = shading.point_radiance(world, &self.wide, &lifted, pattern, &seed, &mut rays);
         }
         self.rays[0].fetch_add(rays.shadow, Ordering::Relaxed);
         self.rays[1].fetch_add(rays.sky, Ordering::Relaxed);
-        let (open, lights, sky) = (shading.open_radiance(s), value.lights, value.sky);
-        let [l, k] = [(open.lights - lights).to_array(), (open.sky - sky).to_array()];
-        [l[0], l[1], l[2], k[0], k[1], k[2]]
+        value(shading.open_radiance(s) - radiance)
     }
 }
 
