@@ -51,8 +51,14 @@ const MAX_STEPS: usize = 30;
 /// A level is done when a step moves no pixel by more than this (pixels).
 const STEP_TOL: f64 = 1e-5;
 /// Rows per block of the sum: fixed, so that the sum is taken in the same
-/// order whatever the thread count (bit-identical results).
-const ROWS_PER_BLOCK: usize = 8;
+/// order whatever the thread count (bit-identical results). Each block is
+/// also a row of the covariance's tiles ([`SCORE_TILE`]).
+const ROWS_PER_BLOCK: usize = SCORE_TILE;
+/// Side of the square tiles over which the fit's scores are summed before
+/// their spread is taken (the sandwich's `M` in [`covariance`]), pixels:
+/// wider than the reach over which neighbouring pixels share their noise
+/// (the blur's 3σ, a renderer's own pixel filter) or a misfit.
+pub(super) const SCORE_TILE: usize = 16;
 
 /// One pyramid level: blurred grey levels.
 struct Level {
@@ -77,9 +83,8 @@ pub struct Motion {
     pub gain: f64,
     /// See `gain`.
     pub offset: f64,
-    /// The standard deviation of `turn` from the fit (radians): the
-    /// residuals' variance times the turn's entry of `H⁻¹`, times
-    /// `BLUR_AREA` because neighbouring blurred pixels share their noise.
+    /// The standard deviation of `turn` from the fit (radians), by
+    /// [`covariance`].
     pub turn_sigma: f64,
 }
 
@@ -191,6 +196,39 @@ impl Pyramid {
     }
 }
 
+/// The parameters' covariance from `H⁻¹` and the sums in `n`, the larger
+/// (by the summed variance of the parameters `judged`) of two estimates:
+///
+/// - `s² H⁻¹ · BLUR_AREA`, `s²` the residuals' mean square over the
+///   `free` parameters' degrees of freedom: white noise, blurred by the
+///   pyramid, so that each independent residual counts `BLUR_AREA` times;
+/// - the sandwich `H⁻¹ M H⁻¹`, `M` the spread of the tiles' scores
+///   ([`Normal`]; White 1980, summed by tiles as cluster-robust errors are,
+///   Liang & Zeger 1986). It needs no model of the noise: it counts noise
+///   that neighbouring pixels share (a renderer's pixel filter) and misfit
+///   that lies in patches.
+///
+/// On grainy frames the first is the larger, on clean ones (a cache's, an
+/// image editor's turn) the second. Either alone falls short: at the depth
+/// interval's factor, on flyby's EXR fly-bys at 640×360, the first covered
+/// 61 % of one clean fly-by's spins, the second 66 % of one grainy one's.
+pub(super) fn covariance<const N: usize>(
+    n: &Normal<N>,
+    h_inverse: &nalgebra::SMatrix<f64, N, N>,
+    meat: &nalgebra::SMatrix<f64, N, N>,
+    free: usize,
+    judged: std::ops::Range<usize>,
+) -> nalgebra::SMatrix<f64, N, N> {
+    let white = h_inverse * (n.rss / (n.pixels as f64 - free as f64).max(1.0) * BLUR_AREA);
+    let sandwich = h_inverse * meat * h_inverse;
+    let size = |c: &nalgebra::SMatrix<f64, N, N>| judged.clone().map(|k| c[(k, k)]).sum::<f64>();
+    if size(&sandwich) > size(&white) {
+        sandwich
+    } else {
+        white
+    }
+}
+
 /// Catmull–Rom weights of the four taps around a point `t ∈ [0, 1)` past
 /// the second, and their derivatives.
 pub(super) fn catmull_rom(t: f32) -> ([f32; 4], [f32; 4]) {
@@ -242,13 +280,16 @@ pub(super) fn sample(pixels: &[f32], width: usize, height: usize, u: f64, v: f64
 }
 
 /// The normal equations `H Δ = −g` of `N` parameters summed over some
-/// pixels (upper triangle of H), and the residuals' sum of squares.
+/// pixels (upper triangle of H), the residuals' sum of squares, and the
+/// spread of the scores of square tiles, `M = Σ_b s_b s_bᵀ` with
+/// `s_b = Σ_{x∈b} w J r` (upper triangle).
 #[derive(Clone, Copy)]
 pub(super) struct Normal<const N: usize> {
     pub(super) h: [[f64; N]; N],
     pub(super) g: [f64; N],
     pub(super) rss: f64,
     pub(super) pixels: usize,
+    pub(super) meat: [[f64; N]; N],
 }
 
 impl<const N: usize> Default for Normal<N> {
@@ -258,6 +299,28 @@ impl<const N: usize> Default for Normal<N> {
             g: [0.0; N],
             rss: 0.0,
             pixels: 0,
+            meat: [[0.0; N]; N],
+        }
+    }
+}
+
+/// The scores `w J r` of one row of tiles, summed tile by tile.
+pub(super) struct TileScores<const N: usize> {
+    tiles: Vec<[f64; N]>,
+}
+
+impl<const N: usize> TileScores<N> {
+    /// For a row of tiles across `width` pixels.
+    pub(super) fn new(width: usize) -> Self {
+        TileScores {
+            tiles: vec![[0.0; N]; width.div_ceil(SCORE_TILE)],
+        }
+    }
+
+    /// Adds pixel column `x`'s residual `r` with gradient `jac` and weight `w`.
+    pub(super) fn push(&mut self, x: usize, w: f64, jac: &[f64; N], r: f64) {
+        for (s, j) in self.tiles[x / SCORE_TILE].iter_mut().zip(jac) {
+            *s += w * j * r;
         }
     }
 }
@@ -279,6 +342,7 @@ impl<const N: usize> Normal<N> {
         for i in 0..N {
             for j in i..N {
                 self.h[i][j] += other.h[i][j];
+                self.meat[i][j] += other.meat[i][j];
             }
             self.g[i] += other.g[i];
         }
@@ -286,9 +350,25 @@ impl<const N: usize> Normal<N> {
         self.pixels += other.pixels;
     }
 
+    /// Adds a row of tiles' scores to the spread `M`.
+    pub(super) fn add_scores(&mut self, scores: &TileScores<N>) {
+        for s in &scores.tiles {
+            for a in 0..N {
+                for b in a..N {
+                    self.meat[a][b] += s[a] * s[b];
+                }
+            }
+        }
+    }
+
     /// The whole symmetric `H`.
     pub(super) fn matrix(&self) -> nalgebra::SMatrix<f64, N, N> {
         nalgebra::SMatrix::from_fn(|i, j| if i <= j { self.h[i][j] } else { self.h[j][i] })
+    }
+
+    /// The whole symmetric `M`.
+    pub(super) fn meat_matrix(&self) -> nalgebra::SMatrix<f64, N, N> {
+        nalgebra::SMatrix::from_fn(|i, j| if i <= j { self.meat[i][j] } else { self.meat[j][i] })
     }
 }
 
@@ -338,6 +418,7 @@ fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal<5> {
         .into_par_iter()
         .map(|block| {
             let mut n = Normal::default();
+            let mut scores = TileScores::new(w);
             for y in (block * ROWS_PER_BLOCK..((block + 1) * ROWS_PER_BLOCK).min(h))
                 .filter(|y| (MARGIN..h.saturating_sub(MARGIN)).contains(y))
             {
@@ -365,8 +446,10 @@ fn normal_equations(i: &Level, j: &Level, p: &[f64; 5]) -> Normal<5> {
                     let r = val - p[3] * ix - p[4];
                     let jac = [gx * (-s * dx - c * dy) + gy * (c * dx - s * dy), gx, gy, -ix, -1.0];
                     n.push(1.0, &jac, r);
+                    scores.push(x, 1.0, &jac, r);
                 }
             }
+            n.add_scores(&scores);
             n
         })
         .collect();
@@ -408,7 +491,7 @@ pub fn refine(reference: &Pyramid, next: &Pyramid, turn: f64) -> Option<Motion> 
         }
     }
     let n = normal_equations(&reference.levels[0], &next.levels[0], &p);
-    let turn_var = n.matrix().try_inverse()?[(0, 0)] * n.rss / (n.pixels.saturating_sub(5).max(1)) as f64 * BLUR_AREA;
+    let turn_var = covariance(&n, &n.matrix().try_inverse()?, &n.meat_matrix(), 5, 0..1)[(0, 0)];
     Some(Motion {
         turn: p[0],
         shift: [p[1], p[2]],
@@ -436,5 +519,71 @@ mod tests {
             let p = Pyramid::new(&frame);
             assert_eq!(refine(&p, &p, 0.0), None, "{w}×{h}");
         }
+    }
+
+    /// A smooth pattern turned by `turn` (radians, clockwise on screen)
+    /// about the centre, with noise that neighbouring pixels share: white
+    /// noise of a seeded generator averaged over 7×7 pixels, as a
+    /// renderer's pixel filter spreads each sample (with the blur, that
+    /// quintuples the area over which pixels share their noise).
+    fn turned_with_shared_noise(turn: f64, seed: u64) -> GrayFrame {
+        let (w, h) = (160, 120);
+        let (cx, cy) = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
+        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut white = || {
+            // xorshift64*: uniform in [−0.5, 0.5).
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let noise: Vec<f64> = (0..w * h).map(|_| white()).collect();
+        let (s, c) = turn.sin_cos();
+        let pixels = (0..w * h)
+            .map(|k| {
+                let (x, y) = ((k % w) as f64, (k / w) as f64);
+                // The point of the unturned pattern that lands here.
+                let (dx, dy) = (x - cx, y - cy);
+                let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+                let pattern = 0.5 + 0.2 * (u / 7.0).sin() * (v / 9.0).cos() + 0.1 * ((u + 2.0 * v) / 5.0).sin();
+                let (x0, y0) = ((k % w).clamp(3, w - 4), (k / w).clamp(3, h - 4));
+                let shared: f64 = (0..49)
+                    .map(|i| noise[(y0 + i / 7 - 3) * w + x0 + i % 7 - 3])
+                    .sum::<f64>()
+                    / 49.0;
+                (pattern + 0.7 * shared) as f32
+            })
+            .collect();
+        GrayFrame {
+            width: w,
+            height: h,
+            pixels,
+            depth: None,
+        }
+    }
+
+    /// The turn's σ counts noise that neighbouring pixels share: over
+    /// draws of such noise, the turns' spread about the planted turn is
+    /// the σ the fits give, within the spread's own sampling error.
+    #[test]
+    fn the_turns_sigma_is_the_spread_of_turns_over_noise_draws() {
+        let planted = 0.5f64.to_radians();
+        let draws = 80;
+        let (mut square, mut sigma) = (0.0, 0.0);
+        for d in 0..draws {
+            let a = Pyramid::new(&turned_with_shared_noise(0.0, 2 * d + 1));
+            let b = Pyramid::new(&turned_with_shared_noise(planted, 2 * d + 2));
+            let m = refine(&a, &b, planted).expect("the pattern aligns");
+            square += (m.turn - planted).powi(2);
+            sigma += m.turn_sigma;
+        }
+        let (spread, sigma) = ((square / draws as f64).sqrt(), sigma / draws as f64);
+        // 80 draws estimate a spread to about ±8 % (1/√(2·80)); allow 3 of
+        // those. (Taking the noise as white blurred, the fits would say
+        // a third less.)
+        assert!(
+            (spread / sigma - 1.0).abs() < 0.25,
+            "the turns spread by {spread:e} rad, the fits say {sigma:e}"
+        );
     }
 }

@@ -32,9 +32,8 @@
 //! all: where the translation lowers the cost by less than `PARALLAX_CHI2`
 //! (a χ² with 3 degrees of freedom), the camera only turned.
 //!
-//! The covariance of `δω` is `s² H⁻¹` times the blur's area (neighbouring
-//! blurred pixels share their noise), `s²` the weighted residuals' mean
-//! square.
+//! The covariance of `δω` is [`super::align::covariance`]'s: the larger of
+//! the blurred white noise's `s² H⁻¹` and the sandwich `H⁻¹ M H⁻¹`.
 
 use super::align::{self, BLUR_AREA, MARGIN, Pyramid};
 use super::motion::{Pinhole, RigidMotion};
@@ -78,7 +77,7 @@ const NOISE_REACH: usize = 3;
 const MIN_VARIANCE: f64 = (1.07 / 255.0) * (1.07 / 255.0);
 /// Rows per block of the sums: fixed, so that they are taken in the same
 /// order whatever the thread count (bit-identical results).
-const ROWS_PER_BLOCK: usize = 8;
+const ROWS_PER_BLOCK: usize = align::SCORE_TILE;
 /// A translation shows parallax when it lowers the cost by more than this
 /// χ² (3 degrees of freedom). Chance alone stays below 16.3 in 99.9 % of
 /// pairs, but the model's small misfits (open ground rendered without
@@ -316,6 +315,17 @@ impl Normal {
         })
     }
 
+    /// The tiles' score spread `M` with the parameters `free` does not move
+    /// taken out (their rows and columns zero).
+    fn meat_of(&self, free: Free) -> nalgebra::SMatrix<f64, 8, 8> {
+        let held = |k: usize| free == Free::Rotation && (3..6).contains(&k);
+        nalgebra::SMatrix::from_fn(|i, j| match (held(i), held(j)) {
+            (false, false) if i <= j => self.meat[i][j],
+            (false, false) => self.meat[j][i],
+            _ => 0.0,
+        })
+    }
+
     /// `g` with the parameters `free` does not move at zero.
     fn g_of(&self, free: Free) -> [f64; 8] {
         std::array::from_fn(|k| {
@@ -394,6 +404,7 @@ fn normal_equations(i: &Level, j: &Level, s: &State) -> Normal {
         .into_par_iter()
         .map(|block| {
             let mut n = Normal::default();
+            let mut scores = align::TileScores::new(i.width);
             for_pixels(i, j, s, block, |k, r, jac| {
                 // Both frames' noise, the second's taken as the first's.
                 let var = 2.0 * f64::from(i.variance[k]);
@@ -401,7 +412,9 @@ fn normal_equations(i: &Level, j: &Level, s: &State) -> Normal {
                 // does not explain.
                 let w = 1.0 / var / (1.0 + r * r / (OUTLIER_SIGMAS * OUTLIER_SIGMAS * var));
                 n.push(w, &jac, r);
+                scores.push(k % i.width, w, &jac, r);
             });
+            n.add_scores(&scores);
             n
         })
         .collect();
@@ -516,10 +529,8 @@ fn fitted(i: &Level, j: &Level, s: &State, free: Free) -> Option<(DirectFit, Nor
     if n.pixels < MIN_PIXELS {
         return None;
     }
-    let dof = if free == Free::All { 8.0 } else { 5.0 };
-    // The weights are inverse variances; the residuals' weighted mean
-    // square corrects them where the local estimates are off.
-    let cov = n.matrix_of(free).try_inverse()? * (n.rss / (n.pixels as f64 - dof).max(1.0)) * BLUR_AREA;
+    let dof = if free == Free::All { 8 } else { 5 };
+    let cov = align::covariance(&n, &n.matrix_of(free).try_inverse()?, &n.meat_of(free), dof, 0..3);
     let fit = DirectFit {
         motion: RigidMotion { r: s.r, t: s.t },
         rotation_cov: DMat3::from_cols_array(&std::array::from_fn(|k| cov[(k % 3, k / 3)])),

@@ -277,9 +277,10 @@ const BUNDLE_CORNER_QUALITY: f32 = 0.001;
 /// spins from frames with depth: the normal quantile 1.96 times a factor
 /// for what the fit's noise estimate misses. Calibrated on fly-bys of the
 /// bundled scenes and of a mesh of the tests' own, as EXR at 640×360
-/// against their poses (`cargo test --release
-/// image_spins_against_poses -- --ignored`): 95 % of 342 frames' errors
-/// are within it.
+/// against their poses (`cargo test --release --test it
+/// image_spins_against_poses -- --ignored`), rendered clean (the default
+/// estimator) and grainy (`FLYBY_TABLE_ESTIMATOR=brute-force`): it covers
+/// 98–100 % of each clean fly-by's frames and 93–98 % of each grainy one's.
 pub const DEPTH_INTERVAL_SIGMAS: f64 = 1.96 * 2.0;
 
 /// The 95 % interval's half-width in standard deviations of the fit, for
@@ -293,14 +294,16 @@ pub const BUNDLE_INTERVAL_SIGMAS: f64 = 1.96 * 5.1;
 /// what the fit's own residuals do not show (tracks of neighbouring corners
 /// share pixels, the object's outline moves over it). Calibrated on the
 /// bundled scenes' fly-bys at 640×360 against their poses
-/// (`cargo test --release --test image_roll image_spins_against_poses --
+/// (`cargo test --release --test it image_spins_against_poses --
 /// --ignored`): 95 % of those frames' errors are within it.
 pub const INTERVAL_SIGMAS: f64 = 1.96 * 6.8;
 /// The same for the whole-frame alignment's turn, calibrated on the
-/// planted-turn set (`cargo test --release --test image_roll
-/// planted_turns_full_table -- --ignored`): the intervals cover 96 % of
-/// its planted turns.
-pub const PICTURE_INTERVAL_SIGMAS: f64 = 1.96 * 2.0;
+/// planted-turn set (`cargo test --release --test it
+/// planted_turns_full_table -- --ignored`, which prints the factor that
+/// would cover 95 %). Below 1: the set's resampled turns, whose two frames
+/// share one pattern of noise, leave residuals that the sandwich counts
+/// but that do not move the turn.
+pub const PICTURE_INTERVAL_SIGMAS: f64 = 1.96 * 0.9;
 /// The interval is never narrower than this, degrees: the resolution of
 /// the tracker's sub-pixel positions.
 pub const MIN_UNCERTAINTY_DEG: f64 = 0.0005;
