@@ -1,18 +1,24 @@
 #!/usr/bin/env python3
 """Planted turns in frames another renderer made, through `flyby check-roll`.
 
-Mitsuba 3 (PyPI `mitsuba`, variant scalar_rgb, path tracer, its own noise
-in every frame) renders the bundled bunny scene from keyframe 0's camera,
-rolled about its view axis by 0, 0.05, 0.15, ... degrees, so that the turns
-between consecutive frames are 0.05°, 0.1°, 0.25°, 0.5°, 1°, 2° and 3°, at
-640×360 and 455×256. check-roll measures each folder (`--fov-y-deg 36`) and
-the script prints, by size, the worst and RMS error against the planted
-turns and how often the 95 % interval covers them.
+Mitsuba 3 (PyPI `mitsuba`, path tracer, its own noise in every frame)
+renders the bundled bunny scene from keyframe 0's camera, rolled about its
+view axis by 0, 0.05, 0.15, ... degrees, so that the turns between
+consecutive frames are 0.05°, 0.1°, 0.25°, 0.5°, 1°, 2° and 3°, at 640×360
+and 455×256. Each of SETS sets of such frames has its own seeds. check-roll
+measures each folder (`--fov-y-deg 36`) and the script prints, by size, the
+worst and RMS error against the planted turns over all sets and how often
+the 95 % interval covers them.
 
     python3 -m venv ~/.cache/flyby-peers
     ~/.cache/flyby-peers/bin/pip install mitsuba==3.9.1 numpy
-    ~/.cache/flyby-peers/bin/python tests/peers/mitsuba_rolls.py target/release/flyby /tmp/mitsuba-rolls [SPP]
+    ~/.cache/flyby-peers/bin/python tests/peers/mitsuba_rolls.py target/release/flyby /tmp/mitsuba-rolls [SPP [SETS [VARIANT]]]
+
+SPP defaults to 64, SETS to 1, VARIANT to scalar_rgb; llvm_ad_rgb is many
+times faster (on Debian with LLVM 14 it needs Debian's libllvm19 and
+`DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1`).
 """
+
 
 import json
 import math
@@ -22,8 +28,6 @@ import sys
 
 import mitsuba as mi
 
-mi.set_variant("scalar_rgb")
-
 TURNS = [0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 3.0]
 SIZES = [(640, 360), (455, 256)]
 
@@ -31,6 +35,8 @@ SIZES = [(640, 360), (455, 256)]
 def main():
     flyby, out = sys.argv[1], sys.argv[2]
     spp = int(sys.argv[3]) if len(sys.argv) > 3 else 64
+    sets = int(sys.argv[4]) if len(sys.argv) > 4 else 1
+    mi.set_variant(sys.argv[5] if len(sys.argv) > 5 else "scalar_rgb")
     repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     scene = os.path.join(repo, "scenes", "bunny.toml")
     poses = json.loads(
@@ -51,55 +57,60 @@ def main():
         rolls.append(rolls[-1] + t)
     print(f"{'size':>9} {'turns':>5} {'worst °':>9} {'rms °':>9} {'mean ± °':>9} {'covered':>8}")
     for w, h in SIZES:
-        folder = os.path.join(out, f"{w}x{h}")
-        os.makedirs(folder, exist_ok=True)
-        for k, roll in enumerate(rolls):
-            # A right-handed turn about the camera's +Z (backwards) by `roll`:
-            # up' = cos·up − sin·right, as flyby's spin counts it.
-            a = math.radians(roll)
-            rolled_up = [math.cos(a) * u - math.sin(a) * r for u, r in zip(up, right)]
-            s = mi.load_dict({
-                "type": "scene",
-                "integrator": {"type": "path", "max_depth": 3},
-                "sensor": {
-                    "type": "perspective",
-                    "fov": 36.0,
-                    "fov_axis": "y",
-                    "to_world": mi.ScalarTransform4f().look_at(
-                        origin=eye, target=[e + f for e, f in zip(eye, forward)], up=rolled_up
-                    ),
-                    "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "gaussian"}},
-                    "sampler": {"type": "independent", "sample_count": spp, "seed": k + 1},
-                },
-                "bunny": {
-                    "type": "obj",
-                    "filename": os.path.join(repo, "scenes", "meshes", "bunny.obj"),
-                    "to_world": mi.ScalarTransform4f().scale(scale).translate([-c for c in centre]),
-                    "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.72, 0.5, 0.34]}}},
-                },
-                "sky": {"type": "constant", "radiance": {"type": "rgb", "value": [0.3, 0.32, 0.36]}},
-                "sun": {
-                    "type": "directional",
-                    "direction": [-v / norm for v in light],
-                    "irradiance": {"type": "rgb", "value": [2.2, 2.2, 2.2]},
-                },
-            })
-            img = mi.render(s, spp=spp, seed=k + 1)
-            mi.util.write_bitmap(os.path.join(folder, f"f_{k:02}.png"), img)
-        report = subprocess.run(
-            [flyby, "check-roll", folder, "--fov-y-deg", "36", "--json", "--max-spin-deg", "90"],
-            capture_output=True,
-        )
-        if report.returncode not in (0, 1, 3):
-            sys.exit(report.stderr.decode())
-        frames = json.loads(report.stdout)["frames"][1:]
-        errors = [f["spin_deg"] - t for f, t in zip(frames, TURNS)]
-        widths = [f["spin_uncertainty_deg"] for f in frames]
+        errors, widths, methods = [], [], []
+        for n in range(sets):
+            folder = os.path.join(out, f"{w}x{h}", f"set{n}")
+            os.makedirs(folder, exist_ok=True)
+            for k, roll in enumerate(rolls):
+                seed = k + 1 + 100 * n
+                # A right-handed turn about the camera's +Z (backwards) by `roll`:
+                # up' = cos·up − sin·right, as flyby's spin counts it.
+                a = math.radians(roll)
+                rolled_up = [math.cos(a) * u - math.sin(a) * r for u, r in zip(up, right)]
+                s = mi.load_dict({
+                    "type": "scene",
+                    "integrator": {"type": "path", "max_depth": 3},
+                    "sensor": {
+                        "type": "perspective",
+                        "fov": 36.0,
+                        "fov_axis": "y",
+                        "to_world": mi.ScalarTransform4f().look_at(
+                            origin=eye, target=[e + f for e, f in zip(eye, forward)], up=rolled_up
+                        ),
+                        "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "gaussian"}},
+                        "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
+                    },
+                    "bunny": {
+                        "type": "obj",
+                        "filename": os.path.join(repo, "scenes", "meshes", "bunny.obj"),
+                        "to_world": mi.ScalarTransform4f().scale(scale).translate([-c for c in centre]),
+                        "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.72, 0.5, 0.34]}}},
+                    },
+                    "sky": {"type": "constant", "radiance": {"type": "rgb", "value": [0.3, 0.32, 0.36]}},
+                    "sun": {
+                        "type": "directional",
+                        "direction": [-v / norm for v in light],
+                        "irradiance": {"type": "rgb", "value": [2.2, 2.2, 2.2]},
+                    },
+                })
+                img = mi.render(s, spp=spp, seed=seed)
+                mi.util.write_bitmap(os.path.join(folder, f"f_{k:02}.png"), img)
+            report = subprocess.run(
+                [flyby, "check-roll", folder, "--fov-y-deg", "36", "--json", "--max-spin-deg", "90"],
+                capture_output=True,
+            )
+            if report.returncode not in (0, 1, 3):
+                sys.exit(report.stderr.decode())
+            frames = json.loads(report.stdout)["frames"][1:]
+            errors += [f["spin_deg"] - t for f, t in zip(frames, TURNS)]
+            widths += [f["spin_uncertainty_deg"] for f in frames]
+            methods += [f["spin_method"] for f in frames]
         covered = sum(abs(e) <= u for e, u in zip(errors, widths))
+        counts = ", ".join(f"{m} {methods.count(m)}" for m in sorted(set(methods)))
         print(
             f"{w:>4}×{h:<4} {len(errors):>5} {max(abs(e) for e in errors):>9.4f} "
             f"{math.sqrt(sum(e * e for e in errors) / len(errors)):>9.4f} {sum(widths) / len(widths):>9.4f} "
-            f"{100 * covered / len(errors):>7.0f}%  ({', '.join(f['spin_method'] for f in frames)})"
+            f"{100 * covered / len(errors):>7.0f}%  ({counts})"
         )
 
 

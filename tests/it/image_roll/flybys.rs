@@ -318,8 +318,11 @@ fn image_spins_against_poses_on_the_bundled_scenes() {
         .collect();
     scenes.extend(own_flybys(dir.path()));
     let mut ratios: Vec<(String, f64)> = Vec::new();
-    // FLYBY_TABLE_FORMATS=exr (or png) makes only those rows.
+    // FLYBY_TABLE_FORMATS=exr (or png) makes only those rows;
+    // FLYBY_TABLE_ESTIMATOR=brute-force renders grainy frames, with
+    // independent noise in each, instead of the default's.
     let formats = std::env::var("FLYBY_TABLE_FORMATS").unwrap_or_else(|_| "exr,png".into());
+    let estimator = std::env::var("FLYBY_TABLE_ESTIMATOR").unwrap_or_else(|_| "cached".into());
     for (name, file) in &scenes {
         for format in formats.split(',') {
             let out = dir
@@ -336,7 +339,7 @@ fn image_spins_against_poses_on_the_bundled_scenes() {
                 "--samples",
                 "16",
                 "--set",
-                "render.estimator=\"brute-force\"",
+                &format!("render.estimator=\"{estimator}\""),
                 "--set",
                 &format!("output.format=\"{format}\""),
                 "--output",

@@ -241,6 +241,16 @@ fn report(cases: &[Case]) -> f64 {
             );
         }
     }
+    // The factor by which the intervals would cover 95 % (the calibration).
+    let mut ratios: Vec<f64> = cases
+        .iter()
+        .map(|c| (c.measured - c.planted).abs() / c.uncertainty)
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    eprintln!(
+        "the intervals scaled by {:.3} would cover 95 %",
+        ratios[(0.95 * (ratios.len() - 1) as f64).round() as usize]
+    );
     let all: Vec<&Case> = cases.iter().collect();
     let coverage = covered(&all) as f64 / cases.len() as f64;
     eprintln!(
