@@ -304,6 +304,11 @@ impl<const N: usize> Default for Normal<N> {
     }
 }
 
+/// The symmetric matrix whose upper triangle is `upper`.
+fn symmetric<const N: usize>(upper: &[[f64; N]; N]) -> nalgebra::SMatrix<f64, N, N> {
+    nalgebra::SMatrix::from_fn(|i, j| if i <= j { upper[i][j] } else { upper[j][i] })
+}
+
 /// The scores `w J r` of one row of tiles, summed tile by tile.
 pub(super) struct TileScores<const N: usize> {
     tiles: Vec<[f64; N]>,
@@ -363,12 +368,12 @@ impl<const N: usize> Normal<N> {
 
     /// The whole symmetric `H`.
     pub(super) fn matrix(&self) -> nalgebra::SMatrix<f64, N, N> {
-        nalgebra::SMatrix::from_fn(|i, j| if i <= j { self.h[i][j] } else { self.h[j][i] })
+        symmetric(&self.h)
     }
 
     /// The whole symmetric `M`.
     pub(super) fn meat_matrix(&self) -> nalgebra::SMatrix<f64, N, N> {
-        nalgebra::SMatrix::from_fn(|i, j| if i <= j { self.meat[i][j] } else { self.meat[j][i] })
+        symmetric(&self.meat)
     }
 }
 

@@ -307,23 +307,13 @@ impl Normal {
     /// `H` with the parameters `free` does not move taken out (their rows
     /// and columns those of the identity).
     fn matrix_of(&self, free: Free) -> nalgebra::SMatrix<f64, 8, 8> {
-        let held = |k: usize| free == Free::Rotation && (3..6).contains(&k);
-        nalgebra::SMatrix::from_fn(|i, j| match (held(i), held(j)) {
-            (false, false) if i <= j => self.h[i][j],
-            (false, false) => self.h[j][i],
-            _ => f64::from(u8::from(i == j)),
-        })
+        free_part(&self.h, free, 1.0)
     }
 
     /// The tiles' score spread `M` with the parameters `free` does not move
     /// taken out (their rows and columns zero).
     fn meat_of(&self, free: Free) -> nalgebra::SMatrix<f64, 8, 8> {
-        let held = |k: usize| free == Free::Rotation && (3..6).contains(&k);
-        nalgebra::SMatrix::from_fn(|i, j| match (held(i), held(j)) {
-            (false, false) if i <= j => self.meat[i][j],
-            (false, false) => self.meat[j][i],
-            _ => 0.0,
-        })
+        free_part(&self.meat, free, 0.0)
     }
 
     /// `g` with the parameters `free` does not move at zero.
@@ -470,6 +460,19 @@ pub fn align(
     Some(match turning {
         Some(t) if (t.1.rss / t.1.pixels as f64 - moving.1.rss / n) * n / s2 < PARALLAX_CHI2 => t.0,
         _ => moving.0,
+    })
+}
+
+/// The symmetric matrix whose upper triangle is `upper`, with the rows and
+/// columns of the parameters `free` does not move zero but for `held` on
+/// their diagonal.
+fn free_part(upper: &[[f64; 8]; 8], free: Free, held: f64) -> nalgebra::SMatrix<f64, 8, 8> {
+    let is_held = |k: usize| free == Free::Rotation && (3..6).contains(&k);
+    nalgebra::SMatrix::from_fn(|i, j| match (is_held(i), is_held(j)) {
+        (false, false) if i <= j => upper[i][j],
+        (false, false) => upper[j][i],
+        _ if i == j => held,
+        _ => 0.0,
     })
 }
 
