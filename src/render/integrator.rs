@@ -48,6 +48,20 @@ const DISPLAY_GAMMA: f32 = 2.2;
 const EDGE_SPREAD: f32 = 0.05;
 /// The sample dimension that seeds the fine pattern's positions.
 const FINE_DIMENSION: u64 = 15;
+/// With cached shading, the samples that first probe a pixel in which
+/// only the ground can be seen (its screen bin is empty): a 2×2-stratified
+/// pattern.
+const GROUND_PROBE_SAMPLES: u32 = 4;
+/// The spread (linear radiance in any channel, or coverage) within which a
+/// ground probe's samples stand for the pixel, off the ground's refined
+/// tiles: there its shading is smooth across the pixel. On frame 30 of
+/// scenes/dragon.toml this changes 0.9 % of the pixels, each by 1 level, and
+/// none to more than 2 off the reference, for a fifth less frame time;
+/// without the refined tiles' exclusion it changed three by 3–6 levels at
+/// the contact shadow. (At 0.002 it gained a third as much.)
+const GROUND_PROBE_SPREAD: f32 = 0.006;
+/// The sample dimension that seeds the ground probe's positions.
+const GROUND_PROBE_DIMENSION: u64 = 16;
 
 /// A rendered tile: its pixels, row-major within the tile, and its rays.
 type Tile = (Vec<Pixel>, RayCounts);
@@ -78,6 +92,8 @@ pub(super) struct Integrator {
     /// The patterns of pixels that straddle an edge, with cached shading
     /// (`FINE_SAMPLES`).
     fine: [sampler::Cmj; FINE_SAMPLES.len()],
+    /// The ground probe's pattern (`GROUND_PROBE_SAMPLES`).
+    ground_probe: sampler::Cmj,
     samples: u32,
     width: u32,
     height: u32,
@@ -90,6 +106,7 @@ impl Integrator {
         Integrator {
             pattern: sampler::Cmj::new(settings.samples),
             fine: FINE_SAMPLES.map(sampler::Cmj::new),
+            ground_probe: sampler::Cmj::new(GROUND_PROBE_SAMPLES),
             samples: settings.samples,
             width: settings.width,
             height: settings.height,
@@ -318,6 +335,10 @@ impl Integrator {
         let (pos_seed, sky_seed) = (seed(0), seed(1));
         let pattern = &self.pattern;
         let first_sample = batch.len();
+        if let Some(traced) = self.ground_probe(world, shading, view, (x, y), seed(GROUND_PROBE_DIMENSION), rays, batch)
+        {
+            return Some(traced);
+        }
         let mut mesh_hits = 0;
         // The pixel's samples go through the BVH together, LANES at a time.
         for first in (0..n).step_by(LANES) {
@@ -356,6 +377,52 @@ impl Integrator {
                 None
             },
         })
+    }
+
+    /// With cached shading, a pixel in which only the ground can be seen
+    /// first gets `GROUND_PROBE_SAMPLES` samples (positions seeded by
+    /// `seed`): when they spread by at most `GROUND_PROBE_SPREAD`, they are
+    /// its samples, unless one lies on a refined tile of the ground; else
+    /// they are dropped from `batch` (`None`) and the pixel takes its whole
+    /// pattern. Most of a fly-by's ground is such pixels, whose shading is
+    /// smooth.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn ground_probe(
+        &self,
+        world: &World,
+        shading: &Shading,
+        view: FrameView,
+        (x, y): (u32, u32),
+        seed: u32,
+        rays: &mut RayCounts,
+        batch: &mut ShadingBatch,
+    ) -> Option<Traced> {
+        let cache = view.cache?;
+        let n = self.ground_probe.len();
+        if n >= self.samples || !view.bins.is_some_and(|b| b.sees_nothing(x, y)) {
+            return None;
+        }
+        let first = batch.len();
+        let dirs = self.directions_in(&self.ground_probe, view.cam, (x, y), 0, seed);
+        rays.primary += u64::from(n);
+        let surfaces = world.camera_surfaces(view, (x, y), &dirs, n as usize);
+        shading.shade_known(&surfaces, n as usize, |s| cache.radiance(world, shading, s), batch);
+        let range = shading.sample_range(batch, first);
+        let spread = (range.high.max(Vec3A::ZERO) - range.low.max(Vec3A::ZERO)).max_element();
+        // A refined tile holds a shadow's edge or a contact, which 4 samples
+        // can straddle unseen.
+        let plain = || surfaces.iter().flatten().all(|s| !cache.ground_refined(s.p));
+        if spread <= GROUND_PROBE_SPREAD && range.alpha <= GROUND_PROBE_SPREAD && plain() {
+            return Some(Traced {
+                first,
+                n: n as usize,
+                mesh_hits: 0,
+                edge: None,
+            });
+        }
+        batch.truncate(first);
+        None
     }
 
     /// With cached shading, give fine samples (`FINE_SAMPLES`) to the tile's

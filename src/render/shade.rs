@@ -155,6 +155,14 @@ impl ShadingBatch {
         self.samples.len()
     }
 
+    /// Keep only its first `len` samples, shaded with no ray waiting
+    /// ([`Shading::shade_known`]).
+    pub(super) fn truncate(&mut self, len: usize) {
+        self.samples.truncate(len);
+        self.cosines.truncate(len * self.deferred.len());
+        self.extras.truncate(len);
+    }
+
     /// Empty it, keeping the buffers.
     pub(super) fn clear(&mut self) {
         self.samples.clear();

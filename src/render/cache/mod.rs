@@ -208,6 +208,19 @@ struct GroundCache {
     tiles: Vec<OnceLock<Lattice>>,
 }
 
+impl GroundCache {
+    /// The tiles' side, and where ground point `p` lies in tile units
+    /// (`[0, GROUND_TILES)` in x and z; beyond the square, its border tile).
+    #[inline(always)]
+    fn place(&self, p: Vec3A) -> (f32, (f32, f32)) {
+        let n = GROUND_TILES as f32;
+        let side = 2.0 * self.reach / n;
+        let gx = ((p.x + self.reach) / side).clamp(0.0, n - 1e-3);
+        let gz = ((p.z + self.reach) / side).clamp(0.0, n - 1e-3);
+        (side, (gx, gz))
+    }
+}
+
 /// Index of lattice point `(i, j)` (`i + j ≤ r`) of a triangle of resolution `r`.
 fn lattice_index(r: u32, i: u32, j: u32) -> usize {
     (j * (r + 1) - j * j.saturating_sub(1) / 2 + i) as usize
@@ -414,10 +427,7 @@ impl ShadingCache {
             .ground
             .as_ref()
             .expect("a ground sample comes from a world with a ground");
-        let n = GROUND_TILES as f32;
-        let side = 2.0 * g.reach / n;
-        let gx = ((p.x + g.reach) / side).clamp(0.0, n - 1e-3);
-        let gz = ((p.z + g.reach) / side).clamp(0.0, n - 1e-3);
+        let (side, (gx, gz)) = g.place(p);
         let (tx, tz) = (gx as u32, gz as u32);
         let tile = (tz * GROUND_TILES + tx) as usize;
         let lattice = g.tiles[tile].get_or_init(|| {
@@ -441,6 +451,19 @@ impl ShadingCache {
             (at(i0, j0 + 1), (1.0 - ax) * az),
             (at(i0 + 1, j0 + 1), ax * az),
         ])
+    }
+
+    /// Whether the ground's tile at `p` is baked finer than planned (it
+    /// holds a shadow's edge or a contact); false while it is not baked.
+    pub(super) fn ground_refined(&self, p: Vec3A) -> bool {
+        let Some(g) = self.ground.as_ref() else {
+            return false;
+        };
+        let (gx, gz) = g.place(p).1;
+        let tile = (gz as u32 * GROUND_TILES + gx as u32) as usize;
+        g.tiles[tile]
+            .get()
+            .is_some_and(|l| l.resolution > g.resolution[tile][0])
     }
 
     /// Ground tile `(tx, tz)`'s lattice (tiles of side `side`) at resolution
