@@ -92,8 +92,9 @@ pub(super) struct Integrator {
     /// The patterns of pixels that straddle an edge, with cached shading
     /// (`FINE_SAMPLES`).
     fine: [sampler::Cmj; FINE_SAMPLES.len()],
-    /// The ground probe's pattern (`GROUND_PROBE_SAMPLES`).
-    ground_probe: sampler::Cmj,
+    /// The ground probe's pattern (`GROUND_PROBE_SAMPLES`); `None` only in
+    /// tests, which compare frames without it.
+    ground_probe: Option<sampler::Cmj>,
     samples: u32,
     width: u32,
     height: u32,
@@ -106,7 +107,7 @@ impl Integrator {
         Integrator {
             pattern: sampler::Cmj::new(settings.samples),
             fine: FINE_SAMPLES.map(sampler::Cmj::new),
-            ground_probe: sampler::Cmj::new(GROUND_PROBE_SAMPLES),
+            ground_probe: Some(sampler::Cmj::new(GROUND_PROBE_SAMPLES)),
             samples: settings.samples,
             width: settings.width,
             height: settings.height,
@@ -398,13 +399,13 @@ impl Integrator {
         rays: &mut RayCounts,
         batch: &mut ShadingBatch,
     ) -> Option<Traced> {
-        let cache = view.cache?;
-        let n = self.ground_probe.len();
+        let (cache, probe) = (view.cache?, self.ground_probe.as_ref()?);
+        let n = probe.len();
         if n >= self.samples || !view.bins.is_some_and(|b| b.sees_nothing(x, y)) {
             return None;
         }
         let first = batch.len();
-        let dirs = self.directions_in(&self.ground_probe, view.cam, (x, y), 0, seed);
+        let dirs = self.directions_in(probe, view.cam, (x, y), 0, seed);
         rays.primary += u64::from(n);
         let surfaces = world.camera_surfaces(view, (x, y), &dirs, n as usize);
         shading.shade_known(&surfaces, n as usize, |s| cache.radiance(world, shading, s), batch);
@@ -561,6 +562,78 @@ fn count_mesh_hits(surfaces: &[Option<Surface>]) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::path::{CameraPose, level_frame};
+    use crate::render::{Estimator, Light, Renderer};
+    use glam::{DQuat, DVec3};
+
+    /// The bundled bunny at the origin, its bounding radius 1, over the
+    /// ground, lit as the bundled scenes are, seen from where
+    /// scenes/dragon.toml's fly-by starts, at 192×108.
+    fn bunny_renderer() -> (Renderer, CameraPose) {
+        let mut mesh = crate::mesh::bundled_bunny();
+        let (low, high) = mesh.bounds();
+        let centre = (low + high) / 2.0;
+        let scale = 1.0
+            / mesh
+                .positions
+                .iter()
+                .map(|&p| (p - centre).length())
+                .fold(0.0, f32::max);
+        for p in &mut mesh.positions {
+            *p = (*p - centre) * scale;
+        }
+        let settings = RenderSettings {
+            width: 192,
+            height: 108,
+            fov_y: 36f64.to_radians(),
+            samples: 16,
+            seed: 0,
+            sky: [0.3, 0.32, 0.36],
+            ambient_occlusion: true,
+            ground: true,
+            ground_color: [0.8; 3],
+            lights: vec![Light {
+                direction: DVec3::new(-0.4, 1.0, 0.7).normalize().as_vec3().to_array(),
+                irradiance: [2.3; 3],
+                angular_radius: 2.5f32.to_radians(),
+            }],
+            estimator: Estimator::Cached,
+        };
+        let position = DVec3::new(-2.2, 0.7, 2.75) * 1.2;
+        let frame = level_frame(position.normalize()).unwrap();
+        let pose = CameraPose::from_frame_rotation(position, DQuat::from_mat3(&frame.to_mat3()));
+        (Renderer::new(mesh, settings), pose)
+    }
+
+    /// The ground probe takes fewer camera samples on a fly-by's frame (a
+    /// twentieth fewer at least here, where the bunny fills much of the
+    /// frame: 10 % when this was written), and every pixel stays within a level of what
+    /// the whole pattern gives: 0.0025 in linear radiance, a level at
+    /// mid-grey, or 0.4 % of coverage. Both frames use one baked cache.
+    #[test]
+    fn the_ground_probe_saves_samples_and_keeps_the_pixels() {
+        let (mut renderer, pose) = bunny_renderer();
+        let (probed, probed_rays) = renderer.render(0, pose);
+        renderer.integrator.ground_probe = None;
+        let (whole, whole_rays) = renderer.render(0, pose);
+        assert!(
+            probed_rays.primary * 20 < whole_rays.primary * 19,
+            "camera rays {} with the probe against {} without",
+            probed_rays.primary,
+            whole_rays.primary
+        );
+        let largest = probed
+            .rgba
+            .iter()
+            .zip(&whole.rgba)
+            .flat_map(|(a, b)| (0..4).map(move |c| (a[c] - b[c]).abs()))
+            .fold(0.0f32, f32::max);
+        assert!(largest <= 0.0025, "largest difference {largest}");
+        assert!(
+            probed.rgba != whole.rgba,
+            "the probe changed no pixel: it was not taken"
+        );
+    }
 
     fn range(low: f32, high: f32, alpha: f32) -> SampleRange {
         SampleRange {
