@@ -53,12 +53,13 @@ const FINE_DIMENSION: u64 = 15;
 /// pattern.
 const GROUND_PROBE_SAMPLES: u32 = 4;
 /// The spread (linear radiance in any channel, or coverage) within which a
-/// ground probe's samples stand for the pixel, off the ground's refined
-/// tiles: there its shading is smooth across the pixel. On frame 30 of
-/// scenes/dragon.toml this changes 0.9 % of the pixels, each by 1 level, and
-/// none to more than 2 off the reference, for a fifth less frame time;
-/// without the refined tiles' exclusion it changed three by 3–6 levels at
-/// the contact shadow. (At 0.002 it gained a third as much.)
+/// ground probe's samples stand for the pixel, off the ground's tiles that
+/// hold an edge: there its shading is smooth across the pixel. On frame 30
+/// of scenes/dragon.toml this changes 0.9 % of the pixels, each by 1 level,
+/// none to more than 2 off the reference; frames 20–39 take 0.79 of the
+/// time. Without the tiles' exclusion it changed three pixels by 3–6
+/// levels at the contact shadow. (At 0.002, without it, frames 20–39 took
+/// 0.94 of the time against 0.84 at 0.006.)
 const GROUND_PROBE_SPREAD: f32 = 0.006;
 /// The sample dimension that seeds the ground probe's positions.
 const GROUND_PROBE_DIMENSION: u64 = 16;
@@ -383,10 +384,11 @@ impl Integrator {
     /// With cached shading, a pixel in which only the ground can be seen
     /// first gets `GROUND_PROBE_SAMPLES` samples (positions seeded by
     /// `seed`): when they spread by at most `GROUND_PROBE_SPREAD`, they are
-    /// its samples, unless one lies on a refined tile of the ground; else
-    /// they are dropped from `batch` (`None`) and the pixel takes its whole
-    /// pattern. Most of a fly-by's ground is such pixels, whose shading is
-    /// smooth.
+    /// its samples, unless one lies on a ground tile that holds an edge;
+    /// else they are dropped from `batch` (`None`) and the pixel takes its
+    /// whole pattern. Most of a fly-by's ground is such pixels, whose
+    /// shading is smooth. (A frame traced without screen bins has no
+    /// probe: which one a pose gets is fixed, so its pixels are too.)
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn ground_probe(
@@ -411,9 +413,8 @@ impl Integrator {
         shading.shade_known(&surfaces, n as usize, |s| cache.radiance(world, shading, s), batch);
         let range = shading.sample_range(batch, first);
         let spread = (range.high.max(Vec3A::ZERO) - range.low.max(Vec3A::ZERO)).max_element();
-        // A refined tile holds a shadow's edge or a contact, which 4 samples
-        // can straddle unseen.
-        let plain = || surfaces.iter().flatten().all(|s| !cache.ground_refined(s.p));
+        // A shadow's edge or a contact in the tile can pass between 4 samples unseen.
+        let plain = || surfaces.iter().flatten().all(|s| !cache.ground_edged(s.p));
         if spread <= GROUND_PROBE_SPREAD && range.alpha <= GROUND_PROBE_SPREAD && plain() {
             return Some(Traced {
                 first,
@@ -607,9 +608,9 @@ mod tests {
 
     /// The ground probe takes fewer camera samples on a fly-by's frame (a
     /// twentieth fewer at least here, where the bunny fills much of the
-    /// frame: 10 % when this was written), and every pixel stays within a level of what
-    /// the whole pattern gives: 0.0025 in linear radiance, a level at
-    /// mid-grey, or 0.4 % of coverage. Both frames use one baked cache.
+    /// frame: 10 % when this was written), and every pixel stays within
+    /// 0.0025 (linear radiance or coverage) of what the whole pattern
+    /// gives: under a level at mid-grey. Both frames use one baked cache.
     #[test]
     fn the_ground_probe_saves_samples_and_keeps_the_pixels() {
         let (mut renderer, pose) = bunny_renderer();

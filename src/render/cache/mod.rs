@@ -206,6 +206,9 @@ struct GroundCache {
     /// Per tile (row-major, z then x), its lattice's planned and refined resolutions.
     resolution: Vec<[u8; 2]>,
     tiles: Vec<OnceLock<Lattice>>,
+    /// Per tile, once asked: whether its lattice holds a shadow's edge or
+    /// a contact (see [`ShadingCache::ground_edged`]).
+    edged: Vec<OnceLock<bool>>,
 }
 
 impl GroundCache {
@@ -453,17 +456,23 @@ impl ShadingCache {
         ])
     }
 
-    /// Whether the ground's tile at `p` is baked finer than planned (it
-    /// holds a shadow's edge or a contact); false while it is not baked.
-    pub(super) fn ground_refined(&self, p: Vec3A) -> bool {
+    /// Whether the ground's tile at `p` holds a shadow's edge or a
+    /// contact: it was baked finer than planned, or its values spread by
+    /// more than `REFINE_SPREAD` where it could not be (its planned
+    /// resolution already the finest); false while it is not baked. A pure
+    /// function of the tile's values, so the same for a baked cache and
+    /// one read from a file.
+    pub(super) fn ground_edged(&self, p: Vec3A) -> bool {
         let Some(g) = self.ground.as_ref() else {
             return false;
         };
         let (gx, gz) = g.place(p).1;
         let tile = (gz as u32 * GROUND_TILES + gx as u32) as usize;
-        g.tiles[tile]
-            .get()
-            .is_some_and(|l| l.resolution > g.resolution[tile][0])
+        let Some(lattice) = g.tiles[tile].get() else {
+            return false;
+        };
+        *g.edged[tile]
+            .get_or_init(|| lattice.resolution > g.resolution[tile][0] || spread(lattice.values.iter()) > REFINE_SPREAD)
     }
 
     /// Ground tile `(tx, tz)`'s lattice (tiles of side `side`) at resolution

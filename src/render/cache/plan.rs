@@ -82,6 +82,7 @@ impl ShadingCache {
             GroundCache {
                 reach,
                 tiles: resolution.iter().map(|_| OnceLock::new()).collect(),
+                edged: resolution.iter().map(|_| OnceLock::new()).collect(),
                 resolution,
             }
         });
