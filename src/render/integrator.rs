@@ -337,8 +337,7 @@ impl Integrator {
         let (pos_seed, sky_seed) = (seed(0), seed(1));
         let pattern = &self.pattern;
         let first_sample = batch.len();
-        if let Some(traced) = self.ground_probe(world, shading, view, (x, y), seed(GROUND_PROBE_DIMENSION), rays, batch)
-        {
+        if let Some(traced) = self.ground_probe(world, shading, view, (x, y), &seed, rays, batch) {
             return Some(traced);
         }
         let mut mesh_hits = 0;
@@ -383,7 +382,7 @@ impl Integrator {
 
     /// With cached shading, a pixel in which only the ground can be seen
     /// first gets `GROUND_PROBE_SAMPLES` samples (positions seeded by
-    /// `seed`): when they spread by at most `GROUND_PROBE_SPREAD`, they are
+    /// `seed(GROUND_PROBE_DIMENSION)`): when they spread by at most `GROUND_PROBE_SPREAD`, they are
     /// its samples, unless one lies on a ground tile that holds an edge;
     /// else they are dropped from `batch` (`None`) and the pixel takes its
     /// whole pattern. Most of a fly-by's ground is such pixels, whose
@@ -397,7 +396,7 @@ impl Integrator {
         shading: &Shading,
         view: FrameView,
         (x, y): (u32, u32),
-        seed: u32,
+        seed: &impl Fn(u64) -> u32,
         rays: &mut RayCounts,
         batch: &mut ShadingBatch,
     ) -> Option<Traced> {
@@ -407,7 +406,7 @@ impl Integrator {
             return None;
         }
         let first = batch.len();
-        let dirs = self.directions_in(probe, view.cam, (x, y), 0, seed);
+        let dirs = self.directions_in(probe, view.cam, (x, y), 0, seed(GROUND_PROBE_DIMENSION));
         rays.primary += u64::from(n);
         let surfaces = world.camera_surfaces(view, (x, y), &dirs, n as usize);
         shading.shade_known(&surfaces, n as usize, |s| cache.radiance(world, shading, s), batch);

@@ -212,15 +212,16 @@ struct GroundCache {
 }
 
 impl GroundCache {
-    /// The tiles' side, and where ground point `p` lies in tile units
-    /// (`[0, GROUND_TILES)` in x and z; beyond the square, its border tile).
+    /// The tiles' side, where ground point `p` lies in tile units
+    /// (`[0, GROUND_TILES)` in x and z; beyond the square, its border
+    /// tile), and that tile's index.
     #[inline(always)]
-    fn place(&self, p: Vec3A) -> (f32, (f32, f32)) {
+    fn place(&self, p: Vec3A) -> (f32, (f32, f32), usize) {
         let n = GROUND_TILES as f32;
         let side = 2.0 * self.reach / n;
         let gx = ((p.x + self.reach) / side).clamp(0.0, n - 1e-3);
         let gz = ((p.z + self.reach) / side).clamp(0.0, n - 1e-3);
-        (side, (gx, gz))
+        (side, (gx, gz), (gz as u32 * GROUND_TILES + gx as u32) as usize)
     }
 }
 
@@ -430,9 +431,8 @@ impl ShadingCache {
             .ground
             .as_ref()
             .expect("a ground sample comes from a world with a ground");
-        let (side, (gx, gz)) = g.place(p);
+        let (side, (gx, gz), tile) = g.place(p);
         let (tx, tz) = (gx as u32, gz as u32);
-        let tile = (tz * GROUND_TILES + tx) as usize;
         let lattice = g.tiles[tile].get_or_init(|| {
             let [planned, fine] = g.resolution[tile].map(u32::from);
             let (coarse, shadowing) = self.bake_tile(world, shading, (tx, tz), side, planned, &self.pattern);
@@ -466,8 +466,7 @@ impl ShadingCache {
         let Some(g) = self.ground.as_ref() else {
             return false;
         };
-        let (gx, gz) = g.place(p).1;
-        let tile = (gz as u32 * GROUND_TILES + gx as u32) as usize;
+        let tile = g.place(p).2;
         let Some(lattice) = g.tiles[tile].get() else {
             return false;
         };
