@@ -571,17 +571,13 @@ mod tests {
     /// scenes/dragon.toml's fly-by starts, at 192×108.
     fn bunny_renderer() -> (Renderer, CameraPose) {
         let mut mesh = crate::mesh::bundled_bunny();
-        let (low, high) = mesh.bounds();
-        let centre = (low + high) / 2.0;
-        let scale = 1.0
-            / mesh
-                .positions
-                .iter()
-                .map(|&p| (p - centre).length())
-                .fold(0.0, f32::max);
-        for p in &mut mesh.positions {
-            *p = (*p - centre) * scale;
-        }
+        mesh.place(
+            std::path::Path::new("bunny.obj"),
+            crate::mesh::UpAxis::Y,
+            true,
+            Some(1.0),
+        )
+        .expect("the bundled bunny places");
         let settings = RenderSettings {
             width: 192,
             height: 108,
