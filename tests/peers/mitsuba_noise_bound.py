@@ -28,6 +28,7 @@ import subprocess
 import sys
 
 import mitsuba as mi
+import mitsuba_bunny
 import numpy as np
 
 SEEDS = 8
@@ -39,47 +40,10 @@ def main():
     spp = int(sys.argv[3]) if len(sys.argv) > 3 else 64
     w, h = (int(sys.argv[4]), int(sys.argv[5])) if len(sys.argv) > 5 else (640, 360)
     mi.set_variant("llvm_ad_rgb")
-    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    scene = os.path.join(repo, "scenes", "bunny.toml")
-    poses = json.loads(
-        subprocess.run([flyby, "path", scene, "--json", "-", "--csv", os.devnull], check=True, capture_output=True).stdout
-    )
-    pose = poses["poses"][0]
-    m = pose["world_from_camera"]
-    up = [m[i][1] for i in range(3)]
-    forward = [-m[i][2] for i in range(3)]
-    eye = pose["position"]
-    centre, scale = poses["placement"]["centre"], poses["placement"]["scale"]
-    light = [-0.6, 1.0, 0.8]
-    norm = math.sqrt(sum(v * v for v in light))
+    camera = mitsuba_bunny.keyframe0_camera(flyby)
 
     def render(samples, seed, kind=mi.Struct.Type.UInt8):
-        s = mi.load_dict({
-            "type": "scene",
-            "integrator": {"type": "path", "max_depth": 3},
-            "sensor": {
-                "type": "perspective",
-                "fov": 36.0,
-                "fov_axis": "y",
-                "to_world": mi.ScalarTransform4f().look_at(
-                    origin=eye, target=[e + f for e, f in zip(eye, forward)], up=up
-                ),
-                "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "gaussian"}},
-                "sampler": {"type": "independent", "sample_count": samples, "seed": seed},
-            },
-            "bunny": {
-                "type": "obj",
-                "filename": os.path.join(repo, "scenes", "meshes", "bunny.obj"),
-                "to_world": mi.ScalarTransform4f().scale(scale).translate([-c for c in centre]),
-                "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.72, 0.5, 0.34]}}},
-            },
-            "sky": {"type": "constant", "radiance": {"type": "rgb", "value": [0.3, 0.32, 0.36]}},
-            "sun": {
-                "type": "directional",
-                "direction": [-v / norm for v in light],
-                "irradiance": {"type": "rgb", "value": [2.2, 2.2, 2.2]},
-            },
-        })
+        s = mitsuba_bunny.scene(camera, (w, h), samples, seed)
         bitmap = mi.Bitmap(mi.render(s, spp=samples, seed=seed))
         return bitmap.convert(mi.Bitmap.PixelFormat.RGB, kind, True)
 

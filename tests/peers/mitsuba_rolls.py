@@ -27,6 +27,7 @@ import subprocess
 import sys
 
 import mitsuba as mi
+import mitsuba_bunny
 
 TURNS = [0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 3.0]
 SIZES = [(640, 360), (455, 256)]
@@ -37,21 +38,7 @@ def main():
     spp = int(sys.argv[3]) if len(sys.argv) > 3 else 64
     sets = int(sys.argv[4]) if len(sys.argv) > 4 else 1
     mi.set_variant(sys.argv[5] if len(sys.argv) > 5 else "scalar_rgb")
-    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    scene = os.path.join(repo, "scenes", "bunny.toml")
-    poses = json.loads(
-        subprocess.run([flyby, "path", scene, "--json", "-", "--csv", os.devnull], check=True, capture_output=True).stdout
-    )
-    pose = poses["poses"][0]
-    m = pose["world_from_camera"]
-    right = [m[i][0] for i in range(3)]
-    up = [m[i][1] for i in range(3)]
-    forward = [-m[i][2] for i in range(3)]
-    eye = pose["position"]
-    centre, scale = poses["placement"]["centre"], poses["placement"]["scale"]
-    # The bundled scene's light and sky (scenes/bunny.toml).
-    light = [-0.6, 1.0, 0.8]
-    norm = math.sqrt(sum(v * v for v in light))
+    camera = mitsuba_bunny.keyframe0_camera(flyby)
     rolls = [0.0]
     for t in TURNS:
         rolls.append(rolls[-1] + t)
@@ -63,36 +50,7 @@ def main():
             os.makedirs(folder, exist_ok=True)
             for k, roll in enumerate(rolls):
                 seed = k + 1 + 100 * n
-                # A right-handed turn about the camera's +Z (backwards) by `roll`:
-                # up' = cos·up − sin·right, as flyby's spin counts it.
-                a = math.radians(roll)
-                rolled_up = [math.cos(a) * u - math.sin(a) * r for u, r in zip(up, right)]
-                s = mi.load_dict({
-                    "type": "scene",
-                    "integrator": {"type": "path", "max_depth": 3},
-                    "sensor": {
-                        "type": "perspective",
-                        "fov": 36.0,
-                        "fov_axis": "y",
-                        "to_world": mi.ScalarTransform4f().look_at(
-                            origin=eye, target=[e + f for e, f in zip(eye, forward)], up=rolled_up
-                        ),
-                        "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "gaussian"}},
-                        "sampler": {"type": "independent", "sample_count": spp, "seed": seed},
-                    },
-                    "bunny": {
-                        "type": "obj",
-                        "filename": os.path.join(repo, "scenes", "meshes", "bunny.obj"),
-                        "to_world": mi.ScalarTransform4f().scale(scale).translate([-c for c in centre]),
-                        "bsdf": {"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [0.72, 0.5, 0.34]}}},
-                    },
-                    "sky": {"type": "constant", "radiance": {"type": "rgb", "value": [0.3, 0.32, 0.36]}},
-                    "sun": {
-                        "type": "directional",
-                        "direction": [-v / norm for v in light],
-                        "irradiance": {"type": "rgb", "value": [2.2, 2.2, 2.2]},
-                    },
-                })
+                s = mitsuba_bunny.scene(camera, (w, h), spp, seed, roll)
                 img = mi.render(s, spp=spp, seed=seed)
                 mi.util.write_bitmap(os.path.join(folder, f"f_{k:02}.png"), img)
             report = subprocess.run(
