@@ -87,6 +87,9 @@ pub enum Promise {
     /// No more spin than the keyframes' orientations need, and those met:
     /// the extra spin and the misses at the keyframes are judged.
     LeastSpin,
+    /// A level path's frames where their horizon cannot be seen: no more
+    /// spin than the path's own poses make, the extra spin judged.
+    PathSpin,
 }
 
 impl Promise {
@@ -95,6 +98,9 @@ impl Promise {
         match self {
             Promise::Level => "a level horizon in every frame",
             Promise::LeastSpin => "no more spin than the keyframes' orientations need, each met",
+            Promise::PathSpin => {
+                "no more spin than the path's level poses make (a level horizon is read only from depth)"
+            }
         }
     }
 }

@@ -207,14 +207,15 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
             let samples = frame_samples_of(&scene, &path, 0..scene.camera.frames);
             let mode = path.mode;
             if frames.iter().all(|f| f.frame < samples.len()) {
-                if mode == OrientationMode::Level {
-                    if frames.iter().any(|f| f.tilt_deg.is_some()) {
-                        promise = Some(Promise::Level);
-                        orientation = Some(mode.name());
-                    }
-                } else {
-                    promise = Some(Promise::LeastSpin);
-                    orientation = Some(mode.name());
+                orientation = Some(mode.name());
+                // A level path's horizon shows only in the frames' depth;
+                // without it, its frames are held to the turn its poses make.
+                promise = Some(match mode {
+                    OrientationMode::Level if frames.iter().any(|f| f.tilt_deg.is_some()) => Promise::Level,
+                    OrientationMode::Level => Promise::PathSpin,
+                    _ => Promise::LeastSpin,
+                });
+                if promise != Some(Promise::Level) {
                     let mut before = frames[0].frame;
                     for f in &mut frames {
                         f.intended_spin_deg = Some(intended_spin(&path, samples[before].t, samples[f.frame].t));
@@ -278,7 +279,7 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
     let thresholds = Thresholds {
         // Without a promise to judge, the spin itself is.
         max_spin_deg: args.max_spin_deg.or(promise.is_none().then_some(DEFAULT_MAX_SPIN_DEG)),
-        max_extra_spin_deg: (promise == Some(Promise::LeastSpin)).then(|| {
+        max_extra_spin_deg: matches!(promise, Some(Promise::LeastSpin | Promise::PathSpin)).then(|| {
             args.max_extra_spin_deg.unwrap_or(if source == "images" {
                 DEFAULT_IMAGES_MAX_EXTRA_SPIN_DEG
             } else {
@@ -324,10 +325,33 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
     then(&report)
 }
 
-/// What the path means to turn from its sample at `before` to the one at
-/// `t` (degrees): the roll it adds to the RMDF, whose own spin is zero.
+/// Short steps over which a least-spin path's own spin between two frames
+/// is summed. The twist of one long step is not the spin along it: the two
+/// differ by a term of third order in the step (on scenes/bunny.toml at 12
+/// frames, 0.012° a frame; at 8, 0.048°), which belongs to the frames'
+/// spacing, not to the path. Summed over `n` steps it falls as `1/n²`, so
+/// sums over 32 and 64 steps extrapolate (Richardson) to well under 1e-6°.
+const SPIN_STEPS: u32 = 32;
+
+/// What the path means to turn between its samples at `before` and `t`
+/// (degrees), as the twist of those two frames would read were the path
+/// exactly what it promises. A level path means the turn its own frames
+/// make. A least-spin path means the roll it adds to the RMDF (whose own
+/// spin is zero): its frames' twist less whatever spin they make beyond
+/// that along the way, summed over short steps.
 fn intended_spin(path: &flyby::path::CameraPath, before: f64, t: f64) -> f64 {
-    (path.added_roll(t) - path.added_roll(before)).to_degrees()
+    let twist = |a: f64, b: f64| roll::twist(path.pose(a).orientation, path.pose(b).orientation);
+    let whole = twist(before, t);
+    if path.mode == OrientationMode::Level {
+        return whole.to_degrees();
+    }
+    let along = |n: u32| -> f64 {
+        let at = |k: u32| before + (t - before) * f64::from(k) / f64::from(n);
+        (0..n).map(|k| twist(at(k), at(k + 1))).sum()
+    };
+    let along = (4.0 * along(2 * SPIN_STEPS) - along(SPIN_STEPS)) / 3.0;
+    let added = path.added_roll(t) - path.added_roll(before);
+    (whole - (along - added)).to_degrees()
 }
 
 /// A render folder's manifest, read, and its file.

@@ -372,3 +372,34 @@ fn orbit_tables_are_checked() {
         .count();
     assert_eq!(at_keyframes, 4);
 }
+
+/// A least-spin path sampled by few frames keeps its promise: one long
+/// step's twist differs from the spin along it by a term of third order in
+/// the step (0.05° a frame on the bunny's fly-by at 8 frames), which the
+/// intended spin carries, so the extra spin stays at the solver's rounding.
+#[test]
+fn few_frames_of_a_least_spin_path_keep_its_promise() {
+    let scene = repo().join("scenes/bunny.toml");
+    for frames in [8, 12] {
+        let set = format!("camera.frames={frames}");
+        let out = flyby(&["check-roll", scene.to_str().unwrap(), "--set", &set, "--json"]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{frames} frames: {}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+        let r = json(&out);
+        let mut largest_step = 0.0f64;
+        for f in r["frames"].as_array().unwrap() {
+            let (spin, intended) = (
+                f["spin_deg"].as_f64().unwrap(),
+                f["intended_spin_deg"].as_f64().unwrap(),
+            );
+            assert!((spin - intended).abs() < 1e-6, "{frames} frames: {f}");
+            largest_step = largest_step.max(intended.abs());
+        }
+        // The steps' own twist is there to carry.
+        assert!(largest_step > 0.01, "{frames} frames: largest intended {largest_step}°");
+    }
+}

@@ -126,6 +126,38 @@ dataset_passes = {}
             "0.1",
         ])
     };
+    // Without its depth a level render's horizon cannot be read: its
+    // frames are held to the turn the poses make, not to none.
+    let bare = dir.path().join("level-png-bare");
+    std::fs::create_dir(&bare).unwrap();
+    for entry in std::fs::read_dir(&runs[2].2).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_file() {
+            std::fs::copy(&path, bare.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+    let o = flyby(&["check-roll", bare.to_str().unwrap(), "--json"]);
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["promise"], "path-spin", "{report}");
+    assert_eq!(report["thresholds"]["max_extra_spin_deg"], 0.1);
+    assert!(report["thresholds"]["max_spin_deg"].is_null());
+    for (im, po) in report["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(runs[2].3.as_array().unwrap())
+        .skip(1)
+    {
+        let (intended, spin) = (
+            im["intended_spin_deg"].as_f64().unwrap(),
+            po["spin_deg"].as_f64().unwrap(),
+        );
+        assert!(
+            (intended - spin).abs() < 1e-9,
+            "intended {intended}° against the poses' {spin}°"
+        );
+    }
+    assert_ne!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
     let pass = level_check(&runs[1].2);
     assert_eq!(pass.status.code(), Some(0), "{}", String::from_utf8_lossy(&pass.stdout));
     let fail = level_check(&runs[0].2);
@@ -192,7 +224,8 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
     }
     assert!(outside <= 1, "{outside} of 9 spins outside their interval");
     // Without frame 25 the next frame's spin is the turn over the gap, and
-    // the path means to turn by both steps' intent.
+    // the path means its poses' twist over it: both steps' intent but for
+    // the third-order term by which twists of long steps do not add up.
     std::fs::remove_file(out.join("dragon_0025.png")).unwrap();
     let o = flyby(&[
         "check-roll",
@@ -205,10 +238,13 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
     let after = &report["frames"][5];
     assert_eq!(after["frame"], 26);
     let both = poses[25]["intended_spin_deg"].as_f64().unwrap() + poses[26]["intended_spin_deg"].as_f64().unwrap();
+    let over_gap = pose_twist_deg(&scene, 24, 26);
+    let intended = after["intended_spin_deg"].as_f64().unwrap();
     assert!(
-        (after["intended_spin_deg"].as_f64().unwrap() - both).abs() < 1e-9,
-        "{after}"
+        (intended - over_gap).abs() < 1e-6,
+        "{after}: the poses twist {over_gap}°"
     );
+    assert!((intended - both).abs() < 1e-3, "{after}: the steps intend {both}°");
     let o = flyby(&["check-roll", out.to_str().unwrap(), "--max-extra-spin-deg", "90"]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -409,4 +445,20 @@ fn image_spins_against_poses_on_the_bundled_scenes() {
             );
         }
     }
+}
+
+/// The twist about the view axis from `scene`'s frame `a` to frame `b`
+/// (degrees), from the poses `flyby path` writes.
+fn pose_twist_deg(scene: &Path, a: usize, b: usize) -> f64 {
+    let o = flyby(&["path", scene.to_str().unwrap(), "--json", "-", "--csv", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let poses: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rotation = |i: usize| {
+        let m = &poses["poses"][i]["world_from_camera"];
+        let at = |r: usize, c: usize| m[r][c].as_f64().unwrap();
+        let columns = [0, 1, 2].map(|c| glam::DVec3::new(at(0, c), at(1, c), at(2, c)));
+        glam::DQuat::from_mat3(&glam::DMat3::from_cols(columns[0], columns[1], columns[2]))
+    };
+    let rel = rotation(a).inverse() * rotation(b);
+    (2.0 * rel.z.atan2(rel.w)).to_degrees()
 }
