@@ -86,12 +86,19 @@ pub fn run(args: VerifyArgs) -> anyhow::Result<ExitCode> {
     let (missing, stale, corrupt) = (of(FrameState::Missing), of(FrameState::Stale), of(FrameState::Corrupt));
     let ok = missing.is_empty() && stale.is_empty() && corrupt.is_empty();
 
-    // Every frame is there: merge the manifests' frame lists into manifest.json.
+    // Every frame is there: merge the manifests' frame lists into
+    // manifest.json, unless it already holds them (a check writes nothing
+    // it need not).
     let merged_manifest = match found.split_first() {
         Some((head, rest)) if ok => {
             let target = args.dir.join("manifest.json");
-            write_bytes_atomically(&target, &head.merged(rest).to_json())?;
-            Some(target.display().to_string())
+            let merged = head.merged(rest).to_json();
+            if std::fs::read(&target).ok().as_deref() == Some(merged.as_slice()) {
+                None
+            } else {
+                write_bytes_atomically(&target, &merged)?;
+                Some(target.display().to_string())
+            }
         }
         _ => None,
     };

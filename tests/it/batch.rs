@@ -152,7 +152,17 @@ fn verify_lists_missing_stale_and_corrupt_frames() {
     assert_eq!(r["corrupt"], serde_json::json!([4]));
     let o = render_ok(&scene, &out_dir, &["--resume"]);
     assert_eq!(stderr(&o), "");
-    assert_eq!(flyby(&["verify", out_dir.to_str().unwrap()]).status.code(), Some(0));
+    // A whole unsharded render: verify passes and writes nothing.
+    let manifest = out_dir.join("manifest.json");
+    let written = std::fs::metadata(&manifest).unwrap().modified().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    let o = flyby(&["verify", out_dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout),
+        format!("{}: 6 of 6 frames ok\n", out_dir.display())
+    );
+    assert_eq!(std::fs::metadata(&manifest).unwrap().modified().unwrap(), written);
     // Nothing left to do: a resumed run keeps every frame.
     let before = std::fs::metadata(out_dir.join("frame_0002.png"))
         .unwrap()
