@@ -702,7 +702,12 @@ fn print_table(r: &Report) {
             .iter()
             .any(|f| f.frame == i.frame && f.spin_may_include_parallax)
         {
-            ("reaches past", "but may include parallax")
+            // Wholly past the limit or across it, the picture's turn cannot fail a frame.
+            if i.value_deg.abs() - i.uncertainty_deg > i.limit_deg {
+                ("is wholly past", "but may include parallax")
+            } else {
+                ("reaches past", "but may include parallax")
+            }
         } else {
             (
                 "straddles",

@@ -462,3 +462,39 @@ fn pose_twist_deg(scene: &Path, a: usize, b: usize) -> f64 {
     let rel = rotation(a).inverse() * rotation(b);
     (2.0 * rel.z.atan2(rel.w)).to_degrees()
 }
+
+/// A smooth mesh's orbit sampled by 12 frames, as PNG: 30° of orbit a
+/// step leaves too few point tracks to tell the camera's turn from
+/// parallax, so the picture's turn, far from the poses', is reported as
+/// unchecked: wholly past the threshold, yet inconclusive, never a failure.
+#[test]
+fn far_apart_frames_of_a_smooth_orbit_are_unchecked_not_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let scene = repo().join("scenes/bunny_orbit.toml");
+    let o = flyby(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-q",
+        "--set",
+        "camera.frames=12",
+        "--frames",
+        "0..3",
+        "--width",
+        "320",
+        "--height",
+        "180",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = flyby(&["check-roll", out.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{text}");
+    assert!(text.contains("note: 2 frames are \"picture-unchecked\""), "{text}");
+    assert!(
+        text.contains("is wholly past") && text.contains("(but may include parallax)"),
+        "{text}"
+    );
+    assert!(!text.contains("FAIL"), "{text}");
+}
