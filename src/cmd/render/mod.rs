@@ -239,7 +239,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     let poses = todo.iter().map(|&f| sample_of(f).pose);
     bake_views(&pool, &renderer, poses, &progress, &stop, args.json);
-    let bake = planned + start.elapsed();
+    let baked = start.elapsed();
+    let bake = planned + baked;
     let mut rays = RayCounts::default();
     let encoding = FrameEncoding {
         format: output.format,
@@ -274,7 +275,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             break; // the writer failed; its error is reported below
         }
         done.push(frame);
-        progress.frame_done(start.elapsed(), &rays);
+        progress.frame_done(start.elapsed(), start.elapsed() - baked, &rays);
         if args.json {
             let elapsed = start.elapsed().as_secs_f64();
             json_line(&serde_json::json!({

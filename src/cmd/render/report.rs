@@ -143,6 +143,12 @@ pub(super) fn start_line(scene: &Scene, mesh: &Mesh, samples: &[FrameSample], ou
     )
 }
 
+/// The seconds left for `total − done` frames at the pace of the `done`
+/// frames that took `framing`.
+fn time_left(framing: Duration, done: u64, total: u64) -> f64 {
+    framing.as_secs_f64() / done.max(1) as f64 * total.saturating_sub(done) as f64
+}
+
 /// A progress bar on a terminal; plain lines at most once a second otherwise.
 pub(super) struct Progress {
     bar: Option<ProgressBar>,
@@ -172,11 +178,14 @@ impl Progress {
         }
     }
 
-    pub(super) fn frame_done(&self, elapsed: Duration, rays: &RayCounts) {
+    /// A frame is done, `elapsed` since the run's start and `framing` since
+    /// its first frame began: the time left is the frames' own pace, the
+    /// bake before them being done once.
+    pub(super) fn frame_done(&self, elapsed: Duration, framing: Duration, rays: &RayCounts) {
         let done = self.done.get() + 1;
         self.done.set(done);
         let rate = total_rays(rays) / elapsed.as_secs_f64().max(1e-9) / 1e6;
-        let eta = elapsed.as_secs_f64() / done as f64 * (self.total - done) as f64;
+        let eta = time_left(framing, done, self.total);
         if let Some(bar) = &self.bar {
             bar.set_message(format!(
                 "{done}/{} frames, {} elapsed, ETA {}, {rate:.1} Mrays/s",
@@ -239,5 +248,18 @@ impl Progress {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Five of 60 frames done in 2 s after a 10 s bake leave 22 s: the
+    /// frames' pace, not the run's (which would say 144 s).
+    #[test]
+    fn the_time_left_follows_the_frames_pace() {
+        assert_eq!(time_left(Duration::from_secs(2), 5, 60), 22.0);
+        assert_eq!(time_left(Duration::from_secs(2), 60, 60), 0.0);
     }
 }
