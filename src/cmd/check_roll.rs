@@ -20,17 +20,16 @@ pub struct CheckRollArgs {
     /// a folder of rendered PNG or EXR frames (read in natural file-name order).
     input: PathBuf,
     /// Largest spin about the view axis allowed between consecutive frames,
-    /// degrees: "does my camera twist?" [default for pose files, images
-    /// without a render's manifest and a level render's frames without
-    /// depth: 0.1; for a scene or other render frames not checked unless
-    /// given]
+    /// degrees: "does my camera twist?" [default for pose files and images
+    /// without a render's manifest: 0.1; for a scene or a render's frames
+    /// not checked unless given]
     #[arg(long)]
     max_spin_deg: Option<f64>,
     /// A scene whose path promises the least spin (orientation rmdf,
-    /// rmdf-closed, zero-spin), or the frames of its render: the largest spin
-    /// per frame allowed beyond what the path means to turn, degrees [default
-    /// for a scene: 0.01 (a finite step of a rotation-minimizing motion twists
-    /// by about 0.001° at 5° of view turn per frame); for its frames: 0.1]
+    /// rmdf-closed, zero-spin), or the frames of any scene's render: the
+    /// largest spin per frame allowed beyond what the path means to turn
+    /// between them, degrees [default for a scene: 0.01; for a render's
+    /// frames: 0.1]
     #[arg(long)]
     max_extra_spin_deg: Option<f64>,
     /// Largest horizon tilt allowed, degrees: "does my horizon stay level?"
@@ -76,7 +75,8 @@ struct KeyframeMiss {
 /// (degrees per frame): a turn of the image that a viewer hardly notices.
 const DEFAULT_MAX_SPIN_DEG: f64 = 0.1;
 /// A least-spin scene's tolerance for spin beyond the path's (degrees):
-/// far below what shows, far above a rotation-minimizing step's twist.
+/// far below what shows, far above the rounding of the path's own spin
+/// summed along a step (under 1e-6°).
 const DEFAULT_MAX_EXTRA_SPIN_DEG: f64 = 0.01;
 /// The same for a render's frames: what a viewer hardly notices, as
 /// [`DEFAULT_MAX_SPIN_DEG`]; the images measure to about 0.01° with depth
@@ -209,18 +209,18 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
             if frames.iter().all(|f| f.frame < samples.len()) {
                 orientation = Some(mode.name());
                 // A level path's horizon shows only in the frames' depth;
-                // without it, its frames are held to the turn its poses make.
+                // without it, its frames are held only to the turn its
+                // poses make. Every frame is held to that turn, so that
+                // frames whose ground is out of view are judged too.
                 promise = Some(match mode {
                     OrientationMode::Level if frames.iter().any(|f| f.tilt_deg.is_some()) => Promise::Level,
                     OrientationMode::Level => Promise::PathSpin,
                     _ => Promise::LeastSpin,
                 });
-                if promise != Some(Promise::Level) {
-                    let mut before = frames[0].frame;
-                    for f in &mut frames {
-                        f.intended_spin_deg = Some(intended_spin(&path, samples[before].t, samples[f.frame].t));
-                        before = f.frame;
-                    }
+                let mut before = frames[0].frame;
+                for f in &mut frames {
+                    f.intended_spin_deg = Some(intended_spin(&path, samples[before].t, samples[f.frame].t));
+                    before = f.frame;
                 }
             }
         }
@@ -279,13 +279,16 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
     let thresholds = Thresholds {
         // Without a promise to judge, the spin itself is.
         max_spin_deg: args.max_spin_deg.or(promise.is_none().then_some(DEFAULT_MAX_SPIN_DEG)),
-        max_extra_spin_deg: matches!(promise, Some(Promise::LeastSpin | Promise::PathSpin)).then(|| {
-            args.max_extra_spin_deg.unwrap_or(if source == "images" {
-                DEFAULT_IMAGES_MAX_EXTRA_SPIN_DEG
-            } else {
-                DEFAULT_MAX_EXTRA_SPIN_DEG
-            })
-        }),
+        // A render's frames are held to their path's turn whatever it promises.
+        max_extra_spin_deg: (matches!(promise, Some(Promise::LeastSpin | Promise::PathSpin))
+            || (promise.is_some() && source == "images"))
+            .then(|| {
+                args.max_extra_spin_deg.unwrap_or(if source == "images" {
+                    DEFAULT_IMAGES_MAX_EXTRA_SPIN_DEG
+                } else {
+                    DEFAULT_MAX_EXTRA_SPIN_DEG
+                })
+            }),
         max_tilt_deg: args
             .max_tilt_deg
             .or((promise == Some(Promise::Level)).then_some(LEVEL_TILT_TOL_DEG)),
@@ -345,11 +348,22 @@ fn intended_spin(path: &flyby::path::CameraPath, before: f64, t: f64) -> f64 {
     if path.mode == OrientationMode::Level {
         return whole.to_degrees();
     }
-    let along = |n: u32| -> f64 {
-        let at = |k: u32| before + (t - before) * f64::from(k) / f64::from(n);
-        (0..n).map(|k| twist(at(k), at(k + 1))).sum()
+    // Pieces between keyframes, where the spin's rate may change its slope:
+    // within each it is smooth, as the extrapolation needs.
+    let (low, high) = (before.min(t), before.max(t));
+    let mut cuts = vec![low];
+    cuts.extend(path.keyframe_params().iter().copied().filter(|&k| k > low && k < high));
+    cuts.push(high);
+    let stepped = |n: u32| -> f64 {
+        cuts.windows(2)
+            .map(|piece| {
+                let at = |k: u32| piece[0] + (piece[1] - piece[0]) * f64::from(k) / f64::from(n);
+                (0..n).map(|k| twist(at(k), at(k + 1))).sum::<f64>()
+            })
+            .sum()
     };
-    let along = (4.0 * along(2 * SPIN_STEPS) - along(SPIN_STEPS)) / 3.0;
+    let sign = if t >= before { 1.0 } else { -1.0 };
+    let along = sign * (4.0 * stepped(2 * SPIN_STEPS) - stepped(SPIN_STEPS)) / 3.0;
     let added = path.added_roll(t) - path.added_roll(before);
     (whole - (along - added)).to_degrees()
 }
