@@ -39,7 +39,8 @@ struct Report {
     stale: Vec<usize>,
     /// Frames whose file does not decode.
     corrupt: Vec<usize>,
-    /// The merged manifest, when everything checked out.
+    /// The manifest written by merging the shards', when everything
+    /// checked out and `manifest.json` did not already hold them all.
     #[serde(skip_serializing_if = "Option::is_none")]
     merged_manifest: Option<String>,
 }

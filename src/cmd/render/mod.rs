@@ -275,18 +275,19 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             break; // the writer failed; its error is reported below
         }
         done.push(frame);
-        progress.frame_done(start.elapsed(), start.elapsed() - baked, &rays);
+        let elapsed = start.elapsed();
+        let framing = elapsed - baked;
+        progress.frame_done(elapsed, framing, &rays);
         if args.json {
-            let elapsed = start.elapsed().as_secs_f64();
             json_line(&serde_json::json!({
                 "event": "frame",
                 "frame": frame,
                 "file": output.file_name(frame),
                 "done": done.len(),
                 "total": todo.len(),
-                "elapsed_s": elapsed,
-                "eta_s": elapsed / done.len() as f64 * (todo.len() - done.len()) as f64,
-                "mrays_per_s": total_rays(&rays) / elapsed.max(1e-9) / 1e6,
+                "elapsed_s": elapsed.as_secs_f64(),
+                "eta_s": report::time_left(framing, done.len() as u64, todo.len() as u64),
+                "mrays_per_s": total_rays(&rays) / framing.as_secs_f64().max(1e-9) / 1e6,
             }));
         }
     }

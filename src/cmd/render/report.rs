@@ -145,7 +145,7 @@ pub(super) fn start_line(scene: &Scene, mesh: &Mesh, samples: &[FrameSample], ou
 
 /// The seconds left for `total − done` frames at the pace of the `done`
 /// frames that took `framing`.
-fn time_left(framing: Duration, done: u64, total: u64) -> f64 {
+pub(super) fn time_left(framing: Duration, done: u64, total: u64) -> f64 {
     framing.as_secs_f64() / done.max(1) as f64 * total.saturating_sub(done) as f64
 }
 
@@ -184,7 +184,8 @@ impl Progress {
     pub(super) fn frame_done(&self, elapsed: Duration, framing: Duration, rays: &RayCounts) {
         let done = self.done.get() + 1;
         self.done.set(done);
-        let rate = total_rays(rays) / elapsed.as_secs_f64().max(1e-9) / 1e6;
+        // The frames' rays over the frames' time.
+        let rate = total_rays(rays) / framing.as_secs_f64().max(1e-9) / 1e6;
         let eta = time_left(framing, done, self.total);
         if let Some(bar) = &self.bar {
             bar.set_message(format!(
@@ -256,7 +257,7 @@ mod tests {
     use super::*;
 
     /// Five of 60 frames done in 2 s after a 10 s bake leave 22 s: the
-    /// frames' pace, not the run's (which would say 144 s).
+    /// frames' pace, not the run's (which would say 12 / 5 · 55 = 132 s).
     #[test]
     fn the_time_left_follows_the_frames_pace() {
         assert_eq!(time_left(Duration::from_secs(2), 5, 60), 22.0);
