@@ -88,9 +88,7 @@ dataset_passes = {}
     let o = flyby(&["check-roll", runs[0].2.to_str().unwrap(), "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(report["promise"], "least-spin");
-    assert_eq!(report["thresholds"]["max_extra_spin_deg"], 0.1);
-    assert!(report["thresholds"]["max_spin_deg"].is_null());
+    judged_as(&report, "least-spin");
     for (im, po) in report["frames"]
         .as_array()
         .unwrap()
@@ -138,9 +136,7 @@ dataset_passes = {}
     }
     let o = flyby(&["check-roll", bare.to_str().unwrap(), "--json"]);
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(report["promise"], "path-spin", "{report}");
-    assert_eq!(report["thresholds"]["max_extra_spin_deg"], 0.1);
-    assert!(report["thresholds"]["max_spin_deg"].is_null());
+    judged_as(&report, "path-spin");
     for (im, po) in report["frames"]
         .as_array()
         .unwrap()
@@ -497,4 +493,12 @@ fn far_apart_frames_of_a_smooth_orbit_are_unchecked_not_failed() {
         "{text}"
     );
     assert!(!text.contains("FAIL"), "{text}");
+}
+
+/// A render's frames judged by `promise` at the images' default: their
+/// spin beyond the path's turn, up to 0.1° a frame, the spin itself not.
+fn judged_as(report: &serde_json::Value, promise: &str) {
+    assert_eq!(report["promise"], promise, "{report}");
+    assert_eq!(report["thresholds"]["max_extra_spin_deg"], 0.1);
+    assert!(report["thresholds"]["max_spin_deg"].is_null());
 }
