@@ -280,15 +280,15 @@ fn assess<T>(args: &CheckRollArgs, then: impl FnOnce(&Report) -> anyhow::Result<
         // Without a promise to judge, the spin itself is.
         max_spin_deg: args.max_spin_deg.or(promise.is_none().then_some(DEFAULT_MAX_SPIN_DEG)),
         // A render's frames are held to their path's turn whatever it promises.
-        max_extra_spin_deg: (matches!(promise, Some(Promise::LeastSpin | Promise::PathSpin))
-            || (promise.is_some() && source == "images"))
-            .then(|| {
+        max_extra_spin_deg: (promise == Some(Promise::LeastSpin) || (promise.is_some() && source == "images")).then(
+            || {
                 args.max_extra_spin_deg.unwrap_or(if source == "images" {
                     DEFAULT_IMAGES_MAX_EXTRA_SPIN_DEG
                 } else {
                     DEFAULT_MAX_EXTRA_SPIN_DEG
                 })
-            }),
+            },
+        ),
         max_tilt_deg: args
             .max_tilt_deg
             .or((promise == Some(Promise::Level)).then_some(LEVEL_TILT_TOL_DEG)),
@@ -343,27 +343,28 @@ const SPIN_STEPS: u32 = 32;
 /// spin is zero): its frames' twist less whatever spin they make beyond
 /// that along the way, summed over short steps.
 fn intended_spin(path: &flyby::path::CameraPath, before: f64, t: f64) -> f64 {
-    let twist = |a: f64, b: f64| roll::twist(path.pose(a).orientation, path.pose(b).orientation);
-    let whole = twist(before, t);
+    debug_assert!(before <= t, "frames are read in increasing order");
+    let orientation = |a: f64| path.pose(a).orientation;
+    let whole = roll::twist(orientation(before), orientation(t));
     if path.mode == OrientationMode::Level {
         return whole.to_degrees();
     }
     // Pieces between keyframes, where the spin's rate may change its slope:
-    // within each it is smooth, as the extrapolation needs.
-    let (low, high) = (before.min(t), before.max(t));
-    let mut cuts = vec![low];
-    cuts.extend(path.keyframe_params().iter().copied().filter(|&k| k > low && k < high));
-    cuts.push(high);
-    let stepped = |n: u32| -> f64 {
-        cuts.windows(2)
-            .map(|piece| {
-                let at = |k: u32| piece[0] + (piece[1] - piece[0]) * f64::from(k) / f64::from(n);
-                (0..n).map(|k| twist(at(k), at(k + 1))).sum::<f64>()
-            })
-            .sum()
-    };
-    let sign = if t >= before { 1.0 } else { -1.0 };
-    let along = sign * (4.0 * stepped(2 * SPIN_STEPS) - stepped(SPIN_STEPS)) / 3.0;
+    // within each it is smooth, as the extrapolation needs. Each piece's
+    // orientations at 2·SPIN_STEPS steps serve both sums.
+    let mut cuts = vec![before];
+    cuts.extend(path.keyframe_params().iter().copied().filter(|&k| k > before && k < t));
+    cuts.push(t);
+    let (mut fine, mut coarse) = (0.0, 0.0);
+    let n = 2 * SPIN_STEPS;
+    for piece in cuts.windows(2) {
+        let q: Vec<_> = (0..=n)
+            .map(|k| orientation(piece[0] + (piece[1] - piece[0]) * f64::from(k) / f64::from(n)))
+            .collect();
+        fine += q.windows(2).map(|w| roll::twist(w[0], w[1])).sum::<f64>();
+        coarse += q.windows(3).step_by(2).map(|w| roll::twist(w[0], w[2])).sum::<f64>();
+    }
+    let along = (4.0 * fine - coarse) / 3.0;
     let added = path.added_roll(t) - path.added_roll(before);
     (whole - (along - added)).to_degrees()
 }
