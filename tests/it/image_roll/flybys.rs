@@ -222,16 +222,21 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
     // Without frame 25 the next frame's spin is the turn over the gap, and
     // the path means its poses' twist over it: both steps' intent but for
     // the third-order term by which twists of long steps do not add up.
-    std::fs::remove_file(out.join("dragon_0025.png")).unwrap();
+    // Frames 24 and 26 with the render's manifest are enough (and quick).
+    let gap = dir.path().join("gap");
+    std::fs::create_dir(&gap).unwrap();
+    for name in ["manifest.json", "dragon_0024.png", "dragon_0026.png"] {
+        std::fs::copy(out.join(name), gap.join(name)).unwrap();
+    }
     let o = flyby(&[
         "check-roll",
-        out.to_str().unwrap(),
+        gap.to_str().unwrap(),
         "--json",
         "--max-extra-spin-deg",
         "90",
     ]);
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let after = &report["frames"][5];
+    let after = &report["frames"][1];
     assert_eq!(after["frame"], 26);
     let both = poses[25]["intended_spin_deg"].as_f64().unwrap() + poses[26]["intended_spin_deg"].as_f64().unwrap();
     let over_gap = pose_twist_deg(&scene, 24, 26);
@@ -241,7 +246,7 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
         "{after}: the poses twist {over_gap}°"
     );
     assert!((intended - both).abs() < 1e-3, "{after}: the steps intend {both}°");
-    let o = flyby(&["check-roll", out.to_str().unwrap(), "--max-extra-spin-deg", "90"]);
+    let o = flyby(&["check-roll", gap.to_str().unwrap(), "--max-extra-spin-deg", "90"]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
         text.contains(
