@@ -74,6 +74,10 @@ TaskPlugin=task/none
 MailProg=/bin/true
 ReturnToService=2
 MinJobAge=3600
+# FIFO scheduling on every event, without the batch delay: the backfill
+# scheduler's intervals made the 16-task array wait 50 s instead of 20 s.
+SchedulerType=sched/builtin
+SchedulerParameters=batch_sched_delay=0,sched_min_interval=0
 NodeName=$H CPUs=2 State=UNKNOWN
 PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 CONF
