@@ -118,42 +118,78 @@ pub fn path_warnings(
     let cropped: Vec<(usize, f64)> = samples
         .par_iter()
         .filter_map(|s| {
-            let over = outside_share(s, mesh.vertices, intrinsics);
+            let over = outside_angle_deg(s, mesh.vertices, intrinsics);
             (over > 0.0).then_some((s.frame, over))
         })
         .collect();
     if let Some(worst) = cropped.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
         out.push(format!(
-            "the object leaves the frame in frames {} (by up to {:.0}% of the frame's width or height, at frame {}); \
+            "the object leaves the frame in frames {} (by up to {:.1}° beyond the edge of the view, at frame {}); \
              move the keyframes out or widen camera.fov_y_deg",
             compress_ranges(&cropped.iter().map(|c| c.0).collect::<Vec<_>>()),
-            worst.1 * 100.0,
+            worst.1,
             worst.0
         ));
     }
     out
 }
 
-/// How far the mesh's projection reaches beyond the image, as a share of
-/// the image's size (0 inside; a vertex behind the camera counts as 1).
-fn outside_share(s: &FrameSample, vertices: &[DVec3], k: &Intrinsics) -> f64 {
+/// How far the mesh reaches beyond the image's edges, as the largest angle
+/// (degrees, seen from the camera, horizontally or vertically) by which a
+/// vertex lies outside the field of view; 0 inside. An angle stays
+/// meaningful where a distance in the image plane does not: a vertex near
+/// the camera's plane projects thousands of frame widths away, one behind
+/// it nowhere.
+fn outside_angle_deg(s: &FrameSample, vertices: &[DVec3], k: &Intrinsics) -> f64 {
     let m = s.pose.world_from_camera().transpose();
     let (w, h) = (f64::from(k.width), f64::from(k.height));
+    // The edges' angles from the view axis: right, left, top, bottom.
+    let (right, left) = ((w - k.cx).atan2(k.fx), -k.cx.atan2(k.fx));
+    let (top, bottom) = (k.cy.atan2(k.fy), -(h - k.cy).atan2(k.fy));
     vertices.iter().fold(0.0, |worst: f64, v| {
         let c = m * (*v - s.pose.position);
-        if c.z >= 0.0 {
-            return 1.0;
-        }
-        let u = k.cx + k.fx * c.x / -c.z;
-        let y = k.cy - k.fy * c.y / -c.z;
-        let over = (-u / w).max((u - w) / w).max(-y / h).max((y - h) / h);
-        worst.max(over)
+        let (ax, ay) = (c.x.atan2(-c.z), c.y.atan2(-c.z));
+        let over = (ax - right).max(left - ax).max(ay - top).max(bottom - ay);
+        worst.max(over.to_degrees())
     })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::path::CameraPose;
+
+    /// A camera at the origin looking along −Z with a 90° × 90° view.
+    fn square_view() -> (FrameSample, Intrinsics) {
+        let pose = CameraPose {
+            position: DVec3::ZERO,
+            orientation: glam::DQuat::IDENTITY,
+        };
+        let s = FrameSample {
+            frame: 0,
+            t: 0.0,
+            pose,
+            omega1: 0.0,
+            omega1_erf: 0.0,
+        };
+        (s, Intrinsics::new(90f64.to_radians(), 100, 100))
+    }
+
+    #[test]
+    fn the_crop_is_an_angle_beyond_the_view_whatever_the_depth() {
+        let (s, k) = square_view();
+        let at = |deg: f64| DVec3::new(deg.to_radians().tan(), 0.0, -1.0);
+        assert_eq!(outside_angle_deg(&s, &[at(30.0), at(-44.0)], &k), 0.0);
+        let over = outside_angle_deg(&s, &[at(30.0), at(60.0)], &k);
+        assert!((over - 15.0).abs() < 1e-9, "{over}");
+        // Beside the camera, where its projection is 10⁶ frame widths out:
+        // 45° past the view's 45° edge, not a share of millions.
+        let beside = outside_angle_deg(&s, &[DVec3::new(1.0, 0.0, -1e-6)], &k);
+        assert!((beside - 45.0).abs() < 1e-3, "{beside}");
+        // Behind it: more than 90°, bounded by 180°.
+        let behind = outside_angle_deg(&s, &[DVec3::new(0.0, 1.0, 1.0)], &k);
+        assert!((behind - 135.0).abs() < 1e-9, "{behind}");
+    }
 
     #[test]
     fn ranges_compress() {

@@ -323,7 +323,7 @@ fn camera_inside_the_bounding_sphere_is_warned_about() {
     assert_eq!(
         stderr(&o),
         "warning: the camera is inside the mesh's bounding sphere (radius 4.500) in frames 0..=2 (nearest 4.000 at frame 1); parts of the mesh may be behind it or clipped\n\
-         warning: the object leaves the frame in frames 0..=2 (by up to 259% of the frame's width or height, at frame 0); move the keyframes out or widen camera.fov_y_deg\n"
+         warning: the object leaves the frame in frames 0..=2 (by up to 46.0° beyond the edge of the view, at frame 0); move the keyframes out or widen camera.fov_y_deg\n"
     );
 }
 
