@@ -327,6 +327,40 @@ fn camera_inside_the_bounding_sphere_is_warned_about() {
     );
 }
 
+/// Two scenes left to the default folder: the second is refused before it
+/// writes anything, with the first's frames and manifest untouched; the
+/// first, edited, renders over its own frames, and the second renders
+/// where it is told to.
+#[test]
+fn a_folder_holding_another_scenes_render_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let text = tiny_scene(&bunny(), 2, "", "");
+    let a = write(d, "a.toml", &text);
+    let b = write(d, "b.toml", &text);
+    assert!(flyby(&["render", a.to_str().unwrap(), "-q"]).status.success());
+    let out = d.join("out");
+    let before: Vec<Vec<u8>> = files(&out).iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
+    let o = flyby(&["render", b.to_str().unwrap(), "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: output directory {0}/out: it holds a render of {1} ({0}/out/manifest.json); \
+             give {0}/b.toml a folder of its own (output.directory in the scene, or -o DIR), or remove that render first\n",
+            d.display(),
+            std::fs::canonicalize(&a).unwrap().display()
+        )
+    );
+    let after: Vec<Vec<u8>> = files(&out).iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
+    assert_eq!(before, after, "{:?}", files(&out));
+    std::fs::write(&a, text.replace("width = 64", "width = 48")).unwrap();
+    assert!(flyby(&["render", a.to_str().unwrap(), "-q"]).status.success());
+    let elsewhere = d.join("b-frames");
+    let o = flyby(&["render", b.to_str().unwrap(), "-q", "-o", elsewhere.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// A path the zero-spin solver bends under the ground and round the back
 /// is warned about with its figures; the default path for the same
 /// keyframes is not.

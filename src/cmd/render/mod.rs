@@ -173,6 +173,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         threads,
         output,
     } = plan(&args)?;
+    refuse_another_scenes_folder(&output.directory, &scene.file)?;
     let cache_file = match &args.cache {
         Some(file) => Some(read_cache_file(file, &scene)?),
         None => None,
@@ -438,6 +439,31 @@ fn cache_file_error(file: &std::path::Path, scene: &Scene, e: CacheFileError) ->
         e => e.to_string(),
     };
     anyhow::anyhow!("--cache {}: {why}; {again}", file.display())
+}
+
+/// Refuse a folder whose manifest is another scene's: its frames and its
+/// manifest would be replaced by this render's (two scenes left to the
+/// default `out`, say). The scene counts as the same by its file's name,
+/// so that an edited scene renders over its own frames and farm nodes that
+/// mount the scene at different paths share a folder.
+fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &std::path::Path) -> anyhow::Result<()> {
+    for file in Manifest::find(dir).unwrap_or_default() {
+        let Ok(m) = Manifest::read(&file) else {
+            continue;
+        };
+        let theirs = std::path::Path::new(&m.scene_file);
+        if theirs.file_name() != scene_file.file_name() && !super::same_file(theirs, scene_file) {
+            anyhow::bail!(
+                "output directory {}: it holds a render of {} ({}); give {} a folder of its own \
+                 (output.directory in the scene, or -o DIR), or remove that render first",
+                dir.display(),
+                theirs.display(),
+                file.display(),
+                scene_file.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 /// Bake what the pixel centres of each of `poses` see into the shading
