@@ -480,13 +480,27 @@ fn bake_views(
         return;
     }
     let (total, start) = (poses.len(), Instant::now());
-    for (k, pose) in poses.enumerate() {
-        if stop.load(Ordering::SeqCst) != 0 {
-            break;
+    let poses: Vec<CameraPose> = poses.collect();
+    // The views in parallel as well as each view's rows: one view at a
+    // time left a core idle at the end of each. The values do not depend
+    // on the order (each point is seeded by itself). Progress is reported
+    // here, as the views finish.
+    let (send, finished) = mpsc::channel::<()>();
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            pool.install(|| {
+                poses.par_iter().for_each_with(send, |send, &pose| {
+                    if stop.load(Ordering::SeqCst) == 0 {
+                        renderer.bake(pose);
+                        let _ = send.send(());
+                    }
+                })
+            })
+        });
+        for (k, ()) in finished.iter().enumerate() {
+            progress.view_baked(k + 1, total, start.elapsed(), json);
         }
-        pool.install(|| renderer.bake(pose));
-        progress.view_baked(k + 1, total, start.elapsed(), json);
-    }
+    });
 }
 
 /// Of `frames`, those whose file does not pass the check `verify` makes:
