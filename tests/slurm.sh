@@ -43,6 +43,9 @@ cleanup() {
   rm -rf "$T"
 }
 trap cleanup EXIT
+# Stopped (CI's script ending, Ctrl-C): the daemons stop with it.
+trap 'exit 143' TERM
+trap 'exit 130' INT
 
 # --- the cluster ---------------------------------------------------------
 H=$(hostname -s)
