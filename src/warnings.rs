@@ -148,8 +148,21 @@ fn outside_angle_deg(s: &FrameSample, vertices: &[DVec3], k: &Intrinsics) -> f64
     let (top, bottom) = (k.cy.atan2(k.fy), -(h - k.cy).atan2(k.fy));
     vertices.iter().fold(0.0, |worst: f64, v| {
         let c = m * (*v - s.pose.position);
-        let (ax, ay) = (c.x.atan2(-c.z), c.y.atan2(-c.z));
-        let over = (ax - right).max(left - ax).max(ay - top).max(bottom - ay);
+        let over = if c.z < 0.0 {
+            let (ax, ay) = (c.x.atan2(-c.z), c.y.atan2(-c.z));
+            (ax - right).max(left - ax).max(ay - top).max(bottom - ay)
+        } else {
+            // Behind the camera (or in its plane): the angle from the view
+            // axis past the edge that the vertex's direction crosses.
+            let edge_x = if c.x >= 0.0 { right } else { -left };
+            let edge_y = if c.y >= 0.0 { top } else { -bottom };
+            let edge = if c.x.abs() * edge_y.tan() >= c.y.abs() * edge_x.tan() {
+                edge_x
+            } else {
+                edge_y
+            };
+            c.x.hypot(c.y).atan2(-c.z) - edge
+        };
         worst.max(over.to_degrees())
     })
 }
@@ -186,9 +199,12 @@ mod tests {
         // 45° past the view's 45° edge, not a share of millions.
         let beside = outside_angle_deg(&s, &[DVec3::new(1.0, 0.0, -1e-6)], &k);
         assert!((beside - 45.0).abs() < 1e-3, "{beside}");
-        // Behind it: more than 90°, bounded by 180°.
+        // Behind it, 135° from the view axis: 90° past the top edge; right
+        // behind, 135° past every edge.
         let behind = outside_angle_deg(&s, &[DVec3::new(0.0, 1.0, 1.0)], &k);
-        assert!((behind - 135.0).abs() < 1e-9, "{behind}");
+        assert!((behind - 90.0).abs() < 1e-9, "{behind}");
+        let right_behind = outside_angle_deg(&s, &[DVec3::new(0.0, 0.0, 1.0)], &k);
+        assert!((right_behind - 135.0).abs() < 1e-9, "{right_behind}");
     }
 
     #[test]
