@@ -350,11 +350,15 @@ fn a_folder_holding_another_scenes_render_is_refused() {
         stderr(&o),
         format!(
             "error: output directory {0}/out: it holds a render of {1} ({0}/out/manifest.json); \
-             give {0}/b.toml a folder of its own (output.directory in the scene, or -o DIR), or remove that render first\n",
+             give {0}/b.toml a folder of its own (output.directory in the scene, or --output DIR), or remove that render first\n",
             d.display(),
             std::fs::canonicalize(&a).unwrap().display()
         )
     );
+    // Its bake's default file is that folder's too.
+    let o = flyby(&["bake", b.to_str().unwrap(), "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("it holds a render of"), "{}", stderr(&o));
     let after: Vec<Vec<u8>> = files(&out)
         .iter()
         .map(|f| std::fs::read(out.join(f)).unwrap())

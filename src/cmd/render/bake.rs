@@ -78,6 +78,10 @@ pub fn run(args: BakeArgs) -> anyhow::Result<ExitCode> {
     }
     let frames = selection(args.frames.as_deref(), scene.camera.frames)?;
     let threads = threads_of(args.threads)?;
+    if args.output.is_none() {
+        // The default file is the folder's, as its frames are.
+        super::refuse_another_scenes_folder(&scene.output.directory, &scene.file)?;
+    }
     let file = args
         .output
         .clone()

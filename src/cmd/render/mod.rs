@@ -441,23 +441,26 @@ fn cache_file_error(file: &std::path::Path, scene: &Scene, e: CacheFileError) ->
     anyhow::anyhow!("--cache {}: {why}; {again}", file.display())
 }
 
-/// Refuse a folder whose manifest is another scene's: its frames and its
-/// manifest would be replaced by this render's (two scenes left to the
-/// default `out`, say). The scene counts as the same by its file's name,
+/// Refuse a folder whose manifest is another scene's: its frames, its
+/// manifest and its shading cache would be replaced by this scene's (two
+/// scenes left to the default `out`, say). The scene counts as the same by its file's name,
 /// so that an edited scene renders over its own frames and farm nodes that
 /// mount the scene at different paths share a folder.
-fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &std::path::Path) -> anyhow::Result<()> {
+pub(super) fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &std::path::Path) -> anyhow::Result<()> {
     for file in Manifest::find(dir).unwrap_or_default() {
         let Ok(m) = Manifest::read(&file) else {
             continue;
         };
         let theirs = std::path::Path::new(&m.scene_file);
-        if theirs.file_name() != scene_file.file_name() && !super::same_file(theirs, scene_file) {
+        // The name after the last separator of either kind: a manifest
+        // written on Windows names its scene with backslashes.
+        let their_name = m.scene_file.rsplit(['/', '\\']).next().map(std::ffi::OsStr::new);
+        if their_name != scene_file.file_name() && !super::same_file(theirs, scene_file) {
             anyhow::bail!(
                 "output directory {}: it holds a render of {} ({}); give {} a folder of its own \
-                 (output.directory in the scene, or -o DIR), or remove that render first",
+                 (output.directory in the scene, or --output DIR), or remove that render first",
                 dir.display(),
-                theirs.display(),
+                m.scene_file,
                 file.display(),
                 scene_file.display()
             );
