@@ -135,8 +135,9 @@ pub fn path_warnings(
 }
 
 /// How far the mesh reaches beyond the image's edges, as the largest angle
-/// (degrees, seen from the camera, horizontally or vertically) by which a
-/// vertex lies outside the field of view; 0 inside. An angle stays
+/// (degrees, seen from the camera: horizontally or vertically in front of
+/// it, from the view axis behind it) by which a vertex lies outside the
+/// field of view; 0 inside. An angle stays
 /// meaningful where a distance in the image plane does not: a vertex near
 /// the camera's plane projects thousands of frame widths away, one behind
 /// it nowhere.

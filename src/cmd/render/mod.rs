@@ -443,9 +443,9 @@ fn cache_file_error(file: &std::path::Path, scene: &Scene, e: CacheFileError) ->
 
 /// Refuse a folder whose manifest is another scene's: its frames, its
 /// manifest and its shading cache would be replaced by this scene's (two
-/// scenes left to the default `out`, say). The scene counts as the same by its file's name,
-/// so that an edited scene renders over its own frames and farm nodes that
-/// mount the scene at different paths share a folder.
+/// scenes left to the default `out`, say). The scene counts as the same by
+/// its file's name, so that an edited scene renders over its own frames
+/// and farm nodes that mount the scene at different paths share a folder.
 pub(super) fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &std::path::Path) -> anyhow::Result<()> {
     for file in Manifest::find(dir).unwrap_or_default() {
         let Ok(m) = Manifest::read(&file) else {
