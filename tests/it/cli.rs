@@ -340,10 +340,7 @@ fn a_folder_holding_another_scenes_render_is_refused() {
     let b = write(d, "b.toml", &text);
     assert!(flyby(&["render", a.to_str().unwrap(), "-q"]).status.success());
     let out = d.join("out");
-    let before: Vec<Vec<u8>> = files(&out)
-        .iter()
-        .map(|f| std::fs::read(out.join(f)).unwrap())
-        .collect();
+    let before = snapshot(&out);
     let o = flyby(&["render", b.to_str().unwrap(), "-q"]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
@@ -359,11 +356,7 @@ fn a_folder_holding_another_scenes_render_is_refused() {
     let o = flyby(&["bake", b.to_str().unwrap(), "-q"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("it holds a render of"), "{}", stderr(&o));
-    let after: Vec<Vec<u8>> = files(&out)
-        .iter()
-        .map(|f| std::fs::read(out.join(f)).unwrap())
-        .collect();
-    assert_eq!(before, after, "{:?}", files(&out));
+    assert_eq!(before, snapshot(&out), "{:?}", files(&out));
     std::fs::write(&a, text.replace("width = 64", "width = 48")).unwrap();
     assert!(flyby(&["render", a.to_str().unwrap(), "-q"]).status.success());
     let elsewhere = d.join("b-frames");

@@ -149,3 +149,21 @@ pub fn spawn_render(scene: &Path, out: &Path, extra: &[&str]) -> std::process::C
         .spawn()
         .unwrap()
 }
+
+/// Every file under `dir` with its bytes.
+pub fn snapshot(dir: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                files.insert(p.strip_prefix(dir).unwrap().to_path_buf(), b"<dir>".to_vec());
+                todo.push(p);
+            } else {
+                files.insert(p.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    files
+}

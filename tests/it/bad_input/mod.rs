@@ -9,8 +9,6 @@
 
 use crate::common;
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 use std::process::Command;
 
 mod command_line;
@@ -52,24 +50,6 @@ fn cases() -> impl Iterator<Item = &'static Case> {
         .chain(command_line::COMMAND_LINE)
 }
 
-/// Every file under `dir` with its bytes.
-fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                files.insert(p.strip_prefix(dir).unwrap().to_path_buf(), b"<dir>".to_vec());
-                todo.push(p);
-            } else {
-                files.insert(p.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    files
-}
-
 #[test]
 fn the_catalogue_covers_at_least_sixty_cases() {
     assert!(cases().count() >= 60, "{}", cases().count());
@@ -94,7 +74,7 @@ fn every_bad_input_gets_its_message_and_exit_code_and_writes_nothing() {
         for name in case.remove {
             std::fs::remove_file(dir.path().join(name)).unwrap();
         }
-        let before = snapshot(dir.path());
+        let before = common::snapshot(dir.path());
         let mut command = Command::new(env!("CARGO_BIN_EXE_flyby"));
         command.args(case.args).current_dir(dir.path());
         for var in SHARD_VARS {
@@ -113,7 +93,7 @@ fn every_bad_input_gets_its_message_and_exit_code_and_writes_nothing() {
         if !out.stdout.is_empty() {
             wrong.push(format!("stdout: {}", String::from_utf8_lossy(&out.stdout)));
         }
-        let after = snapshot(dir.path());
+        let after = common::snapshot(dir.path());
         if after != before {
             let changed: Vec<_> = after
                 .keys()
