@@ -712,17 +712,16 @@ fn print_table(r: &Report) {
         }
     }
     for i in r.inconclusive_frames {
-        let (verb, why) = if r
-            .frames
-            .iter()
-            .any(|f| f.frame == i.frame && f.spin_may_include_parallax)
-        {
+        let frame = r.frames.iter().find(|f| f.frame == i.frame);
+        let (verb, why) = if frame.is_some_and(|f| f.spin_may_include_parallax) {
             // Wholly past the limit or across it, the picture's turn cannot fail a frame.
             if i.value_deg.abs() - i.uncertainty_deg > i.limit_deg {
                 ("is wholly past", "but may include parallax")
             } else {
                 ("reaches past", "but may include parallax")
             }
+        } else if frame.is_some_and(|f| f.spin_method == Some("depth")) {
+            ("straddles", "render more samples or larger frames to narrow it")
         } else {
             (
                 "straddles",

@@ -30,7 +30,8 @@
 //! picture's turn and shift taken as a turn of the camera. The same fit with
 //! the translation held at zero tells whether the frames show parallax at
 //! all: where the translation lowers the cost by less than `PARALLAX_CHI2`
-//! (a χ² with 3 degrees of freedom), the camera only turned.
+//! (a χ² with 3 degrees of freedom) and moves the turn by less than
+//! `TURN_MOVED_INTERVALS` of the moving fit's intervals, the camera only turned.
 //!
 //! The covariance of `δω` is [`super::align::covariance`]'s: the larger of
 //! the blurred white noise's `s² H⁻¹` and the sandwich `H⁻¹ M H⁻¹`.
@@ -85,6 +86,13 @@ const ROWS_PER_BLOCK: usize = align::SCORE_TILE;
 /// a fitted translation then trades against the turn; a fly-by's slowest
 /// steps show 50 and more, its ordinary ones thousands.
 const PARALLAX_CHI2: f64 = 100.0;
+/// A translation moves the turn when the fits with and without it turn
+/// apart by more than this many of the moving fit's 95 % intervals: on a
+/// camera that only turns, its noise trades against the turn within one
+/// (at 1, a sixth of the grainy planted rolls of the dragon read by the
+/// moving fit, its worst error 0.039° at 455×256 against 0.007°); a small,
+/// grainy fly-by's weak parallax moves it by four and more.
+const TURN_MOVED_INTERVALS: f64 = 2.0;
 /// At least this many pixels must take part at a level.
 pub const MIN_PIXELS: usize = 500;
 
@@ -98,7 +106,8 @@ pub struct DirectFit {
     /// The pixels that took part at the finest level.
     pub pixels: usize,
     /// Whether the frames show parallax: the translation lowered the cost
-    /// by more than chance would. Without, the motion is the best pure
+    /// by more than chance would, or moved the turn by more than
+    /// `TURN_MOVED_INTERVALS` of the moving fit's 95 % intervals. Without, the motion is the best pure
     /// turn of the camera, whose turn about the view axis does not trade
     /// against a translation the data cannot fix.
     pub parallax: bool,
@@ -457,8 +466,15 @@ pub fn align(
     // compared per pixel, over the moving fit's count.
     let n = moving.1.pixels as f64;
     let s2 = moving.1.rss / (n - 8.0).max(1.0) * BLUR_AREA;
+    // A translation too weak to lower the cost by much can still move the
+    // turn (a small, noisy frame): then the turn is the moving fit's.
+    let (spin_moving, sigma_moving) = super::spin_with_sigma(&moving.0.motion, &moving.0.rotation_cov);
+    let same_turn = |t: &DirectFit| {
+        let (spin, _) = super::spin_with_sigma(&t.motion, &t.rotation_cov);
+        (spin - spin_moving).abs() <= TURN_MOVED_INTERVALS * super::DEPTH_INTERVAL_SIGMAS * sigma_moving
+    };
     Some(match turning {
-        Some(t) if (t.1.rss / t.1.pixels as f64 - moving.1.rss / n) * n / s2 < PARALLAX_CHI2 => t.0,
+        Some(t) if (t.1.rss / t.1.pixels as f64 - moving.1.rss / n) * n / s2 < PARALLAX_CHI2 && same_turn(&t.0) => t.0,
         _ => moving.0,
     })
 }

@@ -307,6 +307,12 @@ pub const PICTURE_INTERVAL_SIGMAS: f64 = 1.96 * 0.9;
 /// The interval is never narrower than this, degrees: the resolution of
 /// the tracker's sub-pixel positions.
 pub const MIN_UNCERTAINTY_DEG: f64 = 0.0005;
+/// With depth and no parallax, the picture's turn answers only within this
+/// many of its and the depth fit's 95 % intervals (in quadrature) of the
+/// depth fit's: the same margin as the depth fit's own test of whether a
+/// translation moves the turn, which leaves the planted rolls alone and
+/// catches a small, grainy fly-by's picture pulled by parallax.
+const PICTURE_DEPTH_INTERVALS: f64 = 2.0;
 
 impl Prepared {
     /// Prepare a frame; refused when it is smaller than [`MIN_SIDE`].
@@ -412,17 +418,21 @@ impl Prepared {
                 t: glam::DVec3::ZERO,
             };
             if let Some(fit) = direct::align((&self.fine, da), (&next.fine, db), &camera, start) {
+                let (spin, sigma) = spin_with_sigma(&fit.motion, &fit.rotation_cov);
+                let uncertainty = DEPTH_INTERVAL_SIGMAS * sigma.to_degrees();
                 // Without parallax the picture's turn is the camera's, and it
-                // counts the outline's pixels, which the depth's edges leave out.
+                // counts the outline's pixels, which the depth's edges leave
+                // out; but not where the two disagree beyond both intervals.
                 if !fit.parallax
                     && let Some(e) = from_picture(SpinMethod::Picture, fit.pixels)
+                    && (e.spin_deg - spin.to_degrees()).abs()
+                        <= PICTURE_DEPTH_INTERVALS * e.uncertainty_deg.hypot(uncertainty)
                 {
                     return Ok(e);
                 }
-                let (spin, sigma) = spin_with_sigma(&fit.motion, &fit.rotation_cov);
                 return Ok(TurnEstimate {
                     spin_deg: spin.to_degrees(),
-                    uncertainty_deg: (DEPTH_INTERVAL_SIGMAS * sigma.to_degrees()).max(MIN_UNCERTAINTY_DEG),
+                    uncertainty_deg: uncertainty.max(MIN_UNCERTAINTY_DEG),
                     rotation: fit.motion.orientation(),
                     method: SpinMethod::Depth,
                     points: fit.pixels,
@@ -586,7 +596,7 @@ const JACOBIAN_STEP: f64 = 1e-6;
 /// The spin about the view axis from a frame to the one `m` takes it to,
 /// radians, and its standard deviation given the covariance `cov` of `m`'s
 /// rotation update `R ← exp([δω]ₓ) R`.
-fn spin_with_sigma(m: &motion::RigidMotion, cov: &glam::DMat3) -> (f64, f64) {
+pub(super) fn spin_with_sigma(m: &motion::RigidMotion, cov: &glam::DMat3) -> (f64, f64) {
     let spin_of =
         |r: glam::DMat3| crate::roll::twist(glam::DQuat::IDENTITY, motion::RigidMotion { r, t: m.t }.orientation());
     let grad = glam::DVec3::from_array(std::array::from_fn(|i| {

@@ -153,7 +153,13 @@ dataset_passes = {}
             "intended {intended}° against the poses' {spin}°"
         );
     }
-    assert_ne!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
+    // Passed or inconclusive (exit 3, a straddling interval): not failed.
+    assert!(
+        matches!(o.status.code(), Some(0 | 3)),
+        "{:?}: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout)
+    );
     let pass = level_check(&runs[1].2);
     assert_eq!(pass.status.code(), Some(0), "{}", String::from_utf8_lossy(&pass.stdout));
     let fail = level_check(&runs[0].2);
@@ -254,6 +260,45 @@ fn png_frames_of_a_moving_camera_read_as_the_cameras_turn_not_the_pictures() {
         ),
         "{text}"
     );
+}
+
+/// Small, grainy frames with depth where a weak parallax pulls the whole
+/// picture's turn: a newcomer's own mesh (three coloured parts,
+/// tests/data/parts.obj.gz) and keyframes, 320×180 at 4 samples, frames
+/// 75–80 of 96. The picture read −0.42° where the camera turned −0.07°, a
+/// false FAIL at the default 0.1° of extra spin; now the depth's moving
+/// fit answers, nothing fails, and every spin's interval holds the pose's.
+#[test]
+fn a_weak_parallax_in_small_grainy_frames_with_depth_fails_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("parts.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[mesh]\npath = \"{}\"\n[camera]\nframes = 96\nfov_y_deg = 45\n\
+             [[camera.keyframe]]\nposition = [9.0, 3.0, 3.0]\n\
+             [[camera.keyframe]]\nposition = [6.0, -0.6, -1.0]\n\
+             [[camera.keyframe]]\nposition = [7.0, 0.2, -4.0]\nroll_deg = 8\n\
+             [[camera.keyframe]]\nposition = [30.0, 10.0, -12.0]\n\
+             [render]\nwidth = 320\nheight = 180\nsamples = 4\n[output]\ndataset_passes = true\n",
+            repo().join("tests/data/parts.obj.gz").display()
+        ),
+    )
+    .unwrap();
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q", "--frames", "75..=80"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = flyby(&["check-roll", dir.path().join("out").to_str().unwrap(), "--json"]);
+    assert_ne!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for f in report["frames"].as_array().unwrap().iter().skip(1) {
+        let (spin, interval, intended) = (
+            f["spin_deg"].as_f64().unwrap(),
+            f["spin_uncertainty_deg"].as_f64().unwrap(),
+            f["intended_spin_deg"].as_f64().unwrap(),
+        );
+        assert!((spin - intended).abs() <= interval, "{f}");
+        assert_eq!(f["spin_method"], "depth", "{f}");
+    }
 }
 
 /// A bumpy torus (not a bundled mesh): shading detail all over, as a
