@@ -170,6 +170,21 @@ fn pairs(reference: &Path, dir: &Path) -> anyhow::Result<(Vec<Pair>, Vec<String>
     Ok((found, missing))
 }
 
+/// The judged folder's frames that the reference has no frame of the
+/// same name for: they are not compared.
+fn unmatched(reference: &Path, dir: &Path, rows: &[(String, Difference, f64)]) -> Vec<String> {
+    if !dir.is_dir() || !reference.is_dir() {
+        return Vec::new();
+    }
+    let compared: std::collections::HashSet<&str> = rows.iter().map(|(name, ..)| name.as_str()).collect();
+    frame_files::list(dir, &["png", "exr"])
+        .unwrap_or_default()
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .filter(|n| !compared.contains(n.as_str()))
+        .collect()
+}
+
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let (pairs, missing) = pairs(&args.reference, &args.dir)?;
     let mut rows: Vec<(String, Difference, f64)> = Vec::new();
@@ -223,6 +238,8 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     for name in &missing {
         failures.push(format!("{name}: missing in {}", args.dir.display()));
     }
+    let extra = unmatched(&args.reference, &args.dir, &rows);
+    let judged = limits.iter().any(|(_, limit, _)| limit.is_some());
     if args.json {
         let frames: Vec<serde_json::Value> = rows
             .iter()
@@ -237,6 +254,8 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
                 "tolerance": args.tolerance,
                 "frames": frames,
                 "missing": missing,
+                "not_compared": extra,
+                "judged": judged,
                 "failures": failures,
                 "ok": failures.is_empty(),
             })
@@ -264,10 +283,23 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
                 100.0 * d.over_share
             );
         }
+        if let Some(first) = extra.first() {
+            println!(
+                "note: {} has {} frame{} that the reference has not ({first}{}); not compared",
+                args.dir.display(),
+                extra.len(),
+                if extra.len() == 1 { "" } else { "s" },
+                if extra.len() > 1 { " …" } else { "" }
+            );
+        }
         for f in &failures {
             println!("FAIL: {f}");
         }
-        if failures.is_empty() {
+        if failures.is_empty() && !judged {
+            println!(
+                "ok: every reference frame is there (no --max-p99, --max-rmse, --max-mean, --max-over-percent or --max-flip to judge the figures by)"
+            );
+        } else if failures.is_empty() {
             println!("ok");
         }
     }

@@ -268,7 +268,11 @@
     li.id = 'verdict-' + name.replace(/\W+/g, '-').toLowerCase();
     li.textContent = `check-roll ${name}: ${state.toUpperCase()}`;
     const why = check.violations.map((v) => `${v.measure} ${fmt(v.value_deg, 4)}° > ${v.limit_deg}°` + (v.frame !== undefined ? ` at frame ${v.frame}` : ''));
-    if (why.length) li.title = why.join('\n');
+    // The first reason in the line itself, every reason on hover.
+    if (why.length) {
+      li.textContent += ` (${why[0]}${why.length > 1 ? `, and ${why.length - 1} more` : ''})`;
+      li.title = why.join('\n');
+    }
     $('verdicts').appendChild(li);
   }
   $('title').textContent = data.title;
@@ -281,7 +285,9 @@
   if (imageCheck) {
     verdict('on the images', imageCheck);
     // Said where the verdict is read: without depth, a moving camera's spin is rough.
-    if (withoutDepth) $('verdicts').appendChild(el('li', { class: 'note' }, `${withoutDepth} frames were measured without depth, from point tracks or the whole picture, which on a moving camera read to hundredths of a degree over detailed surfaces and to tenths or worse over smooth ones: render EXR or dataset passes for the camera's own turn`));
+    const withDepth = imageCheck.frames.some((f) => f.spin_method === 'depth');
+    if (withoutDepth) $('verdicts').appendChild(el('li', { class: 'note' }, `${withoutDepth} frames were measured without depth, from point tracks or the whole picture, which on a moving camera read to hundredths of a degree over detailed surfaces and to tenths or worse over smooth ones: ` +
+      (withDepth ? 'their depth did not align with the next frame\'s (frames far apart, or little in common); more frames along the path make smaller steps' : 'render EXR or dataset passes for the camera\'s own turn')));
   }
   else if (data.checks.images_note) $('verdicts').appendChild(el('li', {}, `check-roll on the images: ${data.checks.images_note}`));
 

@@ -136,7 +136,12 @@ fn the_page_in_chromium_plays_the_frames_and_looks_through_the_exact_camera() {
         Some(1) => "FAIL",
         other => panic!("check-roll exit {other:?}"),
     };
-    assert_eq!(verdicts[0], format!("check-roll on the poses: {want}"));
+    // A failing verdict goes on to name its first reason.
+    assert!(
+        verdicts[0].starts_with(&format!("check-roll on the poses: {want}")),
+        "{}",
+        verdicts[0]
+    );
     // With a frame missing the images' check would measure across the gap.
     assert_eq!(
         verdicts[1],

@@ -47,6 +47,23 @@ fn known_differences_give_their_figures_and_thresholds_fail_them() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("FAIL: f_0.png: rmse 1.734 > --max-rmse 1\n"), "{out}");
     assert!(!out.contains("> --max-p99"), "p99 1 is within --max-p99 1: {out}");
+    // Without a threshold nothing is judged, and the line says so; a
+    // frame that only the judged folder has is named, not compared.
+    frame(&[]).save(b.join("f_9.png")).unwrap();
+    let o = flyby(&["compare", a_s, b_s]);
+    assert_eq!(o.status.code(), Some(0));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.ends_with(&format!(
+            "note: {b_s} has 1 frame that the reference has not (f_9.png); not compared\n\
+             ok: every reference frame is there (no --max-p99, --max-rmse, --max-mean, --max-over-percent or --max-flip to judge the figures by)\n"
+        )),
+        "{out}"
+    );
+    let v = json(&flyby(&["compare", a_s, b_s, "--json"]));
+    assert_eq!(v["not_compared"], serde_json::json!(["f_9.png"]));
+    assert_eq!(v["judged"], false);
+    std::fs::remove_file(b.join("f_9.png")).unwrap();
     // A frame the judged folder lacks fails too.
     frame(&[]).save(a.join("f_1.png")).unwrap();
     let o = flyby(&["compare", a_s, b_s]);
