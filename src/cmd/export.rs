@@ -138,6 +138,11 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
             t
         }
     };
+    // A dataset describes the folder's frames, and the default files sit
+    // among them: not another scene's.
+    if dataset || (args.gltf.is_none() && args.usd.is_none()) {
+        super::render::refuse_another_scenes_folder(&dir, &scene.file)?;
+    }
     if let Some(k) = args.split
         && k < 2
     {
@@ -236,15 +241,22 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     }
     // After a render, frames it has not made are named all the same.
     if rendered_here {
+        // A frame counts as absent when any of its files is: the depth and
+        // mask files are named as surely as the frame.
         let absent: Vec<usize> = (0..scene.camera.frames)
-            .filter(|&f| !dir.join(scene.output.file_name(f)).is_file())
+            .filter(|&f| scene.output.files_of(f).iter().any(|name| !dir.join(name).is_file()))
             .collect();
         if !absent.is_empty() {
             eprintln!(
-                "warning: {} of the {} frames named are not in {} (frames {}): render them (flyby render --resume), then export again",
+                "warning: {} of the {} frames named are not in {}{} (frames {}): render them (flyby render --resume), then export again",
                 absent.len(),
                 scene.camera.frames,
                 dir.display(),
+                if scene.output.dataset_passes {
+                    ", or their depth or mask files are not"
+                } else {
+                    ""
+                },
                 flyby::warnings::compress_ranges(&absent)
             );
         }

@@ -135,6 +135,10 @@ pub fn run(mut args: ReportArgs) -> anyhow::Result<ExitCode> {
     if target.is_dir() {
         bail!("--output {}: is a folder; name the page's file", target.display());
     }
+    if args.output.is_none() && render_dir.is_none() {
+        // A scene's page in its output folder, which holds another scene's render.
+        super::render::refuse_another_scenes_folder(&scene.output.directory, &scene.file)?;
+    }
     let (mesh, _) = load_mesh(&scene)?;
     let mut data = scene_data(&scene, &path, &overrides)?;
     data["mesh"] = flyby::report::mesh_data(&mesh);

@@ -225,6 +225,24 @@ impl OutputSettings {
 }
 
 impl OutputSettings {
+    /// The frame number of a file named by the pattern, in either format
+    /// (the extension's case aside), if it is one.
+    pub fn frame_index_of(&self, name: &str) -> Option<usize> {
+        let start = self.pattern.find('#')?;
+        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
+        let (before, after) = (&self.pattern[..start], &self.pattern[start + width..]);
+        let (stem, ext) = name.rsplit_once('.')?;
+        if !["png", "exr"].iter().any(|e| ext.eq_ignore_ascii_case(e)) {
+            return None;
+        }
+        let digits = stem.strip_prefix(before)?.strip_suffix(after)?;
+        (digits.len() >= width && digits.bytes().all(|b| b.is_ascii_digit()))
+            .then(|| digits.parse().ok())
+            .flatten()
+    }
+}
+
+impl OutputSettings {
     /// Frame `index`'s depth and mask PNGs, as paths relative to the
     /// frames' folder, when the scene writes them.
     pub fn pass_names(&self, index: usize) -> Option<[String; 2]> {

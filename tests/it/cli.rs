@@ -347,7 +347,7 @@ fn a_folder_holding_another_scenes_render_is_refused() {
         stderr(&o),
         format!(
             "error: output directory {0}/out: it holds a render of {1} ({0}/out/manifest.json); \
-             give {0}/b.toml a folder of its own (output.directory in the scene, or --output DIR), or remove that render first\n",
+             give {0}/b.toml a folder of its own (output.directory in the scene, or --output), or remove that render first\n",
             d.display(),
             std::fs::canonicalize(&a).unwrap().display()
         )
@@ -356,12 +356,74 @@ fn a_folder_holding_another_scenes_render_is_refused() {
     let o = flyby(&["bake", b.to_str().unwrap(), "-q"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("it holds a render of"), "{}", stderr(&o));
+    // So are its exports' default files and its report page.
+    for args in [&["export", "--transforms"][..], &["export"], &["report"]] {
+        let o = flyby(&[&args[..1], &[b.to_str().unwrap()], &args[1..]].concat());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains("it holds a render of"), "{args:?}: {}", stderr(&o));
+    }
     assert_eq!(before, snapshot(&out), "{:?}", files(&out));
     std::fs::write(&a, text.replace("width = 64", "width = 48")).unwrap();
     assert!(flyby(&["render", a.to_str().unwrap(), "-q"]).status.success());
     let elsewhere = d.join("b-frames");
     let o = flyby(&["render", b.to_str().unwrap(), "-q", "-o", elsewhere.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A file under a frame's name that flyby did not write (the user's own
+/// image) in a folder that is not a render's is not replaced: the render
+/// is refused and writes nothing. flyby's own frames are replaced as ever.
+#[test]
+fn a_file_that_flyby_did_not_write_under_a_frames_name_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = write(d, "s.toml", &tiny_scene(&bunny(), 2, "", ""));
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    image::RgbImage::new(8, 8).save(out.join("frame_0001.png")).unwrap();
+    let before = snapshot(&out);
+    let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        format!(
+            "error: output directory {0}/out: {0}/out/frame_0001.png is not a frame that flyby wrote \
+             (it carries no flyby fingerprint), and this render would replace it; move it away, \
+             or render into a folder of its own (--output DIR)\n",
+            d.display()
+        )
+    );
+    assert_eq!(before, snapshot(&out), "{:?}", files(&out));
+    std::fs::remove_file(out.join("frame_0001.png")).unwrap();
+    for _ in 0..2 {
+        let o = flyby(&["render", scene.to_str().unwrap(), "-q"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+}
+
+/// A shorter sequence rendered over a longer one's frames leaves them, as
+/// a render leaves frames outside its range, and says so every time: a
+/// video of the folder would take them in.
+#[test]
+fn frames_that_are_not_the_sequences_are_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = write(d, "s.toml", &tiny_scene(&bunny(), 4, "", ""));
+    assert!(flyby(&["render", scene.to_str().unwrap(), "-q"]).status.success());
+    for _ in 0..2 {
+        let o = flyby(&["render", scene.to_str().unwrap(), "-q", "--set", "camera.frames=2"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!(
+                "warning: {}/out holds 2 frame files that are not this sequence's (beyond its 2 frames, \
+                 or in another format: frame_0002.png … frame_0003.png); remove them before making a video of the folder\n",
+                d.display()
+            )),
+            "{}",
+            stderr(&o)
+        );
+    }
+    assert!(d.join("out/frame_0003.png").is_file());
 }
 
 /// A path the zero-spin solver bends under the ground and round the back

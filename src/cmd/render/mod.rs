@@ -19,8 +19,8 @@ use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
 use flyby::output::exr_frame::{world_to_camera, world_to_ndc};
 use flyby::output::{
-    FrameEncoding, FrameFacts, OutputSettings, PngStyle, dataset, stale_temporary_files, write_bytes_atomically,
-    write_frame,
+    FrameEncoding, FrameFacts, ImageFormat, OutputSettings, PngStyle, dataset, read_fingerprint, stale_temporary_files,
+    write_bytes_atomically, write_frame,
 };
 use flyby::path::{CameraPath, CameraPose};
 use flyby::poses::{FramePose, FrameSample, frame_samples_of, spread_poses};
@@ -195,12 +195,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         mine.clone()
     };
+    pool.install(|| refuse_foreign_frames(&output, &todo))?;
 
     let range_samples = frame_samples_of(&scene, &path, range.clone());
     let sample_of = |frame: usize| &range_samples[frame - range.start];
     let chosen: Vec<FrameSample> = selected.iter().map(|&f| *sample_of(f)).collect();
     let line = start_line(&scene, &mesh, &chosen, &output.directory);
-    let warnings = super::mesh_warnings(&scene, &path, &mesh, &chosen);
+    let mut warnings = super::mesh_warnings(&scene, &path, &mesh, &chosen);
+    warnings.extend(leftover_frames(&output, cam.frames));
     let facts = mesh_record(&scene, &mesh, placement);
     super::release_free_memory();
     let planning = Instant::now();
@@ -458,7 +460,7 @@ pub(super) fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &s
         if their_name != scene_file.file_name() && !super::same_file(theirs, scene_file) {
             anyhow::bail!(
                 "output directory {}: it holds a render of {} ({}); give {} a folder of its own \
-                 (output.directory in the scene, or --output DIR), or remove that render first",
+                 (output.directory in the scene, or --output), or remove that render first",
                 dir.display(),
                 m.scene_file,
                 file.display(),
@@ -467,6 +469,81 @@ pub(super) fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &s
         }
     }
     Ok(())
+}
+
+/// Refuse to write over a file under one of `frames`' names (a frame or
+/// its dataset passes) in a folder that is not a flyby render's (no
+/// manifest, no journal): a file flyby did not write there is the user's.
+/// In a render's folder every frame name is flyby's, and a frame that does
+/// not decode or carries no fingerprint is rendered again (`--resume`).
+fn refuse_foreign_frames(output: &OutputSettings, frames: &[usize]) -> anyhow::Result<()> {
+    let dir = &output.directory;
+    let journals = std::fs::read_dir(dir).into_iter().flatten().flatten().any(|e| {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        name.starts_with(".flyby-journal") && name.ends_with(".jsonl")
+    });
+    if journals || !Manifest::find(dir).unwrap_or_default().is_empty() {
+        return Ok(());
+    }
+    let foreign = frames.par_iter().find_map_first(|&frame| {
+        output.files_of(frame).into_iter().enumerate().find_map(|(k, name)| {
+            let file = dir.join(name);
+            let format = if k == 0 { output.format } else { ImageFormat::Png };
+            let why = if file.is_dir() {
+                "it is a folder"
+            } else if !file.exists() {
+                return None;
+            } else {
+                match read_fingerprint(&file, format) {
+                    Ok(Some(_)) => return None,
+                    Ok(None) => "it carries no flyby fingerprint",
+                    Err(_) => "it does not decode as the frame's format",
+                }
+            };
+            Some((file, why))
+        })
+    });
+    match foreign {
+        Some((file, why)) => anyhow::bail!(
+            "output directory {}: {} is not a frame that flyby wrote ({why}), and this render would \
+             replace it; move it away, or render into a folder of its own (--output DIR)",
+            dir.display(),
+            file.display()
+        ),
+        None => Ok(()),
+    }
+}
+
+/// The warning for frame files in the folder, named by the scene's
+/// pattern (in either format), that are not this sequence's: an earlier
+/// render's of a longer sequence, or in another format. They stay, as
+/// frames outside a render's range always do, but a video made of the
+/// folder would take them in.
+fn leftover_frames(output: &OutputSettings, frames: usize) -> Option<String> {
+    let ours: std::collections::HashSet<String> = (0..frames).map(|f| output.file_name(f)).collect();
+    let mut left: Vec<String> = std::fs::read_dir(&output.directory)
+        .ok()?
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
+        .filter(|name| {
+            output.frame_index_of(name).is_some() && !ours.contains(name) && output.directory.join(name).is_file()
+        })
+        .collect();
+    left.sort();
+    let (first, last) = (left.first()?, left.last()?);
+    Some(format!(
+        "{} holds {} frame file{} that are not this sequence's (beyond its {frames} frames, or in another format: {}); \
+         remove {} before making a video of the folder",
+        output.directory.display(),
+        left.len(),
+        if left.len() == 1 { "" } else { "s" },
+        if left.len() == 1 {
+            first.clone()
+        } else {
+            format!("{first} … {last}")
+        },
+        if left.len() == 1 { "it" } else { "them" },
+    ))
 }
 
 /// Bake what the pixel centres of each of `poses` see into the shading
