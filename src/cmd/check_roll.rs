@@ -650,14 +650,19 @@ fn print_table(r: &Report) {
         );
     }
     let s = &r.summary;
+    let unchecked = r.frames.iter().filter(|f| f.spin_may_include_parallax).count();
     println!(
         "summary: {} frames; spin per frame max {:.6}°, mean {:.6}°, total {:.4}°{}; tilt max {}°, mean {}°; aim error max {}°; {}",
         s.frames,
         s.max_abs_spin_deg,
         s.mean_abs_spin_deg,
         s.total_spin_deg,
+        // The intervals of the picture's turns do not count the parallax they may hold.
         s.total_spin_uncertainty_deg
-            .map(|u| format!(" ± {u:.4}°"))
+            .map(|u| match unchecked {
+                0 => format!(" ± {u:.4}°"),
+                n => format!(" ± {u:.4}° (parallax aside: {n} of its spins may include it)"),
+            })
             .unwrap_or_default(),
         show(s.max_abs_tilt_deg, 4),
         show(s.mean_abs_tilt_deg, 4),
@@ -679,7 +684,6 @@ fn print_table(r: &Report) {
             None => println!("ok: within the thresholds"),
         }
     }
-    let unchecked = r.frames.iter().filter(|f| f.spin_may_include_parallax).count();
     if unchecked > 0 {
         println!(
             "note: {unchecked} frames are \"picture-unchecked\": too few point tracks to tell the camera's turn from parallax; \

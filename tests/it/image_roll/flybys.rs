@@ -538,6 +538,11 @@ fn far_apart_frames_of_a_smooth_orbit_are_unchecked_not_failed() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(3), "{text}");
     assert!(text.contains("note: 2 frames are \"picture-unchecked\""), "{text}");
+    // The total's interval does not hide that its spins may hold parallax.
+    assert!(
+        text.contains("° (parallax aside: 2 of its spins may include it); tilt"),
+        "{text}"
+    );
     assert!(
         text.contains("is wholly past") && text.contains("(but may include parallax)"),
         "{text}"
