@@ -197,10 +197,10 @@ pub fn check_frame(file: &Path, format: ImageFormat, fingerprint: &str) -> Frame
 /// scene writes them, its dataset passes, PNGs that carry the same
 /// fingerprint): the first that is not [`FrameState::Ok`] says the state.
 pub fn check_frame_files(dir: &Path, output: &OutputSettings, frame: usize, fingerprint: &str) -> FrameState {
-    let colour = check_frame(&dir.join(output.file_name(frame)), output.format, fingerprint);
-    let passes = output.pass_names(frame).into_iter().flatten();
-    std::iter::once(colour)
-        .chain(passes.map(|p| check_frame(&dir.join(p), ImageFormat::Png, fingerprint)))
+    output
+        .files_with_formats(frame)
+        .into_iter()
+        .map(|(name, format)| check_frame(&dir.join(name), format, fingerprint))
         .find(|&s| s != FrameState::Ok)
         .unwrap_or(FrameState::Ok)
 }
@@ -212,6 +212,11 @@ pub fn journal_name(shard: Shard) -> String {
     } else {
         format!(".flyby-journal.shard-{}-of-{}.jsonl", shard.index, shard.count)
     }
+}
+
+/// Whether `name` is a journal's file name, of the whole run or of a shard.
+pub fn is_journal_name(name: &str) -> bool {
+    name.starts_with(".flyby-journal.") && name.ends_with(".jsonl")
 }
 
 /// One journal line.
@@ -240,6 +245,14 @@ pub fn journal_append(dir: &Path, shard: Shard, entry: &JournalEntry) -> std::io
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_journals_name_is_known_as_one() {
+        for shard in [Shard::WHOLE, Shard::new(2, 5).unwrap()] {
+            assert!(is_journal_name(&journal_name(shard)), "{}", journal_name(shard));
+        }
+        assert!(!is_journal_name("manifest.json") && !is_journal_name(".flyby-journal.jsonl.partial"));
+    }
 
     #[test]
     fn shards_cover_every_frame_once_and_balance() {

@@ -209,28 +209,25 @@ pub struct OutputSettings {
 }
 
 impl OutputSettings {
+    /// The pattern around its `#` run, and the run's width.
+    fn pattern_parts(&self) -> (&str, usize, &str) {
+        let start = self.pattern.find('#').expect("validated pattern has #");
+        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
+        (&self.pattern[..start], width, &self.pattern[start + width..])
+    }
+
     /// The file name of frame `index`: the pattern's `#` run replaced by the
     /// number, zero-padded to the run's width (which validation makes wide
     /// enough for every frame).
     pub fn file_name(&self, index: usize) -> String {
-        let start = self.pattern.find('#').expect("validated pattern has #");
-        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
-        format!(
-            "{}{index:0width$}{}.{}",
-            &self.pattern[..start],
-            &self.pattern[start + width..],
-            self.format.extension()
-        )
+        let (before, width, after) = self.pattern_parts();
+        format!("{before}{index:0width$}{after}.{}", self.format.extension())
     }
-}
 
-impl OutputSettings {
     /// The frame number of a file named by the pattern, in either format
     /// (the extension's case aside), if it is one.
     pub fn frame_index_of(&self, name: &str) -> Option<usize> {
-        let start = self.pattern.find('#')?;
-        let width = self.pattern[start..].chars().take_while(|&c| c == '#').count();
-        let (before, after) = (&self.pattern[..start], &self.pattern[start + width..]);
+        let (before, width, after) = self.pattern_parts();
         let (stem, ext) = name.rsplit_once('.')?;
         if !["png", "exr"].iter().any(|e| ext.eq_ignore_ascii_case(e)) {
             return None;
@@ -254,8 +251,22 @@ impl OutputSettings {
     /// Every file of frame `index`, relative to the frames' folder: the
     /// frame, then its passes when the scene writes them.
     pub fn files_of(&self, index: usize) -> Vec<String> {
-        let mut files = vec![self.file_name(index)];
-        files.extend(self.pass_names(index).into_iter().flatten());
+        self.files_with_formats(index)
+            .into_iter()
+            .map(|(name, _)| name)
+            .collect()
+    }
+
+    /// [`OutputSettings::files_of`] with each file's format: the frame's
+    /// own, the passes PNG.
+    pub fn files_with_formats(&self, index: usize) -> Vec<(String, ImageFormat)> {
+        let mut files = vec![(self.file_name(index), self.format)];
+        files.extend(
+            self.pass_names(index)
+                .into_iter()
+                .flatten()
+                .map(|p| (p, ImageFormat::Png)),
+        );
         files
     }
 }

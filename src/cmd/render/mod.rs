@@ -11,7 +11,8 @@ use frames::{MAX_THREADS, selection, threads_of};
 use report::{CacheTally, Progress, Tally, json_line, report, start_line, total_rays};
 
 use super::batch::{
-    FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame_files, journal_append, shard_from_env,
+    FingerprintBase, FrameState, JournalEntry, Shard, ShardError, check_frame_files, is_journal_name, journal_append,
+    shard_from_env,
 };
 use super::manifest::{FrameRecord, FrameTiming, Manifest, MeshRecord, RunRecord};
 use super::{FormatFlag, ensure_writable_dir, load_mesh, load_scene, scene_fingerprints};
@@ -19,7 +20,7 @@ use anyhow::Context;
 use flyby::mesh::{Mesh, Placement};
 use flyby::output::exr_frame::{world_to_camera, world_to_ndc};
 use flyby::output::{
-    FrameEncoding, FrameFacts, ImageFormat, OutputSettings, PngStyle, dataset, read_fingerprint, stale_temporary_files,
+    FrameEncoding, FrameFacts, OutputSettings, PngStyle, dataset, read_fingerprint, stale_temporary_files,
     write_bytes_atomically, write_frame,
 };
 use flyby::path::{CameraPath, CameraPose};
@@ -478,18 +479,17 @@ pub(super) fn refuse_another_scenes_folder(dir: &std::path::Path, scene_file: &s
 /// not decode or carries no fingerprint is rendered again (`--resume`).
 fn refuse_foreign_frames(output: &OutputSettings, frames: &[usize]) -> anyhow::Result<()> {
     let dir = &output.directory;
-    let journals = std::fs::read_dir(dir).into_iter().flatten().flatten().any(|e| {
-        let name = e.file_name();
-        let name = name.to_string_lossy();
-        name.starts_with(".flyby-journal") && name.ends_with(".jsonl")
-    });
+    let journals = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .any(|e| is_journal_name(&e.file_name().to_string_lossy()));
     if journals || !Manifest::find(dir).unwrap_or_default().is_empty() {
         return Ok(());
     }
     let foreign = frames.par_iter().find_map_first(|&frame| {
-        output.files_of(frame).into_iter().enumerate().find_map(|(k, name)| {
+        output.files_with_formats(frame).into_iter().find_map(|(name, format)| {
             let file = dir.join(name);
-            let format = if k == 0 { output.format } else { ImageFormat::Png };
             let why = if file.is_dir() {
                 "it is a folder"
             } else if !file.exists() {
@@ -521,12 +521,14 @@ fn refuse_foreign_frames(output: &OutputSettings, frames: &[usize]) -> anyhow::R
 /// frames outside a render's range always do, but a video made of the
 /// folder would take them in.
 fn leftover_frames(output: &OutputSettings, frames: usize) -> Option<String> {
-    let ours: std::collections::HashSet<String> = (0..frames).map(|f| output.file_name(f)).collect();
     let mut left: Vec<String> = std::fs::read_dir(&output.directory)
         .ok()?
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .filter(|name| {
-            output.frame_index_of(name).is_some() && !ours.contains(name) && output.directory.join(name).is_file()
+            output
+                .frame_index_of(name)
+                .is_some_and(|i| i >= frames || *name != output.file_name(i))
+                && output.directory.join(name).is_file()
         })
         .collect();
     left.sort();
